@@ -1,0 +1,152 @@
+//! `faultpid bench`: ns per closed-loop step against the bare cost of one right-hand side.
+//!
+//! A benchmark, not a test: it prints figures and asserts nothing about time.
+
+use anyhow::Result;
+use clap::Args;
+use faultpid::closed_loop::LoopState;
+use faultpid::config::Config;
+use faultpid::faults::{FaultProcess, FaultVector};
+use faultpid::integrators::{FixedStep, Method, Startup, integrate_fixed};
+use faultpid::simulation::GainedLoop;
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Arguments of `faultpid bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Number of steps of the simulated horizon.
+    #[arg(long, default_value_t = 2000)]
+    steps: usize,
+    /// Timed repetitions (the median is reported).
+    #[arg(long, default_value_t = 200)]
+    repeat: usize,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Run `faultpid bench`.
+pub fn run(args: BenchArgs) -> Result<()> {
+    let mut config = Config::default();
+    config.horizon.steps = args.steps;
+    config.validate()?;
+    let repeat = args.repeat.max(3);
+
+    // Bare right-hand side: evaluated along the nominal trajectory's states.
+    let case = config.case();
+    let trajectory = case.simulate(&mut FaultProcess::none(), |_| {})?;
+    let states: Vec<LoopState<f64, 3>> = trajectory.states.clone();
+    let phi = FaultVector::<f64, 3>::zeros();
+    let rhs_ns = median(
+        (0..repeat)
+            .map(|_| {
+                let start = Instant::now();
+                let mut acc = LoopState::<f64, 3>::zeros();
+                for x in &states {
+                    acc += case.closed_loop.rhs(black_box(x), &case.gains, &phi);
+                }
+                black_box(acc);
+                start.elapsed().as_nanos() as f64 / states.len() as f64
+            })
+            .collect(),
+    );
+
+    // Bare f as a dependent chain: x ← x + τ·f(x) (explicit Euler, the cheapest 1-f integrator),
+    // the latency floor of any explicit method that evaluates f once per step.
+    let tau = case.grid.tau();
+    let x0 = case.initial_state();
+    let chain_ns = median(
+        (0..repeat)
+            .map(|_| {
+                let start = Instant::now();
+                let mut x = x0;
+                for _ in 0..args.steps {
+                    x += case.closed_loop.rhs(black_box(&x), &case.gains, &phi) * tau;
+                }
+                black_box(x);
+                start.elapsed().as_nanos() as f64 / args.steps as f64
+            })
+            .collect(),
+    );
+
+    println!(
+        "closed-loop simulation, default case, N = {}, median of {repeat} runs",
+        args.steps
+    );
+    println!("{:<34} {:>10} {:>12}", "", "ns/step", "× bare f");
+    println!(
+        "{:<34} {:>10.1} {:>12}",
+        "bare f, independent evaluations", rhs_ns, "-"
+    );
+    println!(
+        "{:<34} {:>10.1} {:>12}",
+        "bare f, dependent chain (Euler)", chain_ns, "1.00"
+    );
+    let system = GainedLoop {
+        closed_loop: &case.closed_loop,
+        gains: case.gains,
+    };
+    for (scheme, label, evals) in [
+        (FixedStep::Ab4(Startup::Rk4), "AB4 step (rk4 start-up)", 1),
+        (FixedStep::Rk4, "RK4 step", 4),
+    ] {
+        let per_step = median(
+            (0..repeat)
+                .map(|_| {
+                    let start = Instant::now();
+                    integrate_fixed(
+                        &system,
+                        x0,
+                        case.grid,
+                        scheme,
+                        |_, _, _| phi,
+                        |_, _, x, _| {
+                            black_box(x);
+                        },
+                    )
+                    .expect("the default case does not diverge");
+                    start.elapsed().as_nanos() as f64 / args.steps as f64
+                })
+                .collect(),
+        );
+        println!(
+            "{:<34} {:>10.1} {:>12.2}   ({evals} f per step)",
+            label,
+            per_step,
+            per_step / chain_ns
+        );
+    }
+    for (method, label) in [
+        (Method::Ab4, "simulate, AB4, trajectory kept"),
+        (Method::Rk4, "simulate, RK4, trajectory kept"),
+    ] {
+        let mut c = config.clone();
+        c.integrator.method = method;
+        let case = c.case();
+        let per_step = median(
+            (0..repeat)
+                .map(|_| {
+                    let start = Instant::now();
+                    let t = case
+                        .simulate(&mut FaultProcess::none(), |_| {})
+                        .expect("the default case does not diverge");
+                    black_box(&t);
+                    start.elapsed().as_nanos() as f64 / args.steps as f64
+                })
+                .collect(),
+        );
+        println!(
+            "{:<34} {:>10.1} {:>12.2}",
+            label,
+            per_step,
+            per_step / chain_ns
+        );
+    }
+    println!(
+        "(\"simulate\" includes fault sampling and allocating and filling the N+1-point trajectory)"
+    );
+    Ok(())
+}

@@ -1,0 +1,44 @@
+//! Command-line interface: argument definitions and dispatch. Each subcommand lives in its own file.
+
+mod args;
+mod bench;
+mod config_cmd;
+mod simulate;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Robust PID tuning for robot manipulators with sensor faults.
+#[derive(Debug, Parser)]
+#[command(name = "faultpid", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate the closed loop (default: the paper's robot, K0, no fault) and write CSV, JSON, plots.
+    Simulate(simulate::SimulateArgs),
+    /// Print or check configuration files.
+    Config(config_cmd::ConfigArgs),
+    /// Time the closed-loop simulation and the bare right-hand side.
+    Bench(bench::BenchArgs),
+}
+
+/// Parse the command line, run, and map errors to a non-zero exit code with a message on stderr.
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate(a) => simulate::run(a),
+        Command::Config(a) => config_cmd::run(a),
+        Command::Bench(a) => bench::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

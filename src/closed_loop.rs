@@ -1,0 +1,110 @@
+//! The closed loop robot + faulty sensors + PID as one ODE `x' = f(x, k, φ)` (SPEC §2).
+//!
+//! State `x = [q̂; q'; υ]` is stored as the `N×3` matrix with those columns (column-major storage is
+//! exactly the flat vector of the SPEC). Gravity: the plant feels `g(q)`, the controller compensates
+//! `g(q̄)`; their difference enters explicitly (exactly zero for the cylindrical robot), so `f`
+//! matches the SPEC's `q'' = M⁻¹(v + Fa·φa − C q')` without adding and subtracting `g`.
+
+use crate::controller::{Gains, pid_effort};
+use crate::faults::{FaultChannels, FaultVector};
+use crate::robot::Manipulator;
+use crate::scalar::Real;
+use nalgebra::{SMatrix, SVector};
+
+/// Closed-loop state, columns `[q̂, q', υ]`.
+pub type LoopState<D, const N: usize> = SMatrix<D, N, 3>;
+
+/// Everything of the loop that is not a decision variable: robot, fault channels, set-point.
+#[derive(Debug, Clone, Copy)]
+pub struct ClosedLoop<R, const N: usize> {
+    /// The plant.
+    pub robot: R,
+    /// Fault channel matrices.
+    pub channels: FaultChannels<N>,
+    /// Set-point `q_d`.
+    pub q_ref: SVector<f64, N>,
+}
+
+/// Signals of the loop at one instant, derived from `(x, k, φ)`.
+#[derive(Debug, Clone, Copy)]
+pub struct LoopSignals<D: Real, const N: usize> {
+    /// True joint positions `q`.
+    pub q: SVector<D, N>,
+    /// Measured position error `q̄ − q_d = q̂ + Fp·φp`.
+    pub error_measured: SVector<D, N>,
+    /// Measured velocity `q̄' = q' + Fv·φv`.
+    pub qdot_measured: SVector<D, N>,
+    /// PID effort `v = u − g(q̄)` (what the cost weighs).
+    pub effort: SVector<D, N>,
+    /// Controller output `u = v + g(q̄)`.
+    pub command: SVector<D, N>,
+    /// Force reaching the joints `u + Fa·φa`.
+    pub applied: SVector<D, N>,
+}
+
+impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
+    /// Build the loop.
+    pub fn new(robot: R, channels: FaultChannels<N>, q_ref: SVector<f64, N>) -> Self {
+        ClosedLoop {
+            robot,
+            channels,
+            q_ref,
+        }
+    }
+
+    /// `x(0) = [q0 − q_d; q0'; 0]`.
+    pub fn initial_state(
+        &self,
+        q0: &SVector<f64, N>,
+        qdot0: &SVector<f64, N>,
+    ) -> LoopState<f64, N> {
+        LoopState::<f64, N>::from_columns(&[q0 - self.q_ref, *qdot0, SVector::zeros()])
+    }
+
+    /// The loop's signals at state `x` with gains `k` and faults `φ`.
+    #[inline(always)]
+    pub fn signals<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        gains: &Gains<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> LoopSignals<D, N> {
+        let q_hat: SVector<D, N> = x.column(0).into_owned();
+        let qdot: SVector<D, N> = x.column(1).into_owned();
+        let ups: SVector<D, N> = x.column(2).into_owned();
+        let q_ref = self.q_ref.map(D::from);
+        let q = q_hat + q_ref;
+        let error_measured = self.channels.measured_position(&q_hat, phi);
+        let qdot_measured = self.channels.measured_velocity(&qdot, phi);
+        let effort = pid_effort(gains, &error_measured, &qdot_measured, &ups);
+        let q_measured = error_measured + q_ref;
+        let command = effort + self.robot.gravity(&q_measured);
+        let applied = command + self.channels.actuator_fault(phi);
+        LoopSignals {
+            q,
+            error_measured,
+            qdot_measured,
+            effort,
+            command,
+            applied,
+        }
+    }
+
+    /// The closed-loop right-hand side `f(x, k, φ)`.
+    #[inline(always)]
+    pub fn rhs<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        gains: &Gains<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> LoopState<D, N> {
+        let s = self.signals(x, gains, phi);
+        let qdot: SVector<D, N> = x.column(1).into_owned();
+        let q_measured = s.error_measured + self.q_ref.map(D::from);
+        let gravity_mismatch = self.robot.gravity(&q_measured) - self.robot.gravity(&s.q);
+        let force = s.effort + gravity_mismatch + self.channels.actuator_fault(phi)
+            - self.robot.coriolis_force(&s.q, &qdot);
+        let qddot = self.robot.solve_inertia(&s.q, &force);
+        LoopState::<D, N>::from_columns(&[qdot, qddot, s.error_measured])
+    }
+}

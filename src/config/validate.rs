@@ -1,0 +1,198 @@
+//! Parsing with field paths, and the value checks of every config field.
+
+use super::{Config, Mat3, Vec3, matrix};
+use std::fmt;
+
+/// A config that cannot be used: the dotted path of the field and what is wrong with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigError {
+    /// Dotted path such as `robot.cylindrical.m2` (empty when the whole file is at fault).
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(f, "invalid config: {}", self.message)
+        } else {
+            write!(f, "invalid config: `{}`: {}", self.field, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// Deserialise TOML, reporting the path and line of the first error.
+pub(super) fn parse(text: &str, origin: &str) -> Result<Config, ConfigError> {
+    let deserializer = toml::de::Deserializer::parse(text).map_err(|e| ConfigError {
+        field: String::new(),
+        message: format!("{origin}{}: {}", line_of(text, e.span()), e.message()),
+    })?;
+    serde_path_to_error::deserialize(deserializer).map_err(|e| {
+        let field = e.path().to_string();
+        let inner = e.into_inner();
+        ConfigError {
+            field: if field == "." { String::new() } else { field },
+            message: format!(
+                "{} ({origin}{})",
+                inner.message(),
+                line_of(text, inner.span())
+            ),
+        }
+    })
+}
+
+fn line_of(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+    match span {
+        Some(span) => {
+            let start = span.start.min(text.len());
+            let line = text[..start].matches('\n').count() + 1;
+            format!(", line {line}")
+        }
+        None => String::new(),
+    }
+}
+
+struct Checker {
+    first: Option<ConfigError>,
+}
+
+impl Checker {
+    fn fail(&mut self, field: &str, message: String) {
+        if self.first.is_none() {
+            self.first = Some(ConfigError {
+                field: field.to_string(),
+                message,
+            });
+        }
+    }
+
+    fn finite(&mut self, field: &str, v: f64) -> bool {
+        if v.is_finite() {
+            true
+        } else {
+            self.fail(field, format!("must be a finite number, got {v}"));
+            false
+        }
+    }
+
+    fn positive(&mut self, field: &str, v: f64, what: &str) {
+        if self.finite(field, v) && v <= 0.0 {
+            self.fail(field, format!("must be > 0 ({what}), got {v}"));
+        }
+    }
+
+    fn non_negative(&mut self, field: &str, v: f64, what: &str) {
+        if self.finite(field, v) && v < 0.0 {
+            self.fail(field, format!("must be ≥ 0 ({what}), got {v}"));
+        }
+    }
+
+    fn vector(&mut self, field: &str, v: &Vec3) {
+        for (j, x) in v.iter().enumerate() {
+            self.finite(&format!("{field}[{j}]"), *x);
+        }
+    }
+
+    fn positive_vector(&mut self, field: &str, v: &Vec3, what: &str) {
+        for (j, x) in v.iter().enumerate() {
+            self.positive(&format!("{field}[{j}]"), *x, what);
+        }
+    }
+
+    fn matrix(&mut self, field: &str, m: &Mat3) -> bool {
+        let mut ok = true;
+        for (i, row) in m.iter().enumerate() {
+            for (j, x) in row.iter().enumerate() {
+                ok &= self.finite(&format!("{field}[{i}][{j}]"), *x);
+            }
+        }
+        ok
+    }
+
+    /// A weight matrix: finite, symmetric, positive semidefinite.
+    fn weight(&mut self, field: &str, m: &Mat3) {
+        if !self.matrix(field, m) {
+            return;
+        }
+        let a = matrix(m);
+        let scale = a.amax().max(1.0);
+        if (a - a.transpose()).amax() > 1e-12 * scale {
+            self.fail(field, "must be symmetric".into());
+            return;
+        }
+        let min_eigen = a.symmetric_eigenvalues().min();
+        if min_eigen < -1e-12 * scale {
+            self.fail(
+                field,
+                format!("must be positive semidefinite (smallest eigenvalue {min_eigen:e})"),
+            );
+        }
+    }
+}
+
+/// Check the values of a parsed config.
+pub(super) fn check(config: &Config) -> Result<(), ConfigError> {
+    let mut c = Checker { first: None };
+
+    let p = &config.robot.cylindrical;
+    let at = |k: &str| format!("robot.cylindrical.{k}");
+    c.positive(&at("L2"), p.l2, "a length");
+    c.positive(&at("L3"), p.l3, "a length");
+    c.positive(&at("LA"), p.la, "a length");
+    c.positive(&at("m2"), p.m2, "a mass");
+    c.positive(&at("m3"), p.m3, "a mass");
+    c.positive(&at("I1"), p.i1, "a moment of inertia");
+    c.non_negative(&at("g"), p.g, "gravitational acceleration");
+
+    c.vector("initial.q0", &config.initial.q0);
+    c.vector("initial.qdot0", &config.initial.qdot0);
+
+    let k = &config.controller;
+    c.vector("controller.q_ref", &k.q_ref);
+    c.positive_vector("controller.kp", &k.kp, "a gain of the positive diagonal KP");
+    c.positive_vector("controller.kd", &k.kd, "a gain of the positive diagonal KD");
+    c.positive_vector("controller.ki", &k.ki, "a gain of the positive diagonal KI");
+
+    c.matrix("channels.Fp", &config.channels.fp);
+    c.matrix("channels.Fv", &config.channels.fv);
+    c.matrix("channels.Fa", &config.channels.fa);
+
+    c.positive("horizon.tf", config.horizon.tf, "a final time in s");
+    if config.horizon.steps == 0 {
+        c.fail("horizon.N", "must be ≥ 1 (number of steps)".into());
+    }
+    if config.horizon.steps > 100_000_000 {
+        c.fail(
+            "horizon.N",
+            format!(
+                "{} steps is beyond what fits in memory",
+                config.horizon.steps
+            ),
+        );
+    }
+
+    let i = &config.integrator;
+    c.positive(
+        "integrator.stability_limit",
+        i.stability_limit,
+        "a bound on τ·KD/M",
+    );
+    c.positive("integrator.rtol", i.rtol, "a tolerance");
+    c.positive("integrator.atol", i.atol, "a tolerance");
+
+    let o = &config.objective;
+    c.weight("objective.Q", &o.q);
+    c.weight("objective.R", &o.r);
+    c.weight("objective.Qf", &o.qf);
+    c.non_negative("objective.mu", o.mu, "the fault penalty μ");
+
+    if let Some(e) = c.first {
+        return Err(e);
+    }
+    // Faults are checked by building them (a table file must also be readable).
+    config.fault_process().map(|_| ())?;
+    Ok(())
+}

@@ -1,0 +1,207 @@
+//! Fault signals as a table φ(t) in fmpy's input-file format.
+//!
+//! The format is the one `fmpy.util.read_csv` reads and `fmpy simulate --input-file` applies: a
+//! header `time,<name>,…` followed by one row per sample, names being the plant FMU's inputs
+//! (`phi_p[1]` … `phi_a[3]`). Between samples the value is interpolated linearly; before the first
+//! and after the last sample it is held; two rows with the same time are a step, and at that time
+//! the value after the step applies (what fmpy's co-simulation master applies at events).
+
+use super::Channel;
+use crate::output::format_f64;
+use std::io::{Read, Write};
+use std::path::Path;
+
+/// A fault table: sample times and, per listed channel, its samples. Unlisted channels are zero.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultTable {
+    times: Vec<f64>,
+    channels: Vec<Channel>,
+    /// `values[c][i]`: channel `c` at `times[i]`.
+    values: Vec<Vec<f64>>,
+}
+
+/// Why a fault table could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    /// The file could not be read.
+    #[error("cannot read fault table {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The content is not a valid table.
+    #[error("fault table {origin}: {message}")]
+    Invalid {
+        /// File name or description of the source.
+        origin: String,
+        /// What is wrong, naming the row or column.
+        message: String,
+    },
+}
+
+impl FaultTable {
+    /// Build a table from columns, checking times and values.
+    pub fn new(
+        times: Vec<f64>,
+        channels: Vec<Channel>,
+        values: Vec<Vec<f64>>,
+    ) -> Result<Self, String> {
+        if times.is_empty() {
+            return Err("the table has no rows".into());
+        }
+        if values.len() != channels.len() || values.iter().any(|v| v.len() != times.len()) {
+            return Err("every channel needs one value per time".into());
+        }
+        for (i, w) in times.windows(2).enumerate() {
+            if w[1] < w[0] {
+                return Err(format!(
+                    "time must not decrease: row {} has t = {} after t = {}",
+                    i + 2,
+                    w[1],
+                    w[0]
+                ));
+            }
+        }
+        for (c, v) in channels.iter().zip(&values) {
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                return Err(format!(
+                    "column `{}` row {}: value is not finite",
+                    c.csv_name(),
+                    i + 1
+                ));
+            }
+        }
+        if let Some(i) = times.iter().position(|t| !t.is_finite()) {
+            return Err(format!("row {}: time is not finite", i + 1));
+        }
+        for (k, a) in channels.iter().enumerate() {
+            if channels[..k].contains(a) {
+                return Err(format!("column `{}` appears twice", a.csv_name()));
+            }
+        }
+        Ok(FaultTable {
+            times,
+            channels,
+            values,
+        })
+    }
+
+    /// Sample times.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// The channels the table defines.
+    pub fn channels(&self) -> &[Channel] {
+        &self.channels
+    }
+
+    /// Value of channel index `c` (into [`FaultTable::channels`]) at time `t`.
+    pub fn value(&self, c: usize, t: f64) -> f64 {
+        let v = &self.values[c];
+        let n = self.times.len();
+        // Rightmost sample at or before t: right-continuous at steps.
+        let after = self.times.partition_point(|&ti| ti <= t);
+        if after == 0 {
+            return v[0];
+        }
+        if after == n {
+            return v[n - 1];
+        }
+        let i = after - 1;
+        let (t0, t1) = (self.times[i], self.times[i + 1]);
+        let w = (t - t0) / (t1 - t0);
+        v[i] + w * (v[i + 1] - v[i])
+    }
+
+    /// Parse a table from CSV text; `origin` names the source in error messages.
+    pub fn parse(text: impl Read, origin: &str, dof: usize) -> Result<Self, TableError> {
+        let invalid = |message: String| TableError::Invalid {
+            origin: origin.to_string(),
+            message,
+        };
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .trim(csv::Trim::All)
+            .from_reader(text);
+        let header = reader
+            .headers()
+            .map_err(|e| invalid(format!("cannot read the header: {e}")))?
+            .clone();
+        let names: Vec<String> = header
+            .iter()
+            .map(|h| h.trim_matches('"').to_string())
+            .collect();
+        if names.first().map(String::as_str) != Some("time") {
+            return Err(invalid(
+                "the first column must be `time` (fmpy input-file format)".into(),
+            ));
+        }
+        let mut channels = Vec::new();
+        for name in &names[1..] {
+            let channel = Channel::parse_csv_name(name, dof).ok_or_else(|| {
+                invalid(format!(
+                    "unknown column `{name}`: expected fault inputs phi_p[1..{dof}], phi_v[1..{dof}] or phi_a[1..{dof}]"
+                ))
+            })?;
+            channels.push(channel);
+        }
+        let mut times = Vec::new();
+        let mut values = vec![Vec::new(); channels.len()];
+        for (row, record) in reader.records().enumerate() {
+            let line = row + 2;
+            let record = record.map_err(|e| invalid(format!("line {line}: {e}")))?;
+            if record.len() != names.len() {
+                return Err(invalid(format!(
+                    "line {line}: {} fields, the header has {}",
+                    record.len(),
+                    names.len()
+                )));
+            }
+            for (col, field) in record.iter().enumerate() {
+                let x: f64 = field.parse().map_err(|_| {
+                    invalid(format!(
+                        "line {line}, column `{}`: `{field}` is not a number",
+                        names[col]
+                    ))
+                })?;
+                if col == 0 {
+                    times.push(x);
+                } else {
+                    values[col - 1].push(x);
+                }
+            }
+        }
+        FaultTable::new(times, channels, values).map_err(invalid)
+    }
+
+    /// Read a table from a CSV file.
+    pub fn read(path: &Path, dof: usize) -> Result<Self, TableError> {
+        let file = std::fs::File::open(path).map_err(|source| TableError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::parse(file, &path.display().to_string(), dof)
+    }
+
+    /// Write the table as CSV (header `time,phi_…`), values in shortest round-trip form.
+    pub fn write_csv(&self, mut out: impl Write) -> std::io::Result<()> {
+        let mut header = String::from("time");
+        for c in &self.channels {
+            header.push(',');
+            header.push_str(&c.csv_name());
+        }
+        writeln!(out, "{header}")?;
+        for (i, t) in self.times.iter().enumerate() {
+            let mut line = format_f64(*t);
+            for v in &self.values {
+                line.push(',');
+                line.push_str(&format_f64(v[i]));
+            }
+            writeln!(out, "{line}")?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,159 @@
+//! Time integration of the closed loop.
+//!
+//! * [`ab4`]: the 4th-order Adams–Bashforth scheme of SPEC §3 with its start-up options — the scheme
+//!   the synthesis differentiates.
+//! * [`rk4`]: classical Runge–Kutta, used for the AB4 start-up and as an alternative fixed-step method.
+//! * [`reference`]: an adaptive high-accuracy integrator (Dormand–Prince 8(5,3) from `ode_solvers`)
+//!   used to validate the fixed-step ones.
+//!
+//! Fixed-step methods see the exogenous input (the fault φ) only at grid points `tᵢ = i·τ` and hold
+//! it over the step, exactly as the discrete-time game of the synthesis does.
+
+pub mod ab4;
+pub mod reference;
+pub mod rk4;
+
+use nalgebra::SMatrix;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// The uniform time grid `tᵢ = i·τ`, `i = 0..=N`, `τ = tf/N`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    /// Final time `tf` [s].
+    pub tf: f64,
+    /// Number of steps `N`.
+    pub steps: usize,
+}
+
+impl Grid {
+    /// A grid of `steps` steps over `[0, tf]`.
+    pub fn new(tf: f64, steps: usize) -> Self {
+        Grid { tf, steps }
+    }
+    /// Step `τ = tf/N`.
+    pub fn tau(&self) -> f64 {
+        self.tf / self.steps as f64
+    }
+    /// Grid time `tᵢ = i·τ` (computed as `i·tf/N`, so `t_N = tf` exactly).
+    pub fn time(&self, i: usize) -> f64 {
+        i as f64 * self.tf / self.steps as f64
+    }
+}
+
+/// How AB4 obtains the three past derivatives it needs on its first steps (SPEC §3; paper silent).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Startup {
+    /// Steps 0–2 by classical RK4 with φ held over the step, then AB4 on the stored history.
+    #[default]
+    Rk4,
+    /// Steps 0, 1, 2 by AB1, AB2, AB3 (variable order).
+    Ramp,
+    /// The history is seeded with `f(x0)`: `f₋₁ = f₋₂ = f₋₃ = f₀`.
+    Const,
+}
+
+impl fmt::Display for Startup {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Startup::Rk4 => "rk4",
+            Startup::Ramp => "ramp",
+            Startup::Const => "const",
+        })
+    }
+}
+
+/// Integration method of a simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// 4th-order Adams–Bashforth (the synthesis' discretisation).
+    #[default]
+    Ab4,
+    /// Classical 4th-order Runge–Kutta.
+    Rk4,
+    /// Adaptive Dormand–Prince 8(5,3) with tight tolerances, sampled on the grid.
+    Reference,
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Method::Ab4 => "ab4",
+            Method::Rk4 => "rk4",
+            Method::Reference => "reference",
+        })
+    }
+}
+
+/// A system integrated on a fixed grid: the input is sampled at each grid point and held.
+pub trait StepSystem<const R: usize, const C: usize> {
+    /// The exogenous input held over a step (the fault vector φ).
+    type Input: Copy;
+    /// The right-hand side `f(x, input)`.
+    fn derivative(&self, x: &SMatrix<f64, R, C>, input: &Self::Input) -> SMatrix<f64, R, C>;
+}
+
+/// The state stopped being finite: the loop (or the integrator) diverged.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("the simulation diverged: the state is not finite at t = {time} s (step {step})")]
+pub struct Diverged {
+    /// Time of the first non-finite state.
+    pub time: f64,
+    /// Grid index of the first non-finite state.
+    pub step: usize,
+}
+
+/// Whether every entry of a state is finite.
+pub fn is_finite<const R: usize, const C: usize>(x: &SMatrix<f64, R, C>) -> bool {
+    x.iter().all(|v| v.is_finite())
+}
+
+/// Integrate `sys` on `grid` with a fixed-step method.
+///
+/// `input_at(i, tᵢ, xᵢ)` is called once per grid point `i = 0..=N` in time order (so it may keep
+/// memory, e.g. a frozen sensor); `visit(i, tᵢ, xᵢ, inputᵢ)` sees every grid point including the last.
+pub fn integrate_fixed<S, const R: usize, const C: usize>(
+    sys: &S,
+    x0: SMatrix<f64, R, C>,
+    grid: Grid,
+    method: FixedStep,
+    mut input_at: impl FnMut(usize, f64, &SMatrix<f64, R, C>) -> S::Input,
+    mut visit: impl FnMut(usize, f64, &SMatrix<f64, R, C>, &S::Input),
+) -> Result<(), Diverged>
+where
+    S: StepSystem<R, C>,
+{
+    let tau = grid.tau();
+    let mut x = x0;
+    let mut ab4 = ab4::Ab4::new(tau);
+    for i in 0..grid.steps {
+        let t = grid.time(i);
+        let input = input_at(i, t, &x);
+        visit(i, t, &x, &input);
+        x = match method {
+            FixedStep::Rk4 => rk4::step(sys, &x, &input, tau, None),
+            FixedStep::Ab4(startup) => ab4.advance(sys, &x, &input, startup),
+        };
+        if !is_finite(&x) {
+            return Err(Diverged {
+                time: grid.time(i + 1),
+                step: i + 1,
+            });
+        }
+    }
+    let t = grid.time(grid.steps);
+    let input = input_at(grid.steps, t, &x);
+    visit(grid.steps, t, &x, &input);
+    Ok(())
+}
+
+/// A fixed-step scheme: AB4 with its start-up, or RK4.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FixedStep {
+    /// Adams–Bashforth 4 with the given start-up.
+    Ab4(Startup),
+    /// Classical Runge–Kutta 4.
+    Rk4,
+}

@@ -1,0 +1,87 @@
+//! Rigid-body manipulator models: `M(q) q'' + C(q, q') q' + g(q) = u`.
+//!
+//! A robot is anything implementing [`Manipulator`]; the closed loop, the integrators, the objective
+//! and the FMUs only see this trait, so a second robot is one new file here plus a config variant.
+
+mod cylindrical;
+
+pub use cylindrical::{CylindricalParams, CylindricalRobot, Table3Constants};
+
+use crate::scalar::Real;
+use nalgebra::{SMatrix, SVector};
+
+/// What a joint moves: decides the physical units of its coordinate and its generalised force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JointKind {
+    /// Angle in rad, torque in N·m.
+    Revolute,
+    /// Displacement in m, force in N.
+    Prismatic,
+}
+
+impl JointKind {
+    /// Unit of the joint coordinate.
+    pub fn position_unit(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "rad",
+            JointKind::Prismatic => "m",
+        }
+    }
+    /// Unit of the joint velocity.
+    pub fn velocity_unit(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "rad/s",
+            JointKind::Prismatic => "m/s",
+        }
+    }
+    /// Unit of the generalised force acting on the joint.
+    pub fn effort_unit(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "N.m",
+            JointKind::Prismatic => "N",
+        }
+    }
+}
+
+/// An `N`-joint rigid manipulator in Euler–Lagrange form.
+///
+/// Every quantity is generic over the scalar [`Real`] so derivatives come from dual numbers.
+/// Implementations must satisfy Property 1 (`Ṁ − 2C` skew-symmetric) for the `C` they return.
+pub trait Manipulator<const N: usize> {
+    /// Kind of every joint, in joint order.
+    fn joint_kinds(&self) -> [JointKind; N];
+
+    /// Inertia matrix `M(q)` (symmetric positive definite).
+    fn inertia<D: Real>(&self, q: &SVector<D, N>) -> SMatrix<D, N, N>;
+
+    /// Coriolis/centrifugal matrix `C(q, q')` in the Christoffel form (so that `Ṁ − 2C` is skew).
+    fn coriolis_matrix<D: Real>(&self, q: &SVector<D, N>, qdot: &SVector<D, N>)
+    -> SMatrix<D, N, N>;
+
+    /// Gravity vector `g(q)`.
+    fn gravity<D: Real>(&self, q: &SVector<D, N>) -> SVector<D, N>;
+
+    /// Coriolis/centrifugal force `C(q, q') q'`. Override when a cheaper closed form exists.
+    fn coriolis_force<D: Real>(&self, q: &SVector<D, N>, qdot: &SVector<D, N>) -> SVector<D, N> {
+        self.coriolis_matrix(q, qdot) * qdot
+    }
+
+    /// Solve `M(q) a = b` for `a`. Override when `M` has structure (e.g. diagonal).
+    fn solve_inertia<D: Real>(&self, q: &SVector<D, N>, b: &SVector<D, N>) -> SVector<D, N> {
+        let lu = num_dual::linalg::LU::new(self.inertia(q))
+            .expect("the inertia matrix of a manipulator is positive definite");
+        lu.solve(b)
+    }
+
+    /// Joint acceleration `q'' = M(q)⁻¹ (u − C(q, q') q' − g(q))` under the generalised force `u`.
+    fn forward_dynamics<D: Real>(
+        &self,
+        q: &SVector<D, N>,
+        qdot: &SVector<D, N>,
+        u: &SVector<D, N>,
+    ) -> SVector<D, N> {
+        let rhs = u - self.coriolis_force(q, qdot) - self.gravity(q);
+        self.solve_inertia(q, &rhs)
+    }
+}
