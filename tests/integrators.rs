@@ -243,3 +243,37 @@ fn reference_integrator_handles_time_dependent_right_hand_sides() {
         "{evaluations} evaluations: the stage times are wrong"
     );
 }
+
+#[test]
+fn the_extended_state_map_reproduces_the_integrator() {
+    use faultpid::faults::FaultVector;
+    use faultpid::integrators::ab4::{ExtendedState, adams_weights};
+    use faultpid::simulation::GainedLoop;
+    for startup in [Startup::Ramp, Startup::Const] {
+        let c = config(Method::Ab4, startup, 2000);
+        let case = c.case();
+        let expected = simulate(&c).states;
+        let system = GainedLoop {
+            closed_loop: &case.closed_loop,
+            gains: case.gains,
+        };
+        let phi = FaultVector::<f64, 3>::zeros();
+        let tau = case.grid.tau();
+        let mut xhat = ExtendedState::new(case.initial_state());
+        let f0 = system.derivative(&xhat.x, &phi);
+        if startup == Startup::Const {
+            xhat.history = [f0; 3];
+        }
+        for (i, x) in expected.iter().enumerate() {
+            assert_eq!(xhat.x, *x, "{startup}, step {i}");
+            let f = system.derivative(&xhat.x, &phi);
+            let w = adams_weights(i, startup).expect("ramp and const are Adams steps");
+            xhat = xhat.advance(&f, &w.map(|w| w * tau));
+        }
+    }
+    assert_eq!(adams_weights(2, Startup::Rk4), None);
+    assert_eq!(
+        adams_weights(3, Startup::Rk4),
+        Some([55.0 / 24.0, -59.0 / 24.0, 37.0 / 24.0, -9.0 / 24.0])
+    );
+}
