@@ -3,6 +3,8 @@
 mod args;
 mod bench;
 mod config_cmd;
+mod fmu;
+mod fmu_reference;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -24,6 +26,8 @@ enum Command {
     Config(config_cmd::ConfigArgs),
     /// Time the closed-loop simulation and the bare right-hand side.
     Bench(bench::BenchArgs),
+    /// Build the FMI 2.0 FMUs (robot plant, fault-aware PID), or compute their Rust references.
+    Fmu(fmu::FmuArgs),
 }
 
 /// Parse the command line, run, and map errors to a non-zero exit code with a message on stderr.
@@ -33,6 +37,7 @@ pub fn run() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Config(a) => config_cmd::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Fmu(a) => fmu::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

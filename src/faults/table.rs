@@ -11,6 +11,26 @@ use crate::output::format_f64;
 use std::io::{Read, Write};
 use std::path::Path;
 
+/// The value at `t` of samples `values` at non-decreasing `times`, with fmpy's input-file
+/// semantics: linear between samples, held before the first and after the last, and at a repeated
+/// time (a step) the value after the step (right-continuous, like fmpy's co-simulation master).
+/// Shared by fault tables and by any other input table (e.g. the FMU cross-checks' force inputs).
+pub fn interpolate(times: &[f64], values: &[f64], t: f64) -> f64 {
+    let n = times.len();
+    // Rightmost sample at or before t: right-continuous at steps.
+    let after = times.partition_point(|&ti| ti <= t);
+    if after == 0 {
+        return values[0];
+    }
+    if after == n {
+        return values[n - 1];
+    }
+    let i = after - 1;
+    let (t0, t1) = (times[i], times[i + 1]);
+    let w = (t - t0) / (t1 - t0);
+    values[i] + w * (values[i + 1] - values[i])
+}
+
 /// A fault table: sample times and, per listed channel, its samples. Unlisted channels are zero.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FaultTable {
@@ -100,20 +120,7 @@ impl FaultTable {
 
     /// Value of channel index `c` (into [`FaultTable::channels`]) at time `t`.
     pub fn value(&self, c: usize, t: f64) -> f64 {
-        let v = &self.values[c];
-        let n = self.times.len();
-        // Rightmost sample at or before t: right-continuous at steps.
-        let after = self.times.partition_point(|&ti| ti <= t);
-        if after == 0 {
-            return v[0];
-        }
-        if after == n {
-            return v[n - 1];
-        }
-        let i = after - 1;
-        let (t0, t1) = (self.times[i], self.times[i + 1]);
-        let w = (t - t0) / (t1 - t0);
-        v[i] + w * (v[i + 1] - v[i])
+        interpolate(&self.times, &self.values[c], t)
     }
 
     /// Parse a table from CSV text; `origin` names the source in error messages.

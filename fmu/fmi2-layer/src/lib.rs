@@ -1,0 +1,32 @@
+//! # fmi2-layer
+//!
+//! A thin FMI 2.0 layer shared by faultpid's FMUs, after the architecture of the Reference FMUs:
+//! the layer owns everything FMI-specific — the 44 exported functions ([`export_fmi2!`]), the
+//! call-sequence state machine ([`mode`]), argument validation and logging ([`ffi`],
+//! [`logger`]), FMU state snapshots and their byte format ([`state`]), exact directional
+//! derivatives by dual numbers, the model description and GUID ([`xml`], [`structure`]), the
+//! shipped start values ([`defaults`]) and documentation ([`docs`], [`describe`]). A model core
+//! only implements [`model::Model`]: its variable table and its equations, from which both model
+//! exchange and co-simulation are served. No global state: everything hangs off the instance.
+
+// The FMI names (fmi2OK, componentEnvironment, ...) are kept exactly as the standard spells them.
+#![allow(non_upper_case_globals, non_snake_case)]
+
+pub mod defaults;
+pub mod describe;
+pub mod docs;
+pub mod export;
+pub mod ffi;
+pub mod instance;
+pub mod logger;
+pub mod mode;
+pub mod model;
+pub mod state;
+pub mod structure;
+pub mod types;
+pub mod units;
+pub mod xml;
+
+pub use model::{
+    Causality, DefaultExperiment, Initial, Model, ModelInfo, Scalar, Unit, Variability, Variable,
+};

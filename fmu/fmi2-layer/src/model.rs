@@ -1,0 +1,217 @@
+//! What a model core provides: its variable table and its equations. Everything FMI-specific
+//! (call sequence, argument checks, logging, state, both interfaces) lives in the layer.
+
+use num_dual::DualNum;
+
+/// A real number or a dual number over `f64`: the model's equations are generic over it so the
+/// layer gets exact directional derivatives by evaluating them once with `num_dual::Dual64`.
+pub trait Scalar: DualNum<Primitive = f64> + Copy {}
+
+impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+
+/// FMI 2.0 causality of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// The independent variable (time).
+    Independent,
+    /// A parameter set before initialization ends.
+    Parameter,
+    /// An input set by the environment.
+    Input,
+    /// An output computed by the model.
+    Output,
+    /// A model-internal variable (states that are not outputs, derivatives).
+    Local,
+}
+
+impl Causality {
+    /// The XML attribute value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Independent => "independent",
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+        }
+    }
+}
+
+/// FMI 2.0 variability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Fixed after initialization.
+    Fixed,
+    /// Changes continuously in time.
+    Continuous,
+}
+
+impl Variability {
+    /// The XML attribute value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// FMI 2.0 `initial` attribute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    /// The start value is used as is (parameters, states given directly).
+    Exact,
+    /// Computed during initialization (outputs, derivatives, states from parameters).
+    Calculated,
+}
+
+impl Initial {
+    /// The XML attribute value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Calculated => "calculated",
+        }
+    }
+}
+
+/// One (Real) model variable. Its value reference is its position in the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    /// Structured name, e.g. `q[1]`, `Fp[1,2]`, `der(qdot[3])`.
+    pub name: String,
+    /// What it means.
+    pub description: String,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// `initial` (None for the independent variable and for inputs).
+    pub initial: Option<Initial>,
+    /// Unit name (must be in the model's unit list), if any.
+    pub unit: Option<String>,
+    /// Default start value (required for parameters, inputs and `exact` variables).
+    pub start: Option<f64>,
+    /// For a derivative: the value reference of its state.
+    pub derivative_of: Option<u32>,
+}
+
+impl Variable {
+    /// Whether importers may give it a start value (parameters, inputs, exact states).
+    pub fn has_start(&self) -> bool {
+        self.start.is_some()
+    }
+}
+
+/// A unit with its SI base-unit exponents (`kg, m, s, A, K, mol, cd, rad`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unit {
+    /// Name, e.g. `N.m`.
+    pub name: &'static str,
+    /// Exponents of kg, m, s, A, K, mol, cd, rad.
+    pub exponents: [i32; 8],
+}
+
+/// Names of the exponents of [`Unit::exponents`], in the XSD's attribute order.
+pub const BASE_UNITS: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
+
+/// The `DefaultExperiment` of a model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultExperiment {
+    /// Start time [s].
+    pub start: f64,
+    /// Stop time [s].
+    pub stop: f64,
+    /// Step size [s] (fmpy's output interval).
+    pub step: f64,
+}
+
+/// Everything static about a model: names, variables, units, documentation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelInfo {
+    /// `modelName`.
+    pub model_name: String,
+    /// `modelIdentifier` (the shared library's name).
+    pub model_identifier: String,
+    /// One-line description.
+    pub description: String,
+    /// The variables, value reference = index. Index 0 must be `time`.
+    pub variables: Vec<Variable>,
+    /// Every unit a variable uses.
+    pub units: Vec<Unit>,
+    /// Default experiment.
+    pub default_experiment: DefaultExperiment,
+    /// Value references of the continuous states, in state order.
+    pub states: Vec<u32>,
+    /// Documentation HTML fragment for the equations section (`documentation/index.html`).
+    pub equations_html: String,
+    /// Documentation HTML fragment on usage.
+    pub usage_html: String,
+}
+
+impl ModelInfo {
+    /// Value reference of a variable by name.
+    pub fn vr(&self, name: &str) -> Option<u32> {
+        self.variables
+            .iter()
+            .position(|v| v.name == name)
+            .map(|i| i as u32)
+    }
+
+    /// Value references of the state derivatives, in state order.
+    pub fn derivatives(&self) -> Vec<u32> {
+        self.states
+            .iter()
+            .map(|s| {
+                self.variables
+                    .iter()
+                    .position(|v| v.derivative_of == Some(*s))
+                    .expect("every state has a derivative variable") as u32
+            })
+            .collect()
+    }
+
+    /// The start values of all variables (NaN where there is none).
+    pub fn start_values(&self) -> Vec<f64> {
+        self.variables
+            .iter()
+            .map(|v| v.start.unwrap_or(f64::NAN))
+            .collect()
+    }
+}
+
+/// A model core: variables and equations. Both FMI interfaces come from this one description.
+///
+/// All values live in one array indexed by value reference; the model reads parameters, inputs
+/// and states from it and writes the calculated variables (outputs, derivatives) into it.
+pub trait Model: Sized + Send + 'static {
+    /// The variable table and metadata (called once per instantiation and by the XML generator).
+    fn info() -> ModelInfo;
+
+    /// Build the model from the parameter values in `values` (indexed by value reference),
+    /// checking them; the error names the offending parameter.
+    fn configure(values: &[f64]) -> Result<Self, String>;
+
+    /// Set the states that initialization computes from parameters (e.g. `q := q0`).
+    fn initialize(&self, values: &mut [f64]);
+
+    /// Compute every calculated variable (outputs, derivatives) from parameters, inputs and
+    /// states. Generic so the layer can evaluate it with dual numbers.
+    fn calculate<D: Scalar>(&self, values: &mut [D]);
+
+    /// Number of `f64` slots of the co-simulation solver memory (part of the FMU state).
+    fn cs_memory_len() -> usize;
+
+    /// Reset the co-simulation solver memory at the end of initialization.
+    fn cs_reset(&self, memory: &mut [f64]);
+
+    /// Advance the continuous states in `values` from `time` by `step` with the inputs held,
+    /// updating the solver memory. Calculated variables are recomputed by the layer afterwards.
+    fn cs_step(
+        &self,
+        memory: &mut [f64],
+        values: &mut [f64],
+        time: f64,
+        step: f64,
+    ) -> Result<(), String>;
+}

@@ -1,0 +1,154 @@
+//! The `ModelStructure` dependencies, detected from the model's own equations.
+//!
+//! Each known is perturbed at a generic probe point (every start value moved by a different
+//! positive amount, so structural zeros such as `Fa = 0` or a zero gain do not hide a
+//! dependency), and an unknown depends on it exactly when its computed value changes. An unknown
+//! that does not use a known is computed by the same floating-point operations from the same
+//! inputs, so its bits cannot change: there are no false positives, and a false negative needs an
+//! exact cancellation at the probe point (a test compares the result with dual-number
+//! derivatives at other points).
+
+use crate::model::{Causality, Initial, Model, ModelInfo, Variability};
+
+/// Dependencies of the three `ModelStructure` lists, as (unknown vr, known vrs), vrs ascending.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Structure {
+    /// `Outputs`.
+    pub outputs: Vec<(u32, Vec<u32>)>,
+    /// `Derivatives`.
+    pub derivatives: Vec<(u32, Vec<u32>)>,
+    /// `InitialUnknowns`.
+    pub initial_unknowns: Vec<(u32, Vec<u32>)>,
+}
+
+/// A generic value near `start` for probe index `i` (deterministic, distinct per variable).
+fn probe_value(start: f64, i: usize) -> f64 {
+    let r = ((i as f64 + 1.0) * 0.618_033_988_749_895).fract();
+    start + (0.05 + 0.1 * r) * (1.0 + start.abs())
+}
+
+fn changed(a: &[f64], b: &[f64], vr: u32) -> bool {
+    a[vr as usize].to_bits() != b[vr as usize].to_bits()
+}
+
+/// The probe point: generic start values for everything that has one, states included.
+pub fn probe_point(info: &ModelInfo) -> Vec<f64> {
+    info.variables
+        .iter()
+        .enumerate()
+        .map(|(i, v)| probe_value(v.start.unwrap_or(0.0), i))
+        .collect()
+}
+
+/// Compute the structure of model `M` with variable table `info`.
+pub fn detect<M: Model>(info: &ModelInfo) -> Structure {
+    let base = probe_point(info);
+    let states = &info.states;
+    let is_input = |vr: u32| info.variables[vr as usize].causality == Causality::Input;
+
+    // Continuous time: knowns are the states and the inputs; parameters fixed at the probe.
+    let model = M::configure(&base).expect("the probe point is a valid parameter set");
+    let eval = |values: &[f64]| {
+        let mut v = values.to_vec();
+        model.calculate(&mut v);
+        v
+    };
+    let ct_knowns: Vec<u32> = (0..info.variables.len() as u32)
+        .filter(|&vr| is_input(vr) || states.contains(&vr))
+        .collect();
+    let ct_base = eval(&base);
+    let perturbed: Vec<(u32, Vec<f64>)> = ct_knowns
+        .iter()
+        .map(|&k| {
+            let mut v = base.clone();
+            v[k as usize] = probe_value(v[k as usize], k as usize + 7919);
+            (k, eval(&v))
+        })
+        .collect();
+    let deps_ct = |unknown: u32| -> Vec<u32> {
+        perturbed
+            .iter()
+            .filter(|(_, v)| changed(&ct_base, v, unknown))
+            .map(|(k, _)| *k)
+            .collect()
+    };
+
+    // Initialization: knowns are inputs, parameters and exact non-parameter variables.
+    let init_eval = |values: &[f64]| {
+        let mut v = values.to_vec();
+        let m = M::configure(&v).expect("the probe point is a valid parameter set");
+        m.initialize(&mut v);
+        m.calculate(&mut v);
+        v
+    };
+    let init_knowns: Vec<u32> = info
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| {
+            v.causality == Causality::Input
+                || v.causality == Causality::Parameter
+                || (v.initial == Some(Initial::Exact) && v.causality != Causality::Independent)
+        })
+        .map(|(i, _)| i as u32)
+        .collect();
+    let init_base = init_eval(&base);
+    let init_perturbed: Vec<(u32, Vec<f64>)> = init_knowns
+        .iter()
+        .map(|&k| {
+            let mut v = base.clone();
+            v[k as usize] = probe_value(v[k as usize], k as usize + 104_729);
+            (k, init_eval(&v))
+        })
+        .collect();
+
+    let outputs = info
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, _)| (i as u32, deps_ct(i as u32)))
+        .collect();
+    let derivative_vrs = info.derivatives();
+    let derivatives = derivative_vrs.iter().map(|&d| (d, deps_ct(d))).collect();
+
+    // fmpy's exact set: outputs that are calculated, plus derivatives and states whose initial
+    // is calculated.
+    let mut initial: Vec<u32> = info
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output && v.initial == Some(Initial::Calculated))
+        .map(|(i, _)| i as u32)
+        .collect();
+    for (s, d) in states.iter().zip(&derivative_vrs) {
+        for vr in [*s, *d] {
+            let v = &info.variables[vr as usize];
+            if v.initial == Some(Initial::Calculated) && !initial.contains(&vr) {
+                initial.push(vr);
+            }
+        }
+    }
+    initial.sort_unstable();
+    let initial_unknowns = initial
+        .into_iter()
+        .map(|u| {
+            let deps = init_perturbed
+                .iter()
+                .filter(|(_, v)| changed(&init_base, v, u))
+                .map(|(k, _)| *k)
+                .collect();
+            (u, deps)
+        })
+        .collect();
+    debug_assert!(
+        info.variables
+            .iter()
+            .all(|v| v.causality != Causality::Parameter || v.variability == Variability::Fixed)
+    );
+    Structure {
+        outputs,
+        derivatives,
+        initial_unknowns,
+    }
+}

@@ -1,0 +1,120 @@
+//! Co-simulation of the plant: the core's AB4 with RK4 start-up at the internal step `h`, inputs
+//! held over each communication step.
+//!
+//! **Step rule.** The integrator's memory (the number of steps since the last (re)start and the
+//! derivative history `f₋₁, f₋₂, f₋₃`) persists across `fmi2DoStep` calls and is part of the FMU
+//! state. A communication step `H`:
+//!
+//! * that is a multiple of `h` (`H = n·h` to within `1e-6·h`) takes `n` steps of `H/n`: steps 0–2
+//!   after a (re)start are classical RK4, every later step is AB4 on the stored history — exactly
+//!   the core's `integrators::ab4` with the `rk4` start-up, and bit for bit the Rust AB4 when
+//!   `H/n == h`;
+//! * that is not takes `⌊H/h⌋` such steps and then one RK4 step for the remainder, which ends
+//!   exactly at the communication point; the history is then unequally spaced, so the integrator
+//!   restarts (three RK4 steps) from there. Every communication step size works, and the method
+//!   stays 4th order; the price of an off-grid point is three RK4 steps.
+//!
+//! The derivatives in the history were evaluated with the inputs of their own step (as in the
+//! core's fixed-step simulation, where φ is sampled per grid point and held).
+
+use crate::Plant;
+use faultpid::faults::FaultVector;
+use faultpid::integrators::{Startup, StepSystem, ab4::adams_weights, rk4};
+use nalgebra::{SMatrix, SVector};
+
+/// Slots of the solver memory: the step count since the last restart, then `f₋₁, f₋₂, f₋₃`.
+pub const MEMORY_LEN: usize = 1 + 3 * 6;
+
+/// Relative tolerance for "the communication step is a multiple of `h`".
+pub const MULTIPLE_TOLERANCE: f64 = 1e-6;
+
+/// The plant state `[q, q']` as a 3×2 matrix.
+pub type PlantState = SMatrix<f64, 3, 2>;
+
+/// The inputs held over a step.
+#[derive(Debug, Clone, Copy)]
+pub struct HeldInput {
+    /// Commanded force `u`.
+    pub u: SVector<f64, 3>,
+    /// Faults `[φp, φv, φa]`.
+    pub phi: FaultVector<f64, 3>,
+}
+
+impl StepSystem<3, 2> for Plant {
+    type Input = HeldInput;
+    #[inline]
+    fn derivative(&self, x: &PlantState, input: &HeldInput) -> PlantState {
+        let q = x.column(0).into_owned();
+        let qdot = x.column(1).into_owned();
+        let qddot = self.acceleration(&q, &qdot, &input.u, &input.phi);
+        PlantState::from_columns(&[qdot, qddot])
+    }
+}
+
+fn history(memory: &[f64], k: usize) -> PlantState {
+    PlantState::from_column_slice(&memory[1 + 6 * k..1 + 6 * (k + 1)])
+}
+
+/// One step of length `tau` (RK4 for the first three after a restart, then AB4).
+fn one_step(
+    plant: &Plant,
+    memory: &mut [f64],
+    x: PlantState,
+    input: &HeldInput,
+    tau: f64,
+) -> PlantState {
+    let count = memory[0] as usize;
+    let f = plant.derivative(&x, input);
+    let next = match adams_weights(count, Startup::Rk4) {
+        None => rk4::step(plant, &x, input, tau, Some(f)),
+        Some(w) => {
+            let tw = w.map(|w| w * tau);
+            let h = [history(memory, 0), history(memory, 1), history(memory, 2)];
+            let known = x + h[0] * tw[1] + h[1] * tw[2] + h[2] * tw[3];
+            known + f * tw[0]
+        }
+    };
+    memory.copy_within(1..1 + 12, 7);
+    memory[1..7].copy_from_slice(f.as_slice());
+    memory[0] = (count + 1).min(3) as f64;
+    next
+}
+
+/// Advance `x` over a communication step `step` with the inputs held, per the step rule above.
+pub fn advance(
+    plant: &Plant,
+    memory: &mut [f64],
+    mut x: PlantState,
+    input: &HeldInput,
+    step: f64,
+) -> Result<PlantState, String> {
+    let h = plant.h;
+    let n = (step / h).round();
+    if n >= 1.0 && (step - n * h).abs() <= MULTIPLE_TOLERANCE * h {
+        if n > 1e9 {
+            return Err(format!(
+                "communication step {step} s is more than 1e9 internal steps of h = {h} s"
+            ));
+        }
+        let tau = step / n;
+        for _ in 0..n as u64 {
+            x = one_step(plant, memory, x, input, tau);
+        }
+    } else {
+        let full = (step / h).floor();
+        if full > 1e9 {
+            return Err(format!(
+                "communication step {step} s is more than 1e9 internal steps of h = {h} s"
+            ));
+        }
+        for _ in 0..full as u64 {
+            x = one_step(plant, memory, x, input, h);
+        }
+        let rest = step - full * h;
+        if rest > 0.0 {
+            x = rk4::step(plant, &x, input, rest, None);
+        }
+        memory.fill(0.0);
+    }
+    Ok(x)
+}

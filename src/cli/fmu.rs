@@ -1,0 +1,208 @@
+//! `faultpid fmu build`: build the FMU crates and package `faultpid_plant.fmu` and
+//! `faultpid_pid.fmu`; `faultpid fmu reference`: the Rust simulations the FMUs are checked against.
+//!
+//! Building drives `cargo build --release --locked -p faultpid-plant -p faultpid-pid` in the
+//! workspace this binary was built from (or `--workspace`), then for each FMU runs its `describe`
+//! binary (which generates `modelDescription.xml`, `resources/defaults.txt` and
+//! `documentation/index.html` from the model's own variable table) and zips those files with the
+//! cdylib, renamed to `binaries/linux64/<modelIdentifier>.so` (no `lib` prefix). Each `.fmu` is
+//! written atomically.
+
+use super::fmu_reference::{self, ReferenceArgs};
+use anyhow::{Context, Result, anyhow, bail};
+use clap::{Args, Subcommand};
+use faultpid::output::write_atomically;
+use std::io::{Cursor, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+/// Arguments of `faultpid fmu`.
+#[derive(Debug, Args)]
+pub struct FmuArgs {
+    #[command(subcommand)]
+    command: FmuCommand,
+}
+
+#[derive(Debug, Subcommand)]
+enum FmuCommand {
+    /// Build and package both FMUs (plant and PID) into DIR.
+    Build(BuildArgs),
+    /// Simulate with the core library what an FMU experiment should produce (CSV).
+    Reference(ReferenceArgs),
+}
+
+/// Arguments of `faultpid fmu build`.
+#[derive(Debug, Args)]
+pub struct BuildArgs {
+    /// Output directory for the .fmu files (created if needed).
+    #[arg(long, value_name = "DIR", default_value = "out/fmu")]
+    out: PathBuf,
+    /// Workspace root holding fmu/ (default: the one this binary was built from).
+    #[arg(long, value_name = "DIR")]
+    workspace: Option<PathBuf>,
+}
+
+/// The FMU packages of the workspace: (cargo package, describe binary, modelIdentifier).
+const FMUS: [(&str, &str, &str); 2] = [
+    (
+        "faultpid-plant",
+        "faultpid_plant-describe",
+        "faultpid_plant",
+    ),
+    ("faultpid-pid", "faultpid_pid-describe", "faultpid_pid"),
+];
+
+/// Run `faultpid fmu …`.
+pub fn run(args: FmuArgs) -> Result<()> {
+    match args.command {
+        FmuCommand::Build(a) => build(a),
+        FmuCommand::Reference(a) => fmu_reference::run(a),
+    }
+}
+
+/// What cargo built for one package.
+#[derive(Debug, Default)]
+struct Artifacts {
+    cdylib: Option<PathBuf>,
+    describe: Option<PathBuf>,
+}
+
+fn cargo_build(workspace: &Path) -> Result<Vec<Artifacts>> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut cmd = Command::new(&cargo);
+    cmd.arg("build")
+        .arg("--release")
+        .arg("--locked")
+        .arg("--message-format=json-render-diagnostics")
+        .arg("--manifest-path")
+        .arg(workspace.join("Cargo.toml"));
+    for (package, _, _) in FMUS {
+        cmd.arg("-p").arg(package);
+    }
+    eprintln!(
+        "faultpid fmu build: cargo build --release -p {}",
+        FMUS.map(|f| f.0).join(" -p ")
+    );
+    let output = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .output()
+        .with_context(|| format!("cannot run {}", cargo.to_string_lossy()))?;
+    if !output.status.success() {
+        bail!("cargo build of the FMU crates failed ({})", output.status);
+    }
+    let mut found: Vec<Artifacts> = FMUS.iter().map(|_| Artifacts::default()).collect();
+    for line in String::from_utf8_lossy(&output.stdout).lines() {
+        let Ok(msg) = serde_json::from_str::<serde_json::Value>(line) else {
+            continue;
+        };
+        if msg["reason"] != "compiler-artifact" {
+            continue;
+        }
+        let name = msg["target"]["name"].as_str().unwrap_or_default();
+        let kinds: Vec<&str> = msg["target"]["kind"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|k| k.as_str()).collect())
+            .unwrap_or_default();
+        for (i, (_, describe, id)) in FMUS.iter().enumerate() {
+            if name == *id && kinds.contains(&"cdylib") {
+                found[i].cdylib = msg["filenames"]
+                    .as_array()
+                    .and_then(|f| {
+                        f.iter()
+                            .filter_map(|p| p.as_str())
+                            .find(|p| p.ends_with(".so"))
+                    })
+                    .map(PathBuf::from);
+            }
+            if name == *describe && kinds.contains(&"bin") {
+                found[i].describe = msg["executable"].as_str().map(PathBuf::from);
+            }
+        }
+    }
+    Ok(found)
+}
+
+/// Zip the files of `dir` (relative paths, forward slashes, sorted, fixed time stamps).
+fn zip_dir(dir: &Path, files: &[String]) -> Result<Vec<u8>> {
+    let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
+    for rel in files {
+        let bytes = std::fs::read(dir.join(rel)).with_context(|| format!("cannot read {rel}"))?;
+        let mode = if rel.ends_with(".so") { 0o755 } else { 0o644 };
+        let options = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .unix_permissions(mode)
+            .last_modified_time(zip::DateTime::default());
+        zip.start_file(rel.as_str(), options)?;
+        zip.write_all(&bytes)?;
+    }
+    Ok(zip.finish()?.into_inner())
+}
+
+fn package(describe: &Path, cdylib: &Path, id: &str, out_dir: &Path) -> Result<(PathBuf, String)> {
+    let staging = tempfile::tempdir()?;
+    let output = Command::new(describe)
+        .arg("--out")
+        .arg(staging.path())
+        .output()
+        .with_context(|| format!("cannot run {}", describe.display()))?;
+    if !output.status.success() {
+        bail!(
+            "{} failed: {}",
+            describe.display(),
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let guid = stdout
+        .split_whitespace()
+        .nth(1)
+        .ok_or_else(|| anyhow!("{} printed no GUID", describe.display()))?
+        .to_string();
+    let binary = format!("binaries/linux64/{id}.so");
+    std::fs::create_dir_all(staging.path().join("binaries/linux64"))?;
+    std::fs::copy(cdylib, staging.path().join(&binary))
+        .with_context(|| format!("cannot copy {}", cdylib.display()))?;
+    let mut files = vec![
+        "modelDescription.xml".to_string(),
+        binary,
+        "documentation/index.html".to_string(),
+        "resources/defaults.txt".to_string(),
+    ];
+    files.sort();
+    let bytes = zip_dir(staging.path(), &files)?;
+    let target = out_dir.join(format!("{id}.fmu"));
+    write_atomically(&target, &bytes)
+        .with_context(|| format!("cannot write {}", target.display()))?;
+    Ok((target, guid))
+}
+
+fn build(args: BuildArgs) -> Result<()> {
+    let workspace = args
+        .workspace
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")));
+    if !workspace.join("fmu").is_dir() {
+        bail!(
+            "{} is not the faultpid workspace (no fmu/ directory); pass --workspace",
+            workspace.display()
+        );
+    }
+    let artifacts = cargo_build(&workspace)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    // Each .fmu is written atomically; the error says which one failed.
+    for ((package_name, _, id), a) in FMUS.iter().zip(&artifacts) {
+        let cdylib = a
+            .cdylib
+            .as_ref()
+            .ok_or_else(|| anyhow!("cargo reported no cdylib for {package_name}"))?;
+        let describe = a
+            .describe
+            .as_ref()
+            .ok_or_else(|| anyhow!("cargo reported no describe binary for {package_name}"))?;
+        let (path, guid) = package(describe, cdylib, id, &args.out)
+            .with_context(|| format!("packaging {id}.fmu"))?;
+        println!("wrote {} (GUID {guid})", path.display());
+    }
+    Ok(())
+}

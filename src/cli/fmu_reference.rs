@@ -1,0 +1,362 @@
+//! `faultpid fmu reference`: what an FMU experiment should produce, computed with the core
+//! library alone (no FMU code), so the FMUs can be checked against it from fmpy.
+//!
+//! Schemes (all read inputs from an fmpy input CSV and sample it as fmpy's masters do —
+//! linear, held outside the table, the value after a step at a repeated time):
+//!
+//! * `plant-ab4` — the plant alone under co-simulation: inputs sampled at each communication
+//!   point `t_k = k·H` and held; the core's AB4 (RK4 start-up) with `H/n` steps, `H = n·h`.
+//! * `plant-exact` — the plant alone, inputs held between communication points, integrated by
+//!   the core's adaptive reference (DOP853, rtol = atol = 1e-12): what model exchange under a
+//!   tight-tolerance solver converges to.
+//! * `cosim` — plant + PID coupled as `scripts/fmu_cosim.py` couples the FMUs: at `t_k` set the
+//!   faults, read the plant's readings, feed them to the PID, read `u` (direct feedthrough),
+//!   feed it to the plant, then step both by `H` with inputs held (plant: AB4; PID: the exact
+//!   integral `ups += H·(q_meas − q_ref)`).
+
+use super::args::load_config;
+use anyhow::{Context, Result, anyhow, bail};
+use clap::{Args, ValueEnum};
+use faultpid::closed_loop::ClosedLoop;
+use faultpid::config::{Config, vector};
+use faultpid::controller::FaultAwarePid;
+use faultpid::faults::table::interpolate;
+use faultpid::faults::{FaultChannels, FaultVector};
+use faultpid::integrators::ab4::Ab4;
+use faultpid::integrators::reference::{ContinuousSystem, Tolerances, integrate_between};
+use faultpid::integrators::{Startup, StepSystem};
+use faultpid::output::{format_f64, write_atomically_with};
+use faultpid::robot::{CylindricalRobot, Manipulator};
+use nalgebra::{SMatrix, SVector};
+use std::path::PathBuf;
+
+/// Arguments of `faultpid fmu reference`.
+#[derive(Debug, Args)]
+pub struct ReferenceArgs {
+    /// Which experiment.
+    #[arg(long, value_enum)]
+    scheme: Scheme,
+    /// Input CSV (fmpy format: time, u[1..3], phi_p[1..3], phi_v[1..3], phi_a[1..3]; missing
+    /// columns are 0; `cosim` takes only phi columns).
+    #[arg(long, value_name = "FILE")]
+    input: Option<PathBuf>,
+    /// Config (TOML) for robot, channels, initial state, gains, set-point (default: the paper's).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Stop time [s].
+    #[arg(long, default_value_t = 2.0)]
+    stop: f64,
+    /// Communication step H [s].
+    #[arg(long, default_value_t = 1e-3)]
+    step: f64,
+    /// Internal AB4 step h [s] of the plant (default: the FMU's default, 1e-3).
+    #[arg(long)]
+    h: Option<f64>,
+    /// Output CSV.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Scheme {
+    PlantAb4,
+    PlantExact,
+    Cosim,
+}
+
+/// Input signals by name, interpolated like fmpy's `Input`.
+struct InputTable {
+    times: Vec<f64>,
+    columns: Vec<(String, Vec<f64>)>,
+}
+
+impl InputTable {
+    fn empty() -> Self {
+        InputTable {
+            times: vec![0.0],
+            columns: Vec::new(),
+        }
+    }
+
+    fn read(path: &std::path::Path, allowed: &[String]) -> Result<Self> {
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_path(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let names: Vec<String> = reader
+            .headers()?
+            .iter()
+            .map(|h| h.trim_matches('"').to_string())
+            .collect();
+        if names.first().map(String::as_str) != Some("time") {
+            bail!("{}: the first column must be `time`", path.display());
+        }
+        for n in &names[1..] {
+            if !allowed.contains(n) {
+                bail!(
+                    "{}: unknown column `{n}` (allowed: {})",
+                    path.display(),
+                    allowed.join(", ")
+                );
+            }
+        }
+        let mut times = Vec::new();
+        let mut columns: Vec<(String, Vec<f64>)> =
+            names[1..].iter().map(|n| (n.clone(), Vec::new())).collect();
+        for (row, record) in reader.records().enumerate() {
+            let record = record?;
+            for (i, field) in record.iter().enumerate() {
+                let v: f64 = field.parse().map_err(|_| {
+                    anyhow!(
+                        "{}, line {}: `{field}` is not a number",
+                        path.display(),
+                        row + 2
+                    )
+                })?;
+                if i == 0 {
+                    times.push(v);
+                } else {
+                    columns[i - 1].1.push(v);
+                }
+            }
+        }
+        if times.is_empty() || times.windows(2).any(|w| w[1] < w[0]) {
+            bail!("{}: needs rows with non-decreasing time", path.display());
+        }
+        Ok(InputTable { times, columns })
+    }
+
+    fn value(&self, name: &str, t: f64) -> f64 {
+        self.columns
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(0.0, |(_, v)| interpolate(&self.times, v, t))
+    }
+
+    fn vec3(&self, prefix: &str, t: f64) -> SVector<f64, 3> {
+        SVector::<f64, 3>::from_fn(|j, _| self.value(&format!("{prefix}[{}]", j + 1), t))
+    }
+
+    fn faults(&self, t: f64) -> FaultVector<f64, 3> {
+        FaultVector::<f64, 3>::from_columns(&[
+            self.vec3("phi_p", t),
+            self.vec3("phi_v", t),
+            self.vec3("phi_a", t),
+        ])
+    }
+}
+
+/// The plant alone: state `[q, q']`, inputs `(u, φ)` held.
+struct PlantSystem {
+    robot: CylindricalRobot,
+    channels: FaultChannels<3>,
+}
+
+type Input = (SVector<f64, 3>, FaultVector<f64, 3>);
+
+impl StepSystem<3, 2> for PlantSystem {
+    type Input = Input;
+    fn derivative(&self, x: &SMatrix<f64, 3, 2>, (u, phi): &Input) -> SMatrix<f64, 3, 2> {
+        let q = x.column(0).into_owned();
+        let qdot = x.column(1).into_owned();
+        let applied = u + self.channels.actuator_fault(phi);
+        SMatrix::<f64, 3, 2>::from_columns(&[
+            qdot,
+            self.robot.forward_dynamics(&q, &qdot, &applied),
+        ])
+    }
+}
+
+struct Held<'a> {
+    plant: &'a PlantSystem,
+    input: Input,
+}
+
+impl ContinuousSystem<3, 2> for Held<'_> {
+    fn derivative(&self, _t: f64, x: &SMatrix<f64, 3, 2>) -> SMatrix<f64, 3, 2> {
+        self.plant.derivative(x, &self.input)
+    }
+}
+
+fn names(prefixes: &[&str]) -> Vec<String> {
+    prefixes
+        .iter()
+        .flat_map(|p| (1..=3).map(move |j| format!("{p}[{j}]")))
+        .collect()
+}
+
+/// Run `faultpid fmu reference`.
+pub fn run(args: ReferenceArgs) -> Result<()> {
+    let config = load_config(args.config.as_deref())?;
+    if !(args.step > 0.0 && args.stop > 0.0) {
+        bail!("--step and --stop must be > 0");
+    }
+    let steps = (args.stop / args.step).round();
+    if (steps * args.step - args.stop).abs() > 1e-9 * args.stop {
+        bail!(
+            "--stop {} is not a multiple of --step {}",
+            args.stop,
+            args.step
+        );
+    }
+    let h = args.h.unwrap_or(config.case().grid.tau());
+    let allowed = match args.scheme {
+        Scheme::Cosim => names(&["phi_p", "phi_v", "phi_a"]),
+        _ => names(&["u", "phi_p", "phi_v", "phi_a"]),
+    };
+    let table = match &args.input {
+        Some(p) => InputTable::read(p, &allowed)?,
+        None => InputTable::empty(),
+    };
+    let rows = match args.scheme {
+        Scheme::PlantAb4 => plant_ab4(&config, &table, args.step, h, steps as usize)?,
+        Scheme::PlantExact => plant_exact(&config, &table, args.step, steps as usize)?,
+        Scheme::Cosim => cosim(&config, &table, args.step, h, steps as usize)?,
+    };
+    let mut header = vec!["time".to_string()];
+    header.extend(names(&["q", "qdot", "q_meas", "qdot_meas"]));
+    if args.scheme == Scheme::Cosim {
+        header.extend(names(&["u", "ups"]));
+    }
+    write_atomically_with(&args.out, |w| {
+        writeln!(w, "{}", header.join(","))?;
+        for row in &rows {
+            let line: Vec<String> = row.iter().map(|v| format_f64(*v)).collect();
+            writeln!(w, "{}", line.join(","))?;
+        }
+        Ok(())
+    })
+    .with_context(|| format!("cannot write {}", args.out.display()))?;
+    println!("wrote {} ({} rows)", args.out.display(), rows.len());
+    Ok(())
+}
+
+fn plant(config: &Config) -> PlantSystem {
+    PlantSystem {
+        robot: config.robot(),
+        channels: config.fault_channels(),
+    }
+}
+
+fn row(
+    t: f64,
+    x: &SMatrix<f64, 3, 2>,
+    channels: &FaultChannels<3>,
+    phi: &FaultVector<f64, 3>,
+) -> Vec<f64> {
+    let q = x.column(0).into_owned();
+    let qdot = x.column(1).into_owned();
+    let mut r = vec![t];
+    r.extend(q.iter());
+    r.extend(qdot.iter());
+    r.extend(channels.measured_position(&q, phi).iter());
+    r.extend(channels.measured_velocity(&qdot, phi).iter());
+    r
+}
+
+fn internal_steps(step: f64, h: f64) -> Result<usize> {
+    let n = (step / h).round();
+    if n < 1.0 || (step - n * h).abs() > 1e-6 * h {
+        bail!(
+            "the reference supports communication steps that are multiples of h only (H = {step}, h = {h})"
+        );
+    }
+    Ok(n as usize)
+}
+
+fn initial(config: &Config) -> SMatrix<f64, 3, 2> {
+    SMatrix::<f64, 3, 2>::from_columns(&[vector(&config.initial.q0), vector(&config.initial.qdot0)])
+}
+
+fn plant_ab4(
+    config: &Config,
+    table: &InputTable,
+    step: f64,
+    h: f64,
+    steps: usize,
+) -> Result<Vec<Vec<f64>>> {
+    let sys = plant(config);
+    let n = internal_steps(step, h)?;
+    let mut ab4 = Ab4::new(step / n as f64);
+    let mut x = initial(config);
+    let phi0 = table.faults(0.0);
+    let mut rows = vec![row(0.0, &x, &sys.channels, &phi0)];
+    for k in 0..steps {
+        let t = k as f64 * step;
+        let input = (table.vec3("u", t), table.faults(t));
+        for _ in 0..n {
+            x = ab4.advance(&sys, &x, &input, Startup::Rk4);
+        }
+        rows.push(row((k + 1) as f64 * step, &x, &sys.channels, &input.1));
+    }
+    Ok(rows)
+}
+
+fn plant_exact(
+    config: &Config,
+    table: &InputTable,
+    step: f64,
+    steps: usize,
+) -> Result<Vec<Vec<f64>>> {
+    let sys = plant(config);
+    let mut x = initial(config);
+    let mut rows = vec![row(0.0, &x, &sys.channels, &table.faults(0.0))];
+    for k in 0..steps {
+        let (t0, t1) = (k as f64 * step, (k + 1) as f64 * step);
+        let held = Held {
+            plant: &sys,
+            input: (table.vec3("u", t0), table.faults(t0)),
+        };
+        x = integrate_between(&held, t0, t1, &x, Tolerances::default())?;
+        rows.push(row(t1, &x, &sys.channels, &table.faults(t1)));
+    }
+    Ok(rows)
+}
+
+fn cosim(
+    config: &Config,
+    table: &InputTable,
+    step: f64,
+    h: f64,
+    steps: usize,
+) -> Result<Vec<Vec<f64>>> {
+    let sys = plant(config);
+    let case = config.case();
+    let ClosedLoop { q_ref, .. } = case.closed_loop;
+    let robot = config.robot();
+    let pid = FaultAwarePid {
+        robot: &robot,
+        gains: case.gains,
+        q_ref,
+    };
+    let n = internal_steps(step, h)?;
+    let mut ab4 = Ab4::new(step / n as f64);
+    let mut x = initial(config);
+    let mut ups = SVector::<f64, 3>::zeros();
+    let mut rows = Vec::with_capacity(steps + 1);
+    for k in 0..=steps {
+        let t = k as f64 * step;
+        let phi = table.faults(t);
+        let q = x.column(0).into_owned();
+        let qdot = x.column(1).into_owned();
+        let q_meas = sys.channels.measured_position(&q, &phi);
+        let qdot_meas = sys.channels.measured_velocity(&qdot, &phi);
+        let u = pid.torque(&case.gains, &q_meas, &qdot_meas, &ups);
+        let mut r = row(t, &x, &sys.channels, &phi);
+        r.extend(u.iter());
+        r.extend(ups.iter());
+        rows.push(r);
+        if k == steps {
+            break;
+        }
+        let input = (u, phi);
+        for _ in 0..n {
+            x = ab4.advance(&sys, &x, &input, Startup::Rk4);
+        }
+        ups += pid.integrator_rate(&q_meas) * step;
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err(anyhow!("the coupled simulation diverged at t = {t}"));
+        }
+    }
+    Ok(rows)
+}
