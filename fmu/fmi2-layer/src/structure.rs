@@ -152,3 +152,64 @@ pub fn detect<M: Model>(info: &ModelInfo) -> Structure {
         initial_unknowns,
     }
 }
+
+/// Check the detected continuous-time dependencies against exact dual-number derivatives at
+/// `points` further generic points (probe point moved by `scale·k`, k = 1..=points): every
+/// nonzero partial derivative must be a declared dependency, and every declared dependency must
+/// have a nonzero derivative at some point. Returns a description of the first mismatch.
+pub fn verify_with_duals<M: Model>(
+    info: &ModelInfo,
+    points: usize,
+    scale: f64,
+) -> Result<(), String> {
+    use num_dual::Dual64;
+    let s = detect::<M>(info);
+    let base = probe_point(info);
+    let lists: Vec<&(u32, Vec<u32>)> = s.outputs.iter().chain(&s.derivatives).collect();
+    let knowns: Vec<u32> = (0..info.variables.len() as u32)
+        .filter(|&vr| {
+            info.variables[vr as usize].causality == Causality::Input || info.states.contains(&vr)
+        })
+        .collect();
+    let mut seen_nonzero = vec![vec![false; knowns.len()]; lists.len()];
+    for k in 1..=points {
+        let mut point = base.clone();
+        for (i, x) in point.iter_mut().enumerate() {
+            let v = &info.variables[i];
+            if v.causality == Causality::Input || info.states.contains(&(i as u32)) {
+                *x += scale * k as f64 * (((i * 7 + k * 13) % 11) as f64 / 11.0 - 0.4);
+            }
+        }
+        let model = M::configure(&point).map_err(|e| format!("probe point invalid: {e}"))?;
+        for (ki, &known) in knowns.iter().enumerate() {
+            let mut d: Vec<Dual64> = point.iter().map(|&x| Dual64::from(x)).collect();
+            d[known as usize].eps = 1.0;
+            model.calculate(&mut d);
+            for (li, (unknown, deps)) in lists.iter().enumerate() {
+                let partial = d[*unknown as usize].eps;
+                let declared = deps.contains(&known);
+                if partial != 0.0 {
+                    seen_nonzero[li][ki] = true;
+                    if !declared {
+                        return Err(format!(
+                            "`{}` has ∂/∂`{}` = {partial} but the dependency is not declared",
+                            info.variables[*unknown as usize].name,
+                            info.variables[known as usize].name
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    for (li, (unknown, deps)) in lists.iter().enumerate() {
+        for (ki, &known) in knowns.iter().enumerate() {
+            if deps.contains(&known) && !seen_nonzero[li][ki] {
+                return Err(format!(
+                    "`{}` declares a dependency on `{}` whose derivative was zero at every point",
+                    info.variables[*unknown as usize].name, info.variables[known as usize].name
+                ));
+            }
+        }
+    }
+    Ok(())
+}

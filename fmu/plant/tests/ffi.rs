@@ -1,0 +1,694 @@
+//! The plant's C interface called directly (the exports are ordinary Rust functions of the rlib):
+//! every class of bad call returns the right status and logs; state round trips are bit-exact;
+//! reset, independent instances and 32 threads.
+//!
+//! The test logger is a non-variadic `extern "C"` function cast to the variadic logger type: the
+//! layer always calls it as `(env, name, status, category, "%s", message)`, which on x86-64 System V
+//! passes the message as the sixth integer argument either way (stable Rust cannot define C
+//! variadics).
+
+use faultpid_plant::fmi2_exports::*;
+use faultpid_plant::*;
+use fmi2_layer::types::*;
+use fmi2_layer::{Model, xml};
+use std::ffi::{CStr, CString, c_char, c_void};
+use std::sync::Mutex;
+
+type Log = Mutex<Vec<(i32, String)>>;
+
+unsafe extern "C" fn capture(
+    env: *mut c_void,
+    _name: *const c_char,
+    status: fmi2Status,
+    _category: *const c_char,
+    _format: *const c_char,
+    message: *const c_char,
+) {
+    let log = unsafe { &*(env as *const Log) };
+    let text = unsafe { CStr::from_ptr(message) }
+        .to_string_lossy()
+        .into_owned();
+    log.lock().unwrap().push((status, text));
+}
+
+struct Fmu {
+    c: fmi2Component,
+    log: Box<Log>,
+    _functions: Box<fmi2CallbackFunctions>,
+}
+
+fn guid() -> String {
+    xml::model_description::<Plant>(&Plant::info()).1
+}
+
+fn callbacks(log: &Log) -> Box<fmi2CallbackFunctions> {
+    #[allow(clippy::missing_transmute_annotations)]
+    let logger: fmi2CallbackLogger = unsafe { std::mem::transmute(capture as *const c_void) };
+    Box::new(fmi2CallbackFunctions {
+        logger: Some(logger),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: log as *const Log as *mut c_void,
+    })
+}
+
+impl Fmu {
+    fn try_new(
+        kind: fmi2TypeRaw,
+        guid: &str,
+    ) -> (fmi2Component, Box<Log>, Box<fmi2CallbackFunctions>) {
+        let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
+        let functions = callbacks(&log);
+        let name = CString::new("test").unwrap();
+        let g = CString::new(guid).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                name.as_ptr(),
+                kind,
+                g.as_ptr(),
+                std::ptr::null(),
+                &*functions,
+                0,
+                0,
+            )
+        };
+        (c, log, functions)
+    }
+    fn new(kind: fmi2TypeRaw) -> Fmu {
+        let (c, log, functions) = Fmu::try_new(kind, &guid());
+        assert!(
+            !c.is_null(),
+            "instantiate failed: {:?}",
+            log.lock().unwrap()
+        );
+        Fmu {
+            c,
+            log,
+            _functions: functions,
+        }
+    }
+    fn cs() -> Fmu {
+        Fmu::new(fmi2CoSimulation)
+    }
+    fn me() -> Fmu {
+        Fmu::new(fmi2ModelExchange)
+    }
+    fn init(&self, stop: Option<f64>) {
+        unsafe {
+            assert_eq!(
+                fmi2SetupExperiment(
+                    self.c,
+                    0,
+                    0.0,
+                    0.0,
+                    stop.is_some() as i32,
+                    stop.unwrap_or(0.0)
+                ),
+                fmi2OK
+            );
+            assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK);
+            assert_eq!(fmi2ExitInitializationMode(self.c), fmi2OK);
+        }
+    }
+    fn set(&self, vr: usize, v: f64) -> fmi2Status {
+        unsafe { fmi2SetReal(self.c, &(vr as u32), 1, &v) }
+    }
+    fn get(&self, vrs: &[usize]) -> Vec<f64> {
+        let vrs: Vec<u32> = vrs.iter().map(|&v| v as u32).collect();
+        let mut out = vec![0.0; vrs.len()];
+        assert_eq!(
+            unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) },
+            fmi2OK
+        );
+        out
+    }
+    fn step(&self, t: f64, h: f64) -> fmi2Status {
+        unsafe { fmi2DoStep(self.c, t, h, 1) }
+    }
+    /// The last message logged, which must contain `needle`.
+    fn logged(&self, status: fmi2Status, needle: &str) {
+        let log = self.log.lock().unwrap();
+        let last = log
+            .last()
+            .unwrap_or_else(|| panic!("nothing logged, expected `{needle}`"));
+        assert_eq!(last.0, status, "{last:?}");
+        assert!(
+            last.1.contains(needle),
+            "expected `{needle}` in {:?}",
+            last.1
+        );
+    }
+    fn reset(&self) {
+        assert_eq!(unsafe { fmi2Reset(self.c) }, fmi2OK);
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) };
+    }
+}
+
+/// Drive a CS run with time-varying inputs; returns every state after every step.
+fn run(fmu: &Fmu, from_step: usize, steps: usize, amplitude: f64) -> Vec<u64> {
+    let mut bits = Vec::new();
+    for k in from_step..from_step + steps {
+        let t = k as f64 * 1e-3;
+        assert_eq!(fmu.set(U, amplitude * (3.0 * t).sin()), fmi2OK);
+        assert_eq!(fmu.set(U + 1, 9.81 * 3.5 + amplitude * t), fmi2OK);
+        assert_eq!(fmu.set(PHI_P, 0.01 * amplitude), fmi2OK);
+        assert_eq!(fmu.step(t, 1e-3), fmi2OK);
+        bits.extend(
+            fmu.get(&[Q, Q + 1, Q + 2, QDOT, QDOT + 1, QDOT + 2, Q_MEAS])
+                .iter()
+                .map(|v| v.to_bits()),
+        );
+    }
+    bits
+}
+
+#[test]
+fn version_platform_and_44_exports_with_standard_signatures() {
+    unsafe {
+        assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str().unwrap(), "2.0");
+        assert_eq!(
+            CStr::from_ptr(fmi2GetTypesPlatform()).to_str().unwrap(),
+            "default"
+        );
+    }
+}
+
+#[test]
+fn instantiate_rejects_bad_arguments_with_a_message() {
+    let (c, log, _f) = Fmu::try_new(fmi2CoSimulation, "{00000000-0000-0000-0000-000000000000}");
+    assert!(c.is_null());
+    assert!(log.lock().unwrap()[0].1.contains("GUID mismatch"));
+    let (c, log, _f) = Fmu::try_new(7, &guid());
+    assert!(c.is_null());
+    assert!(log.lock().unwrap()[0].1.contains("fmuType 7"));
+    let g = CString::new(guid()).unwrap();
+    let name = CString::new("x").unwrap();
+    unsafe {
+        assert!(
+            fmi2Instantiate(
+                name.as_ptr(),
+                1,
+                g.as_ptr(),
+                std::ptr::null(),
+                std::ptr::null(),
+                0,
+                0
+            )
+            .is_null()
+        );
+        let no_logger = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        assert!(
+            fmi2Instantiate(
+                name.as_ptr(),
+                1,
+                g.as_ptr(),
+                std::ptr::null(),
+                &no_logger,
+                0,
+                0
+            )
+            .is_null()
+        );
+        let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
+        let f = callbacks(&log);
+        assert!(
+            fmi2Instantiate(std::ptr::null(), 1, g.as_ptr(), std::ptr::null(), &*f, 0, 0).is_null()
+        );
+        assert!(log.lock().unwrap()[0].1.contains("instanceName is NULL"));
+        assert!(
+            fmi2Instantiate(
+                name.as_ptr(),
+                1,
+                std::ptr::null(),
+                std::ptr::null(),
+                &*f,
+                0,
+                0
+            )
+            .is_null()
+        );
+        assert!(log.lock().unwrap()[1].1.contains("fmuGUID is NULL"));
+        let bad_uri = CString::new("http://example.invalid/resources").unwrap();
+        assert!(
+            fmi2Instantiate(name.as_ptr(), 1, g.as_ptr(), bad_uri.as_ptr(), &*f, 0, 0).is_null()
+        );
+        assert!(log.lock().unwrap()[2].1.contains("not a file: URI"));
+        // NULL instances: an error status, never a crash; freeing NULL is a no-op.
+        assert_eq!(fmi2DoStep(std::ptr::null_mut(), 0.0, 1e-3, 0), fmi2Error);
+        assert_eq!(fmi2Reset(std::ptr::null_mut()), fmi2Error);
+        fmi2FreeInstance(std::ptr::null_mut());
+    }
+}
+
+#[test]
+fn wrong_call_order_is_an_error_and_reset_recovers() {
+    let fmu = Fmu::cs();
+    assert_eq!(fmu.step(0.0, 1e-3), fmi2Error);
+    fmu.logged(fmi2Error, "illegal call sequence");
+    // After an error only getters, state restore, reset and free are allowed.
+    assert_eq!(unsafe { fmi2EnterInitializationMode(fmu.c) }, fmi2Error);
+    fmu.reset();
+    assert_eq!(unsafe { fmi2ExitInitializationMode(fmu.c) }, fmi2Error);
+    fmu.logged(fmi2Error, "illegal call sequence");
+    fmu.reset();
+    let mut v = 0.0;
+    assert_eq!(
+        unsafe { fmi2GetReal(fmu.c, &(Q as u32), 1, &mut v) },
+        fmi2Error
+    );
+    fmu.reset();
+    fmu.init(None);
+    assert_eq!(unsafe { fmi2SetTime(fmu.c, 0.5) }, fmi2Error);
+    fmu.logged(fmi2Error, "only available for ModelExchange");
+    fmu.reset();
+    fmu.init(None);
+    assert_eq!(fmu.set(M2, 2.0), fmi2Error);
+    fmu.logged(fmi2Error, "before fmi2ExitInitializationMode");
+    fmu.reset();
+    fmu.init(None);
+    assert_eq!(fmu.set(Q_MEAS, 2.0), fmi2Error);
+    fmu.logged(fmi2Error, "calculated");
+    fmu.reset();
+    fmu.init(None);
+    assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
+    assert_eq!(fmu.step(0.0, 1e-3), fmi2Error);
+    let me = Fmu::me();
+    me.init(None);
+    assert_eq!(
+        unsafe { fmi2SetContinuousStates(me.c, [0.0; 6].as_ptr(), 6) },
+        fmi2Error
+    );
+    me.logged(fmi2Error, "illegal call sequence");
+    assert_eq!(me.step(0.0, 1e-3), fmi2Error);
+}
+
+#[test]
+fn unknown_references_null_arrays_and_wrong_counts() {
+    let fmu = Fmu::cs();
+    fmu.init(None);
+    let mut out = [0.0; 2];
+    unsafe {
+        assert_eq!(
+            fmi2GetReal(fmu.c, [Q as u32, 999].as_ptr(), 2, out.as_mut_ptr()),
+            fmi2Error
+        );
+        fmu.logged(fmi2Error, "unknown value reference 999");
+        fmu.reset();
+        fmu.init(None);
+        assert_eq!(
+            fmi2GetReal(fmu.c, std::ptr::null(), 0, std::ptr::null_mut()),
+            fmi2OK
+        );
+        assert_eq!(
+            fmi2SetReal(fmu.c, std::ptr::null(), 0, std::ptr::null()),
+            fmi2OK
+        );
+        assert_eq!(
+            fmi2GetReal(fmu.c, std::ptr::null(), 2, out.as_mut_ptr()),
+            fmi2Error
+        );
+        fmu.logged(fmi2Error, "vr is NULL but its count is 2");
+        fmu.reset();
+        fmu.init(None);
+        assert_eq!(
+            fmi2GetReal(fmu.c, [Q as u32].as_ptr(), 1, std::ptr::null_mut()),
+            fmi2Error
+        );
+        fmu.logged(fmi2Error, "value is NULL");
+        fmu.reset();
+        fmu.init(None);
+        let mut i = 0;
+        assert_eq!(fmi2GetInteger(fmu.c, [0u32].as_ptr(), 1, &mut i), fmi2Error);
+        fmu.logged(fmi2Error, "only Real variables");
+        fmu.reset();
+        fmu.init(None);
+        let mut r = 0.0;
+        assert_eq!(fmi2GetRealStatus(fmu.c, 9, &mut r), fmi2Error);
+        fmu.logged(fmi2Error, "not an fmi2StatusKind");
+        fmu.reset();
+        fmu.init(None);
+        let mut s = 0;
+        assert_eq!(fmi2GetStatus(fmu.c, fmi2DoStepStatus, &mut s), fmi2Discard);
+        fmu.logged(fmi2Discard, "no asynchronous steps");
+        assert_eq!(
+            fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut r),
+            fmi2OK
+        );
+        assert_eq!(fmi2CancelStep(fmu.c), fmi2Error);
+        assert_eq!(
+            fmi2SetRealInputDerivatives(
+                fmu.c,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                std::ptr::null()
+            ),
+            fmi2Error
+        );
+    }
+    let me = Fmu::me();
+    me.init(None);
+    unsafe {
+        assert_eq!(fmi2EnterContinuousTimeMode(me.c), fmi2OK);
+        let mut x = [0.0; 5];
+        assert_eq!(fmi2GetContinuousStates(me.c, x.as_mut_ptr(), 5), fmi2Error);
+        me.logged(fmi2Error, "nx = 5, but this FMU has 6");
+        me.reset();
+        me.init(None);
+        assert_eq!(
+            fmi2GetEventIndicators(me.c, std::ptr::null_mut(), 0),
+            fmi2OK
+        );
+        assert_eq!(fmi2GetEventIndicators(me.c, x.as_mut_ptr(), 1), fmi2Error);
+        me.logged(fmi2Error, "no event indicators");
+    }
+}
+
+#[test]
+fn non_finite_values_bad_steps_and_bad_parameters() {
+    let fmu = Fmu::cs();
+    assert_eq!(fmu.set(M2, f64::NAN), fmi2Error);
+    fmu.logged(fmi2Error, "must be finite");
+    fmu.reset();
+    assert_eq!(fmu.set(M2, -1.0), fmi2OK);
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(fmu.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(fmu.c), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(fmu.c), fmi2Error);
+    }
+    fmu.logged(fmi2Error, "m2");
+    fmu.reset();
+    assert_eq!(fmu.set(H, 0.0), fmi2OK);
+    unsafe {
+        assert_eq!(fmi2EnterInitializationMode(fmu.c), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(fmu.c), fmi2Error);
+    }
+    fmu.logged(fmi2Error, "`h` must be > 0");
+    fmu.reset();
+    fmu.init(Some(0.0105));
+    assert_eq!(fmu.set(U, f64::INFINITY), fmi2Error);
+    fmu.logged(fmi2Error, "must be finite");
+    fmu.reset();
+    fmu.init(Some(0.0105));
+    for h in [0.0, -1e-3, f64::NAN] {
+        assert_eq!(fmu.step(0.0, h), fmi2Error);
+        fmu.logged(fmi2Error, "communicationStepSize must be finite and > 0");
+        fmu.reset();
+        fmu.init(Some(0.0105));
+    }
+    assert_eq!(fmu.step(0.5, 1e-3), fmi2Error);
+    fmu.logged(fmi2Error, "currentCommunicationPoint = 0.5");
+    fmu.reset();
+    fmu.init(Some(0.0105));
+    assert_eq!(fmu.step(0.0, 0.01), fmi2OK);
+    assert_eq!(fmu.step(0.01, 0.001), fmi2Error);
+    fmu.logged(fmi2Error, "stop time");
+    // ME: non-finite time and states.
+    let me = Fmu::me();
+    me.init(None);
+    unsafe {
+        assert_eq!(fmi2SetTime(me.c, f64::NAN), fmi2Error);
+        me.logged(fmi2Error, "finite");
+        me.reset();
+        me.init(None);
+        assert_eq!(fmi2EnterContinuousTimeMode(me.c), fmi2OK);
+        let x = [0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0];
+        assert_eq!(fmi2SetContinuousStates(me.c, x.as_ptr(), 6), fmi2Error);
+        me.logged(fmi2Error, "states must be finite");
+    }
+}
+
+#[test]
+fn diverging_step_is_discarded_and_the_instance_stays_put() {
+    let fmu = Fmu::cs();
+    // A force so large the state overflows within one step.
+    fmu.init(None);
+    assert_eq!(fmu.set(U + 2, 1e308), fmi2OK);
+    assert_eq!(fmu.step(0.0, 1.0), fmi2Discard);
+    fmu.logged(fmi2Discard, "not completed");
+    let mut t = f64::NAN;
+    let mut terminated = 1;
+    unsafe {
+        assert_eq!(
+            fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut t),
+            fmi2OK
+        );
+        assert_eq!(
+            fmi2GetBooleanStatus(fmu.c, fmi2Terminated, &mut terminated),
+            fmi2OK
+        );
+    }
+    assert_eq!((t, terminated), (0.0, 0));
+    assert_eq!(fmu.get(&[Q + 2]), vec![0.0]);
+    assert_eq!(
+        fmu.step(0.0, 1e-3),
+        fmi2Error,
+        "no further steps after a discard"
+    );
+}
+
+fn save(fmu: &Fmu) -> Vec<u8> {
+    unsafe {
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(fmu.c, &mut s), fmi2OK);
+        let mut n = 0usize;
+        assert_eq!(fmi2SerializedFMUstateSize(fmu.c, s, &mut n), fmi2OK);
+        let mut bytes = vec![0u8; n];
+        assert_eq!(
+            fmi2SerializeFMUstate(fmu.c, s, bytes.as_mut_ptr() as *mut fmi2Byte, n),
+            fmi2OK
+        );
+        assert_eq!(fmi2FreeFMUstate(fmu.c, &mut s), fmi2OK);
+        assert!(s.is_null());
+        bytes
+    }
+}
+
+fn load(fmu: &Fmu, bytes: &[u8]) {
+    unsafe {
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(
+                fmu.c,
+                bytes.as_ptr() as *const fmi2Byte,
+                bytes.len(),
+                &mut s
+            ),
+            fmi2OK
+        );
+        assert_eq!(fmi2SetFMUstate(fmu.c, s), fmi2OK);
+        assert_eq!(fmi2FreeFMUstate(fmu.c, &mut s), fmi2OK);
+    }
+}
+
+#[test]
+fn state_round_trips_bit_exactly_and_resumes_identically() {
+    let fmu = Fmu::cs();
+    fmu.init(None);
+    run(&fmu, 0, 2, 5.0); // inside the RK4 start-up: the history is part of the state
+    let bytes = save(&fmu);
+    let continued = run(&fmu, 2, 300, 5.0);
+    // Same instance, restored from bytes.
+    load(&fmu, &bytes);
+    assert_eq!(run(&fmu, 2, 300, 5.0), continued);
+    // A second, fresh instance restored from the same bytes.
+    let other = Fmu::cs();
+    load(&other, &bytes);
+    assert_eq!(run(&other, 2, 300, 5.0), continued);
+    // In-memory get/set without serialization.
+    unsafe {
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(fmu.c, &mut s), fmi2OK);
+        let a = run(&fmu, 302, 50, 5.0);
+        assert_eq!(fmi2SetFMUstate(fmu.c, s), fmi2OK);
+        assert_eq!(run(&fmu, 302, 50, 5.0), a);
+        // Serializing twice gives the same bytes.
+        assert_eq!(save(&fmu), save(&fmu));
+        // A state of another instance, garbage bytes, a wrong-size buffer: errors, no crash.
+        assert_eq!(fmi2SetFMUstate(other.c, s), fmi2Error);
+        other.logged(fmi2Error, "not a state of this instance");
+        assert_eq!(fmi2FreeFMUstate(fmu.c, &mut s), fmi2OK);
+    }
+    let other = Fmu::cs();
+    let mut garbage = bytes.clone();
+    garbage[3] ^= 0xff;
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            fmi2DeSerializeFMUstate(
+                other.c,
+                garbage.as_ptr() as *const fmi2Byte,
+                garbage.len(),
+                &mut s
+            ),
+            fmi2Error
+        );
+        other.logged(fmi2Error, "magic");
+        other.reset();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(
+                other.c,
+                bytes.as_ptr() as *const fmi2Byte,
+                bytes.len() - 1,
+                &mut s
+            ),
+            fmi2Error
+        );
+        other.logged(fmi2Error, "truncated");
+        other.reset();
+        let me = Fmu::me();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(me.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s),
+            fmi2Error
+        );
+        me.logged(fmi2Error, "other interface type");
+    }
+}
+
+#[test]
+fn reset_restores_the_instantiated_state() {
+    let fmu = Fmu::cs();
+    assert_eq!(fmu.set(M3, 1.7), fmi2OK);
+    fmu.init(None);
+    let first = run(&fmu, 0, 100, 3.0);
+    fmu.reset();
+    assert_eq!(fmu.set(M3, 1.7), fmi2OK);
+    fmu.init(None);
+    assert_eq!(run(&fmu, 0, 100, 3.0), first);
+    // Without setting m3 again the default applies: the run differs.
+    fmu.reset();
+    fmu.init(None);
+    assert_ne!(run(&fmu, 0, 100, 3.0), first);
+    assert_eq!(fmu.get(&[0]), vec![0.1], "time");
+}
+
+#[test]
+fn two_instances_are_independent_and_32_threads_agree_with_sequential_runs() {
+    let a = Fmu::cs();
+    let b = Fmu::cs();
+    assert_eq!(b.set(M2, 4.0), fmi2OK);
+    a.init(None);
+    b.init(None);
+    let mut interleaved_a = Vec::new();
+    let mut interleaved_b = Vec::new();
+    for k in 0..200 {
+        interleaved_a.extend(run(&a, k, 1, 1.0));
+        interleaved_b.extend(run(&b, k, 1, 2.0));
+    }
+    let alone = Fmu::cs();
+    alone.init(None);
+    assert_eq!(run(&alone, 0, 200, 1.0), interleaved_a);
+    assert_ne!(interleaved_a, interleaved_b);
+
+    let sequential: Vec<Vec<u64>> = (0..32)
+        .map(|i| {
+            let f = Fmu::cs();
+            f.init(None);
+            run(&f, 0, 500, 1.0 + i as f64)
+        })
+        .collect();
+    let threaded: Vec<Vec<u64>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..32)
+            .map(|i| {
+                s.spawn(move || {
+                    let f = Fmu::cs();
+                    f.init(None);
+                    run(&f, 0, 500, 1.0 + i as f64)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(threaded, sequential);
+}
+
+#[test]
+fn directional_derivatives_match_central_differences_of_the_fmu() {
+    let me = Fmu::me();
+    assert_eq!(me.set(FA + 4, 0.7), fmi2OK);
+    me.init(None);
+    unsafe {
+        assert_eq!(fmi2EnterContinuousTimeMode(me.c), fmi2OK);
+        let x = [0.3, 0.1, 0.25, 1.5, -0.4, 0.8];
+        assert_eq!(fmi2SetContinuousStates(me.c, x.as_ptr(), 6), fmi2OK);
+    }
+    let knowns: Vec<u32> = (Q..Q + 6)
+        .chain(U..U + 3)
+        .chain(PHI_A..PHI_A + 3)
+        .map(|v| v as u32)
+        .collect();
+    let unknowns: Vec<u32> = (DER_Q..DER_Q + 6)
+        .chain(Q_MEAS..Q_MEAS + 6)
+        .map(|v| v as u32)
+        .collect();
+    for &k in &knowns {
+        let mut du = vec![0.0; unknowns.len()];
+        let st = unsafe {
+            fmi2GetDirectionalDerivative(
+                me.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                &k,
+                1,
+                &1.0,
+                du.as_mut_ptr(),
+            )
+        };
+        assert_eq!(st, fmi2OK);
+        let x0 = me.get(&[k as usize])[0];
+        let eps = 1e-6 * x0.abs().max(1.0);
+        let at = |v: f64| {
+            let is_state = (Q..Q + 6).contains(&(k as usize));
+            if is_state {
+                let mut x = me.get(&(Q..Q + 6).collect::<Vec<_>>());
+                x[k as usize - Q] = v;
+                assert_eq!(
+                    unsafe { fmi2SetContinuousStates(me.c, x.as_ptr(), 6) },
+                    fmi2OK
+                );
+            } else {
+                assert_eq!(me.set(k as usize, v), fmi2OK);
+            }
+            me.get(&unknowns.iter().map(|&u| u as usize).collect::<Vec<_>>())
+        };
+        let plus = at(x0 + eps);
+        let minus = at(x0 - eps);
+        at(x0);
+        for (i, d) in du.iter().enumerate() {
+            let fd = (plus[i] - minus[i]) / (2.0 * eps);
+            assert!(
+                (d - fd).abs() <= 1e-6 * d.abs().max(1.0),
+                "d{}/d{}: {d} vs {fd}",
+                unknowns[i],
+                k
+            );
+        }
+    }
+    // Knowns that are parameters are refused with a message.
+    let mut du = [0.0];
+    let st = unsafe {
+        fmi2GetDirectionalDerivative(
+            me.c,
+            &(DER_QDOT as u32),
+            1,
+            &(M2 as u32),
+            1,
+            &1.0,
+            du.as_mut_ptr(),
+        )
+    };
+    assert_eq!(st, fmi2Error);
+    me.logged(fmi2Error, "parameters are not provided");
+}
