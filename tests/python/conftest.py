@@ -34,3 +34,50 @@ def simulate(faultpid_bin, tmp_path):
         return out, json.loads((out / "summary.json").read_text())
 
     return run
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(faultpid_bin, tmp_path_factory):
+    """Directory with faultpid_plant.fmu and faultpid_pid.fmu.
+
+    scripts/test.sh builds them once (`faultpid fmu build`) and sets FAULTPID_FMU_DIR; otherwise
+    the fixture builds them here (once per session)."""
+    given = os.environ.get("FAULTPID_FMU_DIR")
+    if given:
+        path = pathlib.Path(given)
+        if not all((path / f"{m}.fmu").is_file() for m in ("faultpid_plant", "faultpid_pid")):
+            pytest.fail(f"FAULTPID_FMU_DIR={given} does not hold both FMUs")
+        return path
+    out = tmp_path_factory.mktemp("fmus")
+    subprocess.run([str(faultpid_bin), "fmu", "build", "--out", str(out)], check=True)
+    return out
+
+
+@pytest.fixture(scope="session")
+def plant_fmu(fmu_dir):
+    return fmu_dir / "faultpid_plant.fmu"
+
+
+@pytest.fixture(scope="session")
+def pid_fmu(fmu_dir):
+    return fmu_dir / "faultpid_pid.fmu"
+
+
+@pytest.fixture
+def reference(faultpid_bin, tmp_path):
+    """Run `faultpid fmu reference --scheme S ARGS`; return the CSV as a numpy structured array."""
+    from fmpy.util import read_csv
+
+    counter = iter(range(1000))
+
+    def run(scheme, *args):
+        out = tmp_path / f"reference-{scheme}-{next(counter)}.csv"
+        subprocess.run(
+            [str(faultpid_bin), "fmu", "reference", "--scheme", scheme, *map(str, args), "--out", str(out)],
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+        return read_csv(out)
+
+    return run

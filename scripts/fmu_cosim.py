@@ -1,0 +1,146 @@
+#!/usr/bin/env python3
+"""A small fmpy co-simulation master: the robot plant FMU and the fault-aware PID FMU in a loop,
+optionally with fault signals from an fmpy input CSV (columns time, phi_p[1], ..., phi_a[3]).
+
+Coupling scheme, at every communication point t_k = k*H (k = 0..K):
+  1. apply the fault signals phi(t_k) to the plant (fmpy's Input, value after a step);
+  2. read the plant's sensor readings q_meas, qdot_meas and set them as the PID's inputs;
+  3. read the PID's u (direct feedthrough: it already reflects those inputs) and set it as the
+     plant's input; record the row;
+  4. fmi2DoStep both FMUs from t_k by H (inputs held over the step).
+`faultpid fmu reference --scheme cosim` computes the same scheme with the core library.
+
+Usage (command line):
+  scripts/fmu_cosim.py --plant faultpid_plant.fmu --pid faultpid_pid.fmu \
+      [--faults phi.csv] [--step 1e-3] [--stop 2] [--set NAME=VALUE ...] [--out result.csv]
+`--set plant.m3=1.2` or `--set pid.KP[1]=150` sets a start value (before initialization).
+From Python: `cosimulate(plant, pid, step=..., stop=..., faults=..., plant_start=..., pid_start=...)`.
+"""
+
+import argparse
+import shutil
+import sys
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.simulation import Input
+from fmpy.util import read_csv
+
+JOINTS = (1, 2, 3)
+
+
+def names(prefix):
+    return [f"{prefix}[{j}]" for j in JOINTS]
+
+
+class Component:
+    """One co-simulation FMU: model description, instance and value references by name."""
+
+    def __init__(self, filename, instance_name, logger=None):
+        self.md = read_model_description(filename)
+        self.dir = extract(filename)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+        self.fmu.instantiate()
+
+    def refs(self, variable_names):
+        missing = [n for n in variable_names if n not in self.vr]
+        if missing:
+            raise KeyError(f"{self.md.modelName}: unknown variables {missing}")
+        return [self.vr[n] for n in variable_names]
+
+    def get(self, variable_names):
+        return self.fmu.getReal(self.refs(variable_names))
+
+    def set(self, variable_names, values):
+        self.fmu.setReal(self.refs(variable_names), list(values))
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+COLUMNS = ["time"] + names("q") + names("qdot") + names("q_meas") + names("qdot_meas") + names("u") + names("ups")
+
+
+def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start=None, pid_start=None):
+    """Run the coupled simulation; returns a numpy structured array with COLUMNS."""
+    steps = int(round(stop / step))
+    if steps < 1 or abs(steps * step - stop) > 1e-9 * stop:
+        raise ValueError(f"stop time {stop} is not a multiple of the step {step}")
+    plant = Component(plant_fmu, "plant")
+    pid = Component(pid_fmu, "pid")
+    try:
+        for c, start in ((plant, plant_start or {}), (pid, pid_start or {})):
+            c.fmu.setupExperiment(startTime=0.0, stopTime=stop)
+            if start:
+                c.set(list(start), list(start.values()))
+            c.fmu.enterInitializationMode()
+            c.fmu.exitInitializationMode()
+        signals = read_csv(faults) if faults else None
+        fault_input = Input(plant.fmu, plant.md, signals)
+        rows = []
+        for k in range(steps + 1):
+            t = k * step
+            fault_input.apply(t, continuous=True, discrete=True, after_event=True)
+            readings = plant.get(names("q_meas") + names("qdot_meas"))
+            pid.set(names("q_meas") + names("qdot_meas"), readings)
+            u = pid.get(names("u"))
+            plant.set(names("u"), u)
+            rows.append([t] + plant.get(names("q") + names("qdot")) + readings + u + pid.get(names("ups")))
+            if k == steps:
+                break
+            h = (k + 1) * step - t
+            plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            pid.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+    finally:
+        plant.close()
+        pid.close()
+    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in COLUMNS])
+
+
+def parse_start(items):
+    plant, pid = {}, {}
+    for item in items:
+        target, _, assignment = item.partition(".")
+        name, eq, value = assignment.partition("=")
+        if target not in ("plant", "pid") or not eq:
+            raise SystemExit(f"--set {item}: expected plant.NAME=VALUE or pid.NAME=VALUE")
+        (plant if target == "plant" else pid)[name] = float(value)
+    return plant, pid
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--plant", required=True)
+    parser.add_argument("--pid", required=True)
+    parser.add_argument("--faults", help="fmpy input CSV with phi_* columns")
+    parser.add_argument("--step", type=float, default=1e-3)
+    parser.add_argument("--stop", type=float, default=2.0)
+    parser.add_argument("--set", action="append", default=[], metavar="FMU.NAME=VALUE")
+    parser.add_argument("--out", help="result CSV (default: print the final row)")
+    args = parser.parse_args(argv)
+    plant_start, pid_start = parse_start(args.set)
+    result = cosimulate(args.plant, args.pid, args.step, args.stop, args.faults, plant_start, pid_start)
+    if args.out:
+        header = ",".join(f'"{c}"' for c in COLUMNS)
+        np.savetxt(args.out, np.array(result.tolist()), delimiter=",", header=header, comments="", fmt="%.17g")
+        print(f"wrote {args.out} ({len(result)} rows)")
+    last = result[-1]
+    print("t = %g: q = [%s], u = [%s]" % (
+        last["time"],
+        ", ".join(f"{last[n]:.6f}" for n in names("q")),
+        ", ".join(f"{last[n]:.4f}" for n in names("u")),
+    ))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

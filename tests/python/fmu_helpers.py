@@ -1,0 +1,80 @@
+"""Helpers shared by the FMU tests: instances through fmpy's low-level API with a capturing logger."""
+
+import shutil
+from ctypes import byref
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import (
+    FMU2Model,
+    FMU2Slave,
+    defaultCallbacks,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.logging import addLoggerProxy
+
+JOINTS = (1, 2, 3)
+
+
+def names(prefix):
+    return [f"{prefix}[{j}]" for j in JOINTS]
+
+
+def max_abs_diff(a, b, columns):
+    return max(float(np.max(np.abs(a[c] - b[c]))) for c in columns)
+
+
+class Instance:
+    """An FMU instance (CS or ME) whose log messages are captured in `self.messages`."""
+
+    def __init__(self, filename, kind="CoSimulation", name="test"):
+        self.md = read_model_description(filename)
+        self.dir = extract(filename)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        cls = FMU2Slave if kind == "CoSimulation" else FMU2Model
+        interface = self.md.coSimulation if kind == "CoSimulation" else self.md.modelExchange
+        self.fmu = cls(guid=self.md.guid, unzipDirectory=self.dir,
+                       modelIdentifier=interface.modelIdentifier, instanceName=name)
+        self.messages = []
+
+        def log(component, instance, status, category, message):
+            self.messages.append((status, category.decode(), message.decode()))
+
+        self._log = fmi2CallbackLoggerTYPE(log)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._log
+        self.callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self.callbacks.freeMemory = defaultCallbacks.freeMemory
+        addLoggerProxy(byref(self.callbacks))
+
+    def instantiate(self):
+        self.fmu.instantiate(callbacks=self.callbacks)
+        return self
+
+    def init(self, start=None, stop=None):
+        self.fmu.setupExperiment(startTime=0.0, stopTime=stop)
+        if start:
+            self.set(start)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+        return self
+
+    def refs(self, variable_names):
+        return [self.vr[n] for n in variable_names]
+
+    def get(self, variable_names):
+        return self.fmu.getReal(self.refs(variable_names))
+
+    def set(self, values):
+        self.fmu.setReal(self.refs(list(values)), list(values.values()))
+
+    def last_message(self):
+        assert self.messages, "nothing was logged"
+        return self.messages[-1]
+
+    def close(self):
+        try:
+            self.fmu.freeInstance()
+        finally:
+            shutil.rmtree(self.dir, ignore_errors=True)

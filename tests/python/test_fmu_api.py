@@ -1,0 +1,241 @@
+"""The FMUs through fmpy's low-level API: directional derivatives against central differences of
+the FMU itself, start values, FMU state (get/set, serialize), reset, simultaneous instances, and
+every class of bad call (status and log message)."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from ctypes import POINTER, byref, c_double, c_size_t, c_uint
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import fmi2Error, fmi2FMUstate, fmi2OK
+
+from fmu_helpers import Instance, names
+
+FMPY = [sys.executable, "-m", "fmpy"]
+
+
+@pytest.fixture
+def open_instances():
+    created = []
+
+    def make(path, kind="CoSimulation", instantiate=True):
+        inst = Instance(path, kind)
+        if instantiate:
+            inst.instantiate()
+        created.append(inst)
+        return inst
+
+    yield make
+    for inst in created:
+        inst.close()
+
+
+def status_of(call, *args):
+    try:
+        call(*args)
+    except FMICallException as e:
+        return e.status
+    return fmi2OK
+
+
+# ---- directional derivatives --------------------------------------------------------------
+
+def check_directional(inst, unknowns, knowns, get_unknowns, perturb):
+    worst = 0.0
+    for k in knowns:
+        exact = inst.fmu.getDirectionalDerivative(inst.refs(unknowns), inst.refs([k]), [1.0])
+        x0 = inst.get([k])[0]
+        eps = 1e-6 * max(abs(x0), 1.0)
+        perturb(k, x0 + eps)
+        plus = np.array(get_unknowns())
+        perturb(k, x0 - eps)
+        minus = np.array(get_unknowns())
+        perturb(k, x0)
+        fd = (plus - minus) / (2 * eps)
+        rel = np.abs(np.array(exact) - fd) / np.maximum(np.abs(fd), 1.0)
+        worst = max(worst, float(rel.max()))
+        assert np.all(rel <= 1e-6), (k, exact, fd)
+    return worst
+
+
+def test_plant_model_exchange_directional_derivatives(plant_fmu, open_instances):
+    inst = open_instances(plant_fmu, "ModelExchange").init(start={"Fa[1,1]": 0.8, "Fp[2,1]": 0.3, "Fv[3,3]": 1.2})
+    inst.fmu.enterContinuousTimeMode()
+    x = np.array([0.4, 0.15, 0.22, 1.1, -0.3, 0.6])
+    inst.fmu.setContinuousStates(x.ctypes.data_as(POINTER(c_double)), 6)
+    inst.set({"u[1]": 3.0, "u[3]": -1.0, "phi_a[1]": 0.2, "phi_p[1]": 0.01})
+    derivatives = [v.name for v in inst.md.modelVariables if v.name.startswith("der(")]
+    unknowns = derivatives + names("q_meas") + names("qdot_meas")
+    states = names("q") + names("qdot")
+
+    def perturb(name, value):
+        if name in states:
+            xs = np.array(inst.get(states))
+            xs[states.index(name)] = value
+            inst.fmu.setContinuousStates(xs.ctypes.data_as(POINTER(c_double)), 6)
+        else:
+            inst.set({name: value})
+
+    knowns = states + names("u") + names("phi_p") + names("phi_v") + names("phi_a")
+    worst = check_directional(inst, unknowns, knowns, lambda: inst.get(unknowns), perturb)
+    print(f"plant ME: directional derivatives vs central differences, worst relative deviation {worst:.2e}")
+
+
+@pytest.mark.parametrize("which", ["plant", "pid"])
+def test_cosimulation_output_derivatives_wrt_inputs(which, plant_fmu, pid_fmu, open_instances):
+    path = plant_fmu if which == "plant" else pid_fmu
+    inst = open_instances(path).init()
+    if which == "plant":
+        inst.fmu.doStep(0.0, 0.01)
+        inputs = names("u") + names("phi_p") + names("phi_v")
+        outputs = names("q_meas") + names("qdot_meas")
+    else:
+        inst.set({"q_meas[1]": 0.3, "qdot_meas[2]": -0.2})
+        inst.fmu.doStep(0.0, 0.01)
+        inputs = names("q_meas") + names("qdot_meas")
+        outputs = names("u")
+    worst = check_directional(inst, outputs, inputs, lambda: inst.get(outputs), lambda n, v: inst.set({n: v}))
+    print(f"{which} CS: output derivatives vs central differences, worst relative deviation {worst:.2e}")
+
+
+# ---- start values -------------------------------------------------------------------------
+
+def test_start_values_before_and_during_initialization_are_honoured(pid_fmu, plant_fmu, open_instances):
+    pid = open_instances(pid_fmu)
+    pid.fmu.setupExperiment(startTime=0.0)
+    pid.set({"KP[1]": 200.0, "KD[1]": 10.0, "ups[1]": 0.1})       # in Instantiated
+    pid.fmu.enterInitializationMode()
+    pid.set({"KD[1]": 20.0, "q_meas[1]": 1.0, "qdot_meas[1]": 0.5})  # in InitializationMode: overrides
+    pid.fmu.exitInitializationMode()
+    u1 = pid.get(["u[1]"])[0]
+    assert u1 == pytest.approx(-200.0 * (1.0 - np.pi / 2) - 20.0 * 0.5 - 50.0 * 0.1, rel=1e-15)
+    plant = open_instances(plant_fmu, "ModelExchange").init(start={"q0[2]": 0.3, "qdot0[1]": -0.5})
+    assert plant.get(["q[2]", "qdot[1]"]) == [0.3, -0.5]
+    # Through simulate_fmu (fmpy applies them in both modes): the free fall starts at q0[2].
+    result = simulate_fmu(str(plant_fmu), stop_time=1.0, start_values={"q0[2]": 0.3, "m3": 2.0},
+                          output=["q[2]"])
+    assert result["q[2]"][-1] == pytest.approx(0.3 - 9.81 / 2, rel=1e-9)
+
+
+def test_unknown_start_value_names_are_an_error_with_validate(plant_fmu, tmp_path):
+    bad = subprocess.run(FMPY + ["simulate", str(plant_fmu), "--validate", "--start-values", "no_such_var", "1",
+                                 "--output-file", str(tmp_path / "r.csv")], capture_output=True, text=True)
+    assert bad.returncode != 0
+    assert "no_such_var" in bad.stdout + bad.stderr
+    with pytest.raises(Exception, match="no_such_var"):
+        simulate_fmu(str(plant_fmu), validate=True, start_values={"no_such_var": 1.0})
+    good = subprocess.run(FMPY + ["simulate", str(plant_fmu), "--validate", "--start-values", "m2", "3",
+                                  "--output-file", str(tmp_path / "r.csv")], capture_output=True, text=True)
+    assert good.returncode == 0, good.stdout + good.stderr
+
+
+# ---- FMU state, reset, several instances --------------------------------------------------
+
+def steps(inst, start, count, amplitude=1.0):
+    rows = []
+    for k in range(start, start + count):
+        t = k * 1e-3
+        inst.set({"u[1]": amplitude * np.sin(5 * t), "u[2]": 34.335 + amplitude, "phi_v[1]": 0.01 * k})
+        inst.fmu.doStep(t, 1e-3)
+        rows.append(inst.get(names("q") + names("qdot") + names("qdot_meas")))
+    return np.array(rows)
+
+
+def test_state_get_set_and_serialization_round_trip_bit_exactly(plant_fmu, open_instances):
+    inst = open_instances(plant_fmu).init()
+    steps(inst, 0, 2)  # inside the RK4 start-up: the AB4 history must be saved too
+    state = inst.fmu.getFMUState()
+    blob = inst.fmu.serializeFMUState(state)
+    assert blob[:8] == b"FPIDFMUS"
+    ahead = steps(inst, 2, 400)
+    inst.fmu.setFMUState(state)
+    again = steps(inst, 2, 400)
+    assert np.array_equal(ahead.view(np.uint64), again.view(np.uint64))
+    restored = inst.fmu.deSerializeFMUstate(blob)
+    inst.fmu.setFMUState(restored)
+    assert np.array_equal(steps(inst, 2, 400).view(np.uint64), ahead.view(np.uint64))
+    assert inst.fmu.serializeFMUState(restored) == blob
+    inst.fmu.freeFMUState(state)
+    inst.fmu.freeFMUState(restored)
+    # Another instance resumes from the bytes identically.
+    other = open_instances(plant_fmu)
+    other.fmu.setFMUState(other.fmu.deSerializeFMUstate(blob))
+    assert np.array_equal(steps(other, 2, 400).view(np.uint64), ahead.view(np.uint64))
+
+
+def test_reset_and_two_instances_at_once(plant_fmu, open_instances):
+    a = open_instances(plant_fmu).init()
+    first = steps(a, 0, 300)
+    a.fmu.reset()
+    a.init()
+    assert np.array_equal(steps(a, 0, 300), first)
+    b = open_instances(plant_fmu).init(start={"m3": 2.0})
+    c = open_instances(plant_fmu).init()
+    interleaved_b, interleaved_c = [], []
+    for k in range(300):
+        interleaved_b.append(steps(b, k, 1, 2.0)[0])
+        interleaved_c.append(steps(c, k, 1, 1.0)[0])
+    assert np.array_equal(np.array(interleaved_c), first)
+    assert not np.array_equal(np.array(interleaved_b), first)
+
+
+# ---- bad calls ----------------------------------------------------------------------------
+
+def expect_error(inst, status, needle, call, *args):
+    got = status_of(call, *args)
+    assert got == status, (got, inst.messages[-3:])
+    assert needle in inst.last_message()[2], inst.last_message()
+    assert inst.last_message()[0] == status
+
+
+def test_bad_calls_return_error_and_log(plant_fmu, open_instances):
+    inst = open_instances(plant_fmu)
+    expect_error(inst, fmi2Error, "illegal call sequence", inst.fmu.doStep, 0.0, 1e-3)
+    inst.fmu.reset()
+    inst.init()
+    expect_error(inst, fmi2Error, "unknown value reference 4242", inst.fmu.getReal, [4242])
+    inst.fmu.reset()
+    inst.init()
+    # NULL array with a positive count, through the raw function.
+    expect_error(inst, fmi2Error, "vr is NULL but its count is 3", inst.fmu.fmi2GetReal,
+                 inst.fmu.component, None, 3, (c_double * 3)())
+    inst.fmu.reset()
+    inst.init()
+    expect_error(inst, fmi2Error, "must be finite", inst.fmu.setReal, inst.refs(["u[1]"]), [float("nan")])
+    inst.fmu.reset()
+    inst.init()
+    expect_error(inst, fmi2Error, "must be finite and > 0", inst.fmu.doStep, 0.0, 0.0)
+    inst.fmu.reset()
+    inst.init()
+    expect_error(inst, fmi2Error, "must be finite and > 0", inst.fmu.doStep, 0.0, -1e-3)
+    inst.fmu.reset()
+    inst.init()
+    expect_error(inst, fmi2Error, "cannot be set now", inst.fmu.setReal, inst.refs(["m2"]), [3.0])
+    inst.fmu.reset()
+    inst.set({"I1": -0.1})
+    inst.fmu.enterInitializationMode()
+    expect_error(inst, fmi2Error, "I1", inst.fmu.exitInitializationMode)
+    # A state from a different FMU is refused.
+    inst.fmu.reset()
+    expect_error(inst, fmi2Error, "magic", inst.fmu.deSerializeFMUstate, b"not a state at all, definitely")
+
+    me = open_instances(plant_fmu, "ModelExchange").init()
+    me.fmu.enterContinuousTimeMode()
+    x = (c_double * 4)()
+    expect_error(me, fmi2Error, "nx = 4, but this FMU has 6", me.fmu.getContinuousStates, x, 4)
+
+
+def test_wrong_guid_and_bad_fmu_type_fail_instantiation_with_a_message(plant_fmu, open_instances):
+    inst = open_instances(plant_fmu, instantiate=False)
+    inst.fmu.guid = "{00000000-0000-0000-0000-000000000000}"
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        inst.instantiate()
+    assert "GUID mismatch" in inst.last_message()[2]
+    raw = open_instances(plant_fmu, instantiate=False)
+    from ctypes import byref as _byref
+    component = raw.fmu.fmi2Instantiate(b"x", 5, raw.md.guid.encode(), None, _byref(raw.callbacks), 0, 0)
+    assert component is None
+    assert "fmuType 5" in raw.last_message()[2]
