@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job on the built-in case (the paper's cylindrical robot, initial gains K0):
 # builds faultpid, then simulates the nominal run and a set of sensor-fault scenarios.
-# Results (trajectory CSV, summary JSON, plots) go to out/main/<run>/.
+# Results (trajectory CSV, summary JSON, plots) go to out/main/<run>/; the two FMI 2.0 FMUs
+# (robot plant, fault-aware PID) to out/main/fmu/, followed by a plant + PID co-simulation of them
+# through fmpy when the project's Python environment (.venv, scripts/setup-python.sh) exists.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,5 +24,11 @@ run position-gain-drop --fault gain-drop:channel=p3,rho=0.5,onset=0.5
 run position-dropout --fault dropout:channel=p1,mode=freeze,start=0.4,duration=0.1,period=0.5,count=3
 run sensor-noise --fault noise:channel=p1,sigma=0.005,cutoff=20,seed=1 \
   --fault noise:channel=v1,sigma=0.05,cutoff=20,seed=2
+echo "== fmu"
+"$faultpid" fmu build --out "$out/fmu"
+if [[ -x .venv/bin/python ]]; then
+  .venv/bin/python scripts/fmu_cosim.py --plant "$out/fmu/faultpid_plant.fmu" --pid "$out/fmu/faultpid_pid.fmu" \
+    --out "$out/fmu/cosim.csv"
+fi
 echo
 echo "main job done: results in $out/"

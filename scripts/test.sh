@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: formatting, lints, the Rust tests, then the Python (fmpy) tests.
-# Prepares everything it needs itself (the Python venv; the release binary the pytest tests drive).
+# Prepares everything it needs itself (the Python venv; the release binary and the two FMUs that
+# the Rust importer tests and the pytest tests load, built once into target/fmu-test).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -12,11 +13,16 @@ scripts/setup-python.sh
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
-step "cargo clippy (warnings are errors)"
-cargo clippy --locked --release --all-targets -- -D warnings
+step "cargo clippy (warnings are errors, whole workspace)"
+cargo clippy --locked --release --workspace --all-targets -- -D warnings
 
-step "cargo test (release)"
-cargo test --locked --release
+step "build faultpid and package the FMUs (faultpid fmu build)"
+cargo build --locked --release
+export FAULTPID_FMU_DIR=$PWD/target/fmu-test
+target/release/faultpid fmu build --out "$FAULTPID_FMU_DIR"
+
+step "cargo test (release, whole workspace)"
+cargo test --locked --release --workspace
 
 step "pytest tests/python"
 export FAULTPID_BIN=${FAULTPID_BIN:-$PWD/target/release/faultpid}

@@ -45,7 +45,7 @@ pub fn default_model_description<M: Model>() -> String {
 }
 
 fn usage() -> String {
-    "usage: describe --out DIR [--defaults FILE]\n  writes modelDescription.xml, resources/defaults.txt and documentation/index.html into DIR\n  (--defaults: start values `name = value` that override the compiled defaults)".into()
+    "usage: describe --out DIR [--defaults FILE]...\n  writes modelDescription.xml, resources/defaults.txt and documentation/index.html into DIR\n  (--defaults: start values `name = value` that override the compiled defaults; several files\n  apply in order, e.g. an FMU's resources/defaults.txt and then new gains)".into()
 }
 
 /// Entry point of an FMU crate's `describe` binary. Returns the process exit code.
@@ -61,12 +61,12 @@ pub fn main<M: Model>() -> i32 {
 
 fn run<M: Model>(args: Vec<String>) -> Result<(), String> {
     let mut out: Option<PathBuf> = None;
-    let mut overrides: Option<PathBuf> = None;
+    let mut overrides: Vec<PathBuf> = Vec::new();
     let mut it = args.into_iter();
     while let Some(a) = it.next() {
         match a.as_str() {
             "--out" => out = Some(it.next().ok_or_else(usage)?.into()),
-            "--defaults" => overrides = Some(it.next().ok_or_else(usage)?.into()),
+            "--defaults" => overrides.push(it.next().ok_or_else(usage)?.into()),
             "-h" | "--help" => {
                 println!("{}", usage());
                 return Ok(());
@@ -76,7 +76,7 @@ fn run<M: Model>(args: Vec<String>) -> Result<(), String> {
     }
     let out = out.ok_or_else(usage)?;
     let mut info = M::info();
-    if let Some(path) = &overrides {
+    for path in &overrides {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         defaults::apply(&mut info, &text, &path.display().to_string())?;

@@ -148,6 +148,7 @@ fn build_instance<M: Model>(
     };
     let guid = guid.map_err(|e| format!("fmi2Instantiate: {e}"))?;
     let mut info = M::info();
+    let mut resources = None;
     if !resource_location.is_null() {
         // SAFETY: non-null and NUL-terminated by the caller's contract.
         let uri = unsafe { c_str(resource_location, "fmuResourceLocation") }
@@ -160,12 +161,31 @@ fn build_instance<M: Model>(
             defaults::apply(&mut info, &text, &file.display().to_string())
                 .map_err(|e| format!("fmi2Instantiate: {e}"))?;
         }
+        resources = Some(dir);
     }
-    let (_, expected) = xml::model_description::<M>(&info);
+    let (description, expected) = xml::model_description::<M>(&info);
     if guid != expected {
         return Err(format!(
             "fmi2Instantiate: GUID mismatch: the importer passed {guid}, but the start values this binary loaded give {expected} (modelDescription.xml and resources/defaults.txt must come from the same packaging)"
         ));
+    }
+    // Importers unpack the whole FMU, so the model description normally sits next to resources/:
+    // if it does, it must be exactly the one these start values generate (catches an XML whose
+    // start values were edited by hand while its GUID was left alone).
+    if let Some(xml_file) = resources
+        .as_deref()
+        .and_then(std::path::Path::parent)
+        .map(|root| root.join("modelDescription.xml"))
+        .filter(|f| f.is_file())
+    {
+        let shipped = std::fs::read_to_string(&xml_file)
+            .map_err(|e| format!("fmi2Instantiate: cannot read {}: {e}", xml_file.display()))?;
+        if shipped != description {
+            return Err(format!(
+                "fmi2Instantiate: {} differs from the model description this binary generates from resources/defaults.txt (edited by hand?); re-package the FMU with faultpid",
+                xml_file.display()
+            ));
+        }
     }
     Ok(Instance::new(logger, interface, info, expected))
 }

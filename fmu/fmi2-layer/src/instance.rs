@@ -74,6 +74,9 @@ pub struct Instance<M: Model> {
     start_time: f64,
     stop_time: Option<f64>,
     dirty: bool,
+    /// Snapshots handed out as `fmi2FMUstate`; boxed so each address stays valid while the
+    /// vector grows, and owned here so they are freed with the instance.
+    #[allow(clippy::vec_box)]
     snapshots: Vec<Box<Snapshot>>,
 }
 

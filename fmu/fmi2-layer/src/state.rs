@@ -274,6 +274,6 @@ mod tests {
                 .unwrap_err()
                 .contains("version")
         );
-        assert!(s.serialize_into("{g}", &mut vec![0u8; 3]).is_err());
+        assert!(s.serialize_into("{g}", &mut [0u8; 3]).is_err());
     }
 }

@@ -1,6 +1,8 @@
 //! The PID's variable table (value references = positions; `time` is 0). Defaults come from the
 //! core's default case: the paper's set-point and initial gains K0, Table 2's masses and g.
 
+// Loops run over joint numbers and index several per-joint arrays (units, defaults) at once.
+#![allow(clippy::needless_range_loop)]
 use faultpid::config::Config;
 use faultpid::robot::{CylindricalRobot, Manipulator};
 use fmi2_layer::model::{Causality as C, Initial as I, Variability as V};

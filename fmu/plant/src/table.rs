@@ -4,6 +4,8 @@
 //! library's default case (`faultpid::config::Config::default()`, the paper's robot), so the FMU
 //! and `faultpid simulate` start from the same numbers.
 
+// Loops run over joint numbers and index several per-joint arrays (units, defaults) at once.
+#![allow(clippy::needless_range_loop)]
 use faultpid::config::Config;
 use faultpid::robot::{CylindricalRobot, JointKind, Manipulator};
 use fmi2_layer::model::{Causality as C, Initial as I, Variability as V};
