@@ -592,13 +592,24 @@ fn two_instances_are_independent_and_32_threads_agree_with_sequential_runs() {
     assert_eq!(run(&alone, 0, 200, 1.0), interleaved_a);
     assert_ne!(interleaved_a, interleaved_b);
 
+    let (mut setup, mut stepping) = (std::time::Duration::ZERO, std::time::Duration::ZERO);
     let sequential: Vec<Vec<u64>> = (0..32)
         .map(|i| {
+            let t0 = std::time::Instant::now();
             let f = Fmu::cs();
             f.init(None);
-            run(&f, 0, 500, 1.0 + i as f64)
+            let t1 = std::time::Instant::now();
+            let bits = run(&f, 0, 500, 1.0 + i as f64);
+            setup += t1 - t0;
+            stepping += t1.elapsed();
+            bits
         })
         .collect();
+    println!(
+        "sequential: instantiate + initialize {:.0} us per instance; {:.0} ns per step (3 fmi2SetReal + fmi2DoStep + fmi2GetReal of 7 values)",
+        setup.as_secs_f64() * 1e6 / 32.0,
+        stepping.as_nanos() as f64 / (32.0 * 500.0)
+    );
     let threaded: Vec<Vec<u64>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..32)
             .map(|i| {
