@@ -108,6 +108,38 @@ fn pid_cosimulation_through_fmi_rs_has_direct_feedthrough() {
     assert!((u[0] - (expected - 50.0 * ups)).abs() < 1e-12);
 }
 
+#[test]
+fn pid_model_exchange_through_fmi_rs() {
+    let b = builder("faultpid_pid");
+    let md = &b.model_description;
+    let fmu = b.instantiate_me("pid").expect("instantiate ME");
+    ok!(fmu.setupExperiment(None, 0.0, None));
+    ok!(fmu.enterInitializationMode());
+    ok!(fmu.setReal(&[vr(md, "ups[2]")], &[0.4]));
+    ok!(fmu.exitInitializationMode());
+    let (mut more, mut stop, mut nominals, mut values, mut next) =
+        (true, false, false, false, None);
+    while more {
+        ok!(fmu.newDiscreteStates(&mut more, &mut stop, &mut nominals, &mut values, &mut next));
+    }
+    ok!(fmu.enterContinuousTimeMode());
+    let inputs = ["q_meas[1]", "q_meas[2]", "q_meas[3]", "qdot_meas[2]"].map(|n| vr(md, n));
+    ok!(fmu.setReal(&inputs, &[1.0, 0.25, 0.05, -0.1]));
+    let mut x = [0.0; 3];
+    ok!(fmu.getContinuousStates(&mut x));
+    assert_eq!(x, [0.0, 0.4, 0.0]);
+    let mut dx = [0.0; 3];
+    ok!(fmu.getDerivatives(&mut dx));
+    assert_eq!(
+        dx,
+        [1.0 - std::f64::consts::FRAC_PI_2, 0.25 - 0.2, 0.05 - 0.1]
+    );
+    let mut u = [0.0];
+    ok!(fmu.getReal(&[vr(md, "u[2]")], &mut u));
+    let expected = -100.0 * (0.25 - 0.2) - 50.0 * (-0.1) - 50.0 * 0.4 + 9.81 * 3.5;
+    assert!((u[0] - expected).abs() < 1e-12, "{} vs {expected}", u[0]);
+}
+
 struct Held {
     robot: CylindricalRobot,
     u: Vector3<f64>,

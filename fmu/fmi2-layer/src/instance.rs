@@ -61,6 +61,8 @@ pub struct Instance<M: Model> {
     logging_on_at_start: bool,
     interface: Interface,
     info: ModelInfo,
+    /// Value references of the state derivatives, in state order (looked up once).
+    derivatives: Vec<u32>,
     guid: String,
     defaults: Vec<f64>,
     values: Vec<f64>,
@@ -92,6 +94,7 @@ impl<M: Model> Instance<M> {
             logger,
             logging_on_at_start,
             interface,
+            derivatives: info.derivatives(),
             info,
             guid,
             values: defaults.clone(),
@@ -584,6 +587,7 @@ impl<M: Model> Instance<M> {
         }
         self.time = t;
         self.values[0] = t;
+        self.dirty = true;
         Ok(())
     }
 
@@ -635,11 +639,7 @@ impl<M: Model> Instance<M> {
         self.require(F, mode::GET_DERIVATIVES)?;
         self.check_nx(F, dx.len())?;
         self.update()?;
-        for (o, (&s, d)) in dx
-            .iter_mut()
-            .zip(self.info.states.iter().zip(self.info.derivatives()))
-        {
-            let _ = s;
+        for (o, &d) in dx.iter_mut().zip(&self.derivatives) {
             *o = self.values[d as usize];
         }
         if let Some(v) = dx.iter().find(|v| !v.is_finite()) {
