@@ -521,9 +521,8 @@ pub unsafe fn get_directional_derivative<M: Model>(
     dv_known: *const fmi2Real,
     dv_unknown: *mut fmi2Real,
 ) -> fmi2Status {
-    const F: &str = "fmi2GetDirectionalDerivative";
     unsafe {
-        with_instance::<M>(c, F, |inst| {
+        with_instance::<M>(c, "fmi2GetDirectionalDerivative", |inst| {
             let u = slice_in(
                 unknowns,
                 n_unknown,
@@ -536,7 +535,6 @@ pub unsafe fn get_directional_derivative<M: Model>(
                 n_unknown,
                 "fmi2GetDirectionalDerivative: dvUnknown",
             )?;
-            let _ = F;
             inst.directional_derivative(u, k, dk, du)
         })
     }
