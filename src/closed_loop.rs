@@ -98,6 +98,18 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         gains: &Gains<D, N>,
         phi: &FaultVector<D, N>,
     ) -> LoopState<D, N> {
+        self.rhs_and_effort(x, gains, phi).0
+    }
+
+    /// `f(x, k, φ)` together with the PID effort `v` the cost weighs, from one evaluation of the
+    /// loop's signals (what the synthesis differentiates at every stage).
+    #[inline(always)]
+    pub fn rhs_and_effort<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        gains: &Gains<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> (LoopState<D, N>, SVector<D, N>) {
         let s = self.signals(x, gains, phi);
         let qdot: SVector<D, N> = x.column(1).into_owned();
         let q_measured = s.error_measured + self.q_ref.map(D::from);
@@ -105,6 +117,9 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         let force = s.effort + gravity_mismatch + self.channels.actuator_fault(phi)
             - self.robot.coriolis_force(&s.q, &qdot);
         let qddot = self.robot.solve_inertia(&s.q, &force);
-        LoopState::<D, N>::from_columns(&[qdot, qddot, s.error_measured])
+        (
+            LoopState::<D, N>::from_columns(&[qdot, qddot, s.error_measured]),
+            s.effort,
+        )
     }
 }

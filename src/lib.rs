@@ -34,3 +34,4 @@ pub mod report;
 pub mod robot;
 pub mod scalar;
 pub mod simulation;
+pub mod synthesis;

@@ -1,0 +1,291 @@
+//! Bisection on μ (SPEC §7): `feasible(μ)` ⇔ the outer solve converges at μ and its final inner
+//! problem is certified concave. The bracket is given or found by doubling/halving from the initial
+//! gains; every solve is warm-started from the last feasible point; the search stops on the
+//! relative width `(μ_u − μ_l)/μ_u ≤ ε_bis`, or reports that no infeasible μ exists above the floor.
+
+use super::Solver;
+use super::outer::OuterSolution;
+use crate::controller::Gains;
+use crate::faults::FaultVector;
+use crate::robot::Manipulator;
+use serde::Serialize;
+use std::time::Instant;
+
+/// One feasibility test, for the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct BisectionStep {
+    /// The phase: `bracket` (doubling/halving) or `bisect`.
+    pub phase: &'static str,
+    /// μ tested.
+    pub mu: f64,
+    /// Whether μ is feasible.
+    pub feasible: bool,
+    /// Why not (empty when feasible).
+    pub reason: String,
+    /// Bracket after the test (`None`: side not yet found).
+    pub mu_lower: Option<f64>,
+    /// Upper end of the bracket after the test.
+    pub mu_upper: Option<f64>,
+    /// `V_μ(k(μ))` when feasible.
+    #[serde(rename = "V")]
+    pub value: Option<f64>,
+    /// Outer iterations.
+    pub outer_iterations: usize,
+    /// Inner Newton iterations summed over the solve.
+    pub inner_iterations: usize,
+    /// Final inner residuals (feasible tests).
+    pub inner_residuals: Vec<f64>,
+    /// Projected gradient at the end (feasible tests).
+    pub projected_gradient: Option<f64>,
+    /// Wall time of the test [s].
+    pub seconds: f64,
+}
+
+/// How the search ended.
+#[derive(Debug, Clone)]
+pub enum BisectionOutcome<const N: usize> {
+    /// μ_min bracketed to ε_bis.
+    Attained {
+        /// μ_u: the smallest feasible μ found (μ_min).
+        mu_min: f64,
+        /// μ_l: the largest infeasible μ found.
+        mu_lower: f64,
+        /// The outer solution at μ_u.
+        solution: Box<OuterSolution<N>>,
+    },
+    /// Halving reached the floor with every μ feasible: the bound is not attained.
+    NotAttained {
+        /// The smallest μ tested (feasible), at the floor.
+        mu_floor: f64,
+        /// The outer solution there.
+        solution: Box<OuterSolution<N>>,
+    },
+    /// No feasible μ was found (doubling limit reached, or the given μ_u is infeasible).
+    NoFeasible {
+        /// The largest μ tried.
+        mu_max_tried: f64,
+        /// Why it failed.
+        reason: String,
+    },
+    /// The step limit was reached before the bracket closed.
+    StepLimit {
+        /// Bracket at the end.
+        mu_lower: Option<f64>,
+        /// Upper end.
+        mu_upper: Option<f64>,
+    },
+}
+
+/// A search and its history.
+#[derive(Debug, Clone)]
+pub struct Bisection<const N: usize> {
+    /// How it ended.
+    pub outcome: BisectionOutcome<N>,
+    /// Every feasibility test in order.
+    pub steps: Vec<BisectionStep>,
+}
+
+/// What the progress callback sees.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    /// Feasibility test number.
+    pub step: usize,
+    /// μ under test.
+    pub mu: f64,
+    /// Current bracket.
+    pub bracket: (Option<f64>, Option<f64>),
+    /// Outer Newton iteration.
+    pub outer_iteration: usize,
+    /// Current `V_μ`.
+    pub value: f64,
+    /// Current projected gradient.
+    pub residual: f64,
+}
+
+impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
+    /// Run the search from gains `k0`; `mu_start` seeds the bracket search when no bracket is
+    /// configured (the caller passes 2·μ*(k0)).
+    pub fn bisect(
+        &self,
+        k0: &Gains<f64, N>,
+        mu_start: f64,
+        mut progress: impl FnMut(&Progress),
+    ) -> Bisection<N> {
+        let s = &self.settings;
+        let mut steps: Vec<BisectionStep> = Vec::new();
+        let mut lower: Option<f64> = None;
+        let mut upper: Option<(f64, Box<OuterSolution<N>>)>;
+        let mut test = |mu: f64,
+                        phase: &'static str,
+                        warm: (&Gains<f64, N>, Option<&[FaultVector<f64, N>]>),
+                        lower: Option<f64>,
+                        upper: Option<f64>,
+                        steps: &mut Vec<BisectionStep>| {
+            let start = Instant::now();
+            let step = steps.len();
+            let result = self.at_mu(mu).solve_outer(warm.0, warm.1, |it, v, r| {
+                progress(&Progress {
+                    step,
+                    mu,
+                    bracket: (lower, upper),
+                    outer_iteration: it,
+                    value: v,
+                    residual: r,
+                })
+            });
+            let seconds = start.elapsed().as_secs_f64();
+            let (feasible, reason) = match &result {
+                Ok(_) => (true, String::new()),
+                Err(e) => (false, e.to_string()),
+            };
+            let (mut lo, mut up) = (lower, upper);
+            if feasible {
+                up = Some(mu);
+            } else {
+                lo = Some(mu);
+            }
+            steps.push(BisectionStep {
+                phase,
+                mu,
+                feasible,
+                reason,
+                mu_lower: lo,
+                mu_upper: up,
+                value: result.as_ref().ok().map(|r| r.inner.value()),
+                outer_iterations: result.as_ref().map(|r| r.history.len()).unwrap_or(0),
+                inner_iterations: result.as_ref().map(|r| r.inner_iterations).unwrap_or(0),
+                inner_residuals: result
+                    .as_ref()
+                    .map(|r| r.inner.residuals.clone())
+                    .unwrap_or_default(),
+                projected_gradient: result.as_ref().ok().map(|r| r.projected_gradient),
+                seconds,
+            });
+            result.ok()
+        };
+
+        // 1. An upper end: the configured μ_u, or doubling from mu_start.
+        let (mut mu, doubling) = match s.bracket {
+            Some((_, mu_u)) => (mu_u, false),
+            None => (mu_start, true),
+        };
+        loop {
+            if steps.len() >= s.max_bisection_steps {
+                return Bisection {
+                    outcome: BisectionOutcome::NoFeasible {
+                        mu_max_tried: mu,
+                        reason: "bisection step limit reached while searching a feasible μ".into(),
+                    },
+                    steps,
+                };
+            }
+            match test(mu, "bracket", (k0, None), lower, None, &mut steps) {
+                Some(sol) => {
+                    upper = Some((mu, Box::new(sol)));
+                    break;
+                }
+                None => {
+                    lower = Some(mu);
+                    if !doubling || mu > 1e12 {
+                        let reason = steps.last().map(|s| s.reason.clone()).unwrap_or_default();
+                        return Bisection {
+                            outcome: BisectionOutcome::NoFeasible {
+                                mu_max_tried: mu,
+                                reason,
+                            },
+                            steps,
+                        };
+                    }
+                    mu *= 2.0;
+                }
+            }
+        }
+        let mu_u0 = upper.as_ref().map(|u| u.0).expect("found above");
+        let floor = s.floor_fraction * mu_u0;
+        // 2. A lower end: the configured μ_l, or halving down to the floor.
+        if lower.is_none() {
+            let mut mu = match s.bracket {
+                Some((mu_l, _)) => mu_l,
+                None => 0.5 * mu_u0,
+            };
+            loop {
+                let (mu_u, sol) = upper.as_ref().expect("upper end known");
+                let _ = mu_u;
+                let warm = (sol.gains, sol.inner.phi.clone());
+                let up = upper.as_ref().map(|u| u.0);
+                match test(
+                    mu,
+                    "bracket",
+                    (&warm.0, Some(&warm.1)),
+                    None,
+                    up,
+                    &mut steps,
+                ) {
+                    Some(sol) => {
+                        upper = Some((mu, Box::new(sol)));
+                        if mu <= floor {
+                            let (mu_floor, solution) = upper.expect("just set");
+                            return Bisection {
+                                outcome: BisectionOutcome::NotAttained { mu_floor, solution },
+                                steps,
+                            };
+                        }
+                        mu = (0.5 * mu).max(floor);
+                    }
+                    None => {
+                        lower = Some(mu);
+                        break;
+                    }
+                }
+                if steps.len() >= s.max_bisection_steps {
+                    return Bisection {
+                        outcome: BisectionOutcome::StepLimit {
+                            mu_lower: lower,
+                            mu_upper: upper.map(|u| u.0),
+                        },
+                        steps,
+                    };
+                }
+            }
+        }
+        // 3. Bisection.
+        loop {
+            let (mu_u, sol) = upper.as_ref().expect("upper end known");
+            let mu_l = lower.expect("lower end known");
+            if (mu_u - mu_l) / mu_u <= s.eps_bisection {
+                let (mu_min, solution) = upper.expect("upper end known");
+                return Bisection {
+                    outcome: BisectionOutcome::Attained {
+                        mu_min,
+                        mu_lower: mu_l,
+                        solution,
+                    },
+                    steps,
+                };
+            }
+            if steps.len() >= s.max_bisection_steps {
+                return Bisection {
+                    outcome: BisectionOutcome::StepLimit {
+                        mu_lower: lower,
+                        mu_upper: Some(*mu_u),
+                    },
+                    steps,
+                };
+            }
+            let mu = 0.5 * (mu_l + mu_u);
+            let warm = (sol.gains, sol.inner.phi.clone());
+            let up = Some(*mu_u);
+            match test(
+                mu,
+                "bisect",
+                (&warm.0, Some(&warm.1)),
+                lower,
+                up,
+                &mut steps,
+            ) {
+                Some(sol) => upper = Some((mu, Box::new(sol))),
+                None => lower = Some(mu),
+            }
+        }
+    }
+}

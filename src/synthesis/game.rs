@@ -1,0 +1,215 @@
+//! The discrete game of SPEC §4–5: the AB4 stage map as the synthesis sees it, the rollout and
+//! `J_μ(k, φ)`.
+//!
+//! The rollout runs the core integrator ([`integrate_fixed`] with AB4 and the configured start-up)
+//! on the loop with the gains fixed and the fault sequence `φ(i)` held over each step, and sums the
+//! cost with the core [`CostAccumulator`]: the objective the solver optimises is the `J` that
+//! `faultpid simulate` reports for the same `φ` (checked by a test to rounding).
+
+use crate::closed_loop::{ClosedLoop, LoopState};
+use crate::controller::Gains;
+use crate::faults::FaultVector;
+use crate::integrators::ab4::adams_weights;
+use crate::integrators::{Diverged, FixedStep, Grid, Startup, integrate_fixed};
+use crate::objective::{CostAccumulator, CostBreakdown, Weights};
+use crate::robot::Manipulator;
+use crate::simulation::{Case, GainedLoop};
+
+/// A fault sequence `φ(0) … φ(N−1)`, one fault vector per stage (held over the step).
+pub type FaultPath<const N: usize> = Vec<FaultVector<f64, N>>;
+
+/// How stage `i` maps the extended state `x̂ = [x; h₀; h₁; h₂]` (`hⱼ = fᵢ₋₁₋ⱼ`) to `x̂⁺`.
+///
+/// Always `x⁺ = x + Σⱼ cⱼ hⱼ + G(x, k, φ)`; the history is shifted (`h⁺ = [f, h₀, h₁]`) or, on the
+/// `const` start-up's first step, filled (`h⁺ = [f, f, f]`). Only `G` and `f` are nonlinear.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StageKind {
+    /// An Adams–Bashforth step: `G = g·f`, history weights `c` (all already multiplied by τ).
+    Adams {
+        /// Weight of `fᵢ` (τ·w₀).
+        g: f64,
+        /// Weights of `fᵢ₋₁, fᵢ₋₂, fᵢ₋₃` (τ·w₁..₃).
+        c: [f64; 3],
+        /// `h⁺ = [f, f, f]` instead of the shift (the `const` start-up's step 0).
+        fill: bool,
+    },
+    /// A classical RK4 step with φ held (`rk4` start-up, steps 0–2): `G = Φ_RK4(x) − x`, `c = 0`.
+    Rk4,
+}
+
+impl StageKind {
+    /// The kind of step `i` for a start-up and step τ (the same weights as the simulation's AB4).
+    pub fn of(step: usize, startup: Startup, tau: f64) -> StageKind {
+        match adams_weights(step, startup) {
+            None => StageKind::Rk4,
+            Some(w) if step == 0 && startup == Startup::Const => {
+                // History seeded with f₀: x₁ = x₀ + τ(w₀+w₁+w₂+w₃)f₀, h₁ = [f₀, f₀, f₀].
+                StageKind::Adams {
+                    g: tau * w.iter().sum::<f64>(),
+                    c: [0.0; 3],
+                    fill: true,
+                }
+            }
+            Some(w) => StageKind::Adams {
+                g: tau * w[0],
+                c: [tau * w[1], tau * w[2], tau * w[3]],
+                fill: false,
+            },
+        }
+    }
+
+    /// History weights `c` (zero for RK4 steps).
+    pub fn history_weights(&self) -> [f64; 3] {
+        match self {
+            StageKind::Adams { c, .. } => *c,
+            StageKind::Rk4 => [0.0; 3],
+        }
+    }
+
+    /// Whether the history is filled with `f` rather than shifted.
+    pub fn fills(&self) -> bool {
+        matches!(self, StageKind::Adams { fill: true, .. })
+    }
+}
+
+/// The finite-horizon game `max_φ J_μ(k, φ)` / `min_k` of SPEC §4–6 for one loop.
+#[derive(Debug, Clone)]
+pub struct Game<R, const N: usize> {
+    /// Robot, fault channels and set-point.
+    pub closed_loop: ClosedLoop<R, N>,
+    /// `x(0)`.
+    pub x0: LoopState<f64, N>,
+    /// The grid.
+    pub grid: Grid,
+    /// AB4 start-up (recorded in every output).
+    pub startup: Startup,
+    /// Weights Q, R, Qf and μ.
+    pub weights: Weights<N>,
+    /// Flat indices (into `[φp; φv; φa]`, length 3N) of the fault entries that are decision
+    /// variables: φp and φv always, φa when the actuator channel is active.
+    pub active_faults: Vec<usize>,
+}
+
+/// States along a rollout and the objective.
+#[derive(Debug, Clone)]
+pub struct Rollout<const N: usize> {
+    /// `x(0) … x(N)`.
+    pub states: Vec<LoopState<f64, N>>,
+    /// `J_μ` and its terms.
+    pub cost: CostBreakdown,
+}
+
+impl<R: Manipulator<N> + Clone, const N: usize> Game<R, N> {
+    /// The game of a simulation case at fault penalty `mu`; `actuator` makes φa a decision
+    /// variable (meaningful only when `Fa ≠ 0`).
+    pub fn from_case(case: &Case<R, N>, mu: f64, actuator: bool) -> Self {
+        let mut weights = case.weights;
+        weights.mu = mu;
+        let groups = if actuator { 3 } else { 2 };
+        Game {
+            closed_loop: case.closed_loop.clone(),
+            x0: case.initial_state(),
+            grid: case.grid,
+            startup: case.startup,
+            weights,
+            active_faults: (0..groups * N).collect(),
+        }
+    }
+
+    /// The same game at another μ.
+    pub fn with_mu(&self, mu: f64) -> Self {
+        let mut g = self.clone();
+        g.weights.mu = mu;
+        g
+    }
+
+    /// μ.
+    pub fn mu(&self) -> f64 {
+        self.weights.mu
+    }
+
+    /// Number of stages N.
+    pub fn steps(&self) -> usize {
+        self.grid.steps
+    }
+
+    /// Step τ.
+    pub fn tau(&self) -> f64 {
+        self.grid.tau()
+    }
+
+    /// Fault decision variables per stage.
+    pub fn faults_per_stage(&self) -> usize {
+        self.active_faults.len()
+    }
+
+    /// The kind of stage `i`.
+    pub fn kind(&self, i: usize) -> StageKind {
+        StageKind::of(i, self.startup, self.tau())
+    }
+
+    /// The zero fault path.
+    pub fn zero_faults(&self) -> FaultPath<N> {
+        vec![FaultVector::zeros(); self.steps()]
+    }
+
+    /// Roll the loop out under gains `k` and faults `φ` (length N) and evaluate `J_μ`.
+    pub fn rollout(
+        &self,
+        k: &Gains<f64, N>,
+        phi: &[FaultVector<f64, N>],
+    ) -> Result<Rollout<N>, Diverged> {
+        assert_eq!(phi.len(), self.steps(), "one fault vector per stage");
+        let system = GainedLoop {
+            closed_loop: &self.closed_loop,
+            gains: *k,
+        };
+        let mut states = Vec::with_capacity(self.steps() + 1);
+        let mut acc = CostAccumulator::new(self.weights, self.tau());
+        let last = self.steps();
+        integrate_fixed(
+            &system,
+            self.x0,
+            self.grid,
+            FixedStep::Ab4(self.startup),
+            |i, _, _| {
+                if i < last {
+                    phi[i]
+                } else {
+                    FaultVector::zeros()
+                }
+            },
+            |i, _, x, p| {
+                if i < last {
+                    let s = self.closed_loop.signals(x, k, p);
+                    acc.add_stage(&x.column(0).into_owned(), &s.effort, p);
+                }
+                states.push(*x);
+            },
+        )?;
+        let cost = acc.finish(&states[last]);
+        Ok(Rollout { states, cost })
+    }
+
+    /// The flat vector of the active fault entries of a path (stage-major), for tests and Lanczos.
+    pub fn flatten(&self, phi: &[FaultVector<f64, N>]) -> Vec<f64> {
+        phi.iter()
+            .flat_map(|p| self.active_faults.iter().map(move |&j| p.as_slice()[j]))
+            .collect()
+    }
+
+    /// Inverse of [`Game::flatten`].
+    pub fn unflatten(&self, flat: &[f64]) -> FaultPath<N> {
+        let m = self.faults_per_stage();
+        assert_eq!(flat.len(), m * self.steps());
+        flat.chunks(m)
+            .map(|c| {
+                let mut p = FaultVector::<f64, N>::zeros();
+                for (slot, &j) in self.active_faults.iter().enumerate() {
+                    p.as_mut_slice()[j] = c[slot];
+                }
+                p
+            })
+            .collect()
+    }
+}

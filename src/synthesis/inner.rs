@@ -1,0 +1,263 @@
+//! The inner problem of SPEC §5: `V_μ(k) = max_φ J_μ(k, φ)` by Newton's method (exact step from
+//! the Riccati recursion, Armijo backtracking), the per-stage concavity certificate, and the
+//! independent estimate μ*(k) = λ_max(H₀)/(2τ) by Lanczos on Hessian–vector products.
+
+use super::Solver;
+use super::game::{FaultPath, Rollout};
+use super::hessian::hessian_vector;
+use super::lanczos::{LanczosResult, lambda_max};
+use super::model::{Model, build};
+use super::riccati::{Riccati, backward, forward};
+use crate::controller::Gains;
+use crate::faults::FaultVector;
+use crate::robot::Manipulator;
+use nalgebra::DVector;
+
+/// A certified inner maximum.
+#[derive(Debug, Clone)]
+pub struct InnerSolution<const N: usize> {
+    /// The worst-case faults φ*(k).
+    pub phi: FaultPath<N>,
+    /// The rollout under φ* (states and `J_μ(k, φ*) = V_μ(k)`).
+    pub rollout: Rollout<N>,
+    /// The model at φ* (inner layout).
+    pub model: Model,
+    /// The certified Riccati pass at φ* (ν = 0).
+    pub riccati: Riccati,
+    /// Newton iterations taken.
+    pub iterations: usize,
+    /// `‖∇_φ J‖_{L²}` at every iterate (the last one ≤ ε_N).
+    pub residuals: Vec<f64>,
+}
+
+impl<const N: usize> InnerSolution<N> {
+    /// `V_μ(k)`.
+    pub fn value(&self) -> f64 {
+        self.rollout.cost.total
+    }
+}
+
+/// Why the inner problem has no certified maximum.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NotCertified {
+    /// The φ-block of the backward pass is not negative definite at φ = 0: μ ≤ μ*(k).
+    NotConcaveAtZero {
+        /// First failing stage (counted backwards from N−1).
+        stage: usize,
+    },
+    /// The ascent grew without bound (J above the cap) or the loop diverged.
+    Unbounded {
+        /// Iterations taken.
+        iterations: usize,
+    },
+    /// The iteration limit or a stalled line search ended the ascent without a certified point.
+    NotConverged {
+        /// Iterations taken.
+        iterations: usize,
+        /// Last residual.
+        residual: f64,
+    },
+}
+
+impl std::fmt::Display for NotCertified {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NotCertified::NotConcaveAtZero { stage } => write!(
+                f,
+                "not concave: the φ-block of stage {stage} is not negative definite at φ = 0 (μ ≤ μ*(k))"
+            ),
+            NotCertified::Unbounded { iterations } => {
+                write!(
+                    f,
+                    "not concave: the ascent is unbounded (after {iterations} iterations)"
+                )
+            }
+            NotCertified::NotConverged {
+                iterations,
+                residual,
+            } => write!(
+                f,
+                "no certified maximum after {iterations} iterations (residual {residual:.3e})"
+            ),
+        }
+    }
+}
+
+/// Outcome of an inner solve.
+pub type InnerOutcome<const N: usize> = Result<InnerSolution<N>, NotCertified>;
+
+/// `Σᵢ aᵢ·bᵢ` over stages.
+pub fn path_dot(a: &[DVector<f64>], b: &[DVector<f64>]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x.dot(y)).sum()
+}
+
+impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
+    /// `φ + α·δφ` (δφ over the active entries).
+    pub fn step_faults(
+        &self,
+        phi: &[FaultVector<f64, N>],
+        dir: &[DVector<f64>],
+        alpha: f64,
+    ) -> FaultPath<N> {
+        let active = &self.game.active_faults;
+        phi.iter()
+            .zip(dir)
+            .map(|(p, d)| {
+                let mut q = *p;
+                for (slot, &j) in active.iter().enumerate() {
+                    q.as_mut_slice()[j] += alpha * d[slot];
+                }
+                q
+            })
+            .collect()
+    }
+
+    /// Maximise `J_μ(k, ·)` from `start` (or from φ = 0). A warm start that is not certified falls
+    /// back to φ = 0; failing the certificate at φ = 0 answers "not concave" at once.
+    pub fn solve_inner(
+        &self,
+        k: &Gains<f64, N>,
+        start: Option<&[FaultVector<f64, N>]>,
+    ) -> InnerOutcome<N> {
+        let game = &self.game;
+        let s = &self.settings;
+        let tau = game.tau();
+        let mut cold = start.is_none();
+        let mut phi: FaultPath<N> = match start {
+            Some(p) => p.to_vec(),
+            None => game.zero_faults(),
+        };
+        let mut roll = match game.rollout(k, &phi) {
+            Ok(r) => r,
+            Err(_) if !cold => {
+                cold = true;
+                phi = game.zero_faults();
+                game.rollout(k, &phi)
+                    .map_err(|_| NotCertified::Unbounded { iterations: 0 })?
+            }
+            Err(_) => return Err(NotCertified::Unbounded { iterations: 0 }),
+        };
+        let j_cap = 1e6 * roll.cost.total.abs().max(1.0);
+        let mut residuals = Vec::new();
+        let mut iterations = 0;
+        let mut at_start = true;
+        loop {
+            let model = build(game, &self.inner_engine, k, &phi, &roll.states);
+            let residual = model.residual(tau);
+            let riccati = match backward(&model, 0.0) {
+                Ok(r) => Some(r),
+                Err(fail) => {
+                    if cold && at_start {
+                        return Err(NotCertified::NotConcaveAtZero { stage: fail.stage });
+                    }
+                    if !cold {
+                        // Uncertified warm start: restart from φ = 0.
+                        cold = true;
+                        at_start = true;
+                        phi = game.zero_faults();
+                        roll = game
+                            .rollout(k, &phi)
+                            .map_err(|_| NotCertified::Unbounded { iterations })?;
+                        residuals.clear();
+                        continue;
+                    }
+                    None
+                }
+            };
+            residuals.push(residual);
+            if let Some(ric) = &riccati {
+                if residual <= s.eps_newton {
+                    return Ok(InnerSolution {
+                        phi,
+                        rollout: roll,
+                        model,
+                        riccati: ric.clone(),
+                        iterations,
+                        residuals,
+                    });
+                }
+            }
+            if iterations >= s.max_inner_iterations {
+                return Err(NotCertified::NotConverged {
+                    iterations,
+                    residual,
+                });
+            }
+            // Direction: exact Newton, or Levenberg-regularised ascent where H is not ≺ 0.
+            let ric = match riccati {
+                Some(r) => r,
+                None => {
+                    let scale = 2.0 * tau * game.mu().max(1e-12);
+                    let mut nu = 1e-3 * scale;
+                    loop {
+                        if let Ok(r) = backward(&model, nu) {
+                            break r;
+                        }
+                        nu *= 10.0;
+                        if nu > 1e12 * scale {
+                            return Err(NotCertified::Unbounded { iterations });
+                        }
+                    }
+                }
+            };
+            let dir = forward(&model, &ric, None);
+            let slope = path_dot(&model.grad_phi, &dir);
+            let j0 = roll.cost.total;
+            // Rounding slack: near the solution J changes below its own rounding noise.
+            let noise = 1e-13 * j0.abs().max(1.0);
+            let mut alpha = 1.0;
+            let accepted = loop {
+                let trial = self.step_faults(&phi, &dir, alpha);
+                if let Ok(r) = game.rollout(k, &trial) {
+                    if r.cost.total >= j0 + s.armijo * alpha * slope - noise {
+                        break Some((trial, r));
+                    }
+                }
+                alpha *= 0.5;
+                if alpha < 1e-10 {
+                    break None;
+                }
+            };
+            iterations += 1;
+            at_start = false;
+            match accepted {
+                Some((trial, r)) => {
+                    phi = trial;
+                    roll = r;
+                }
+                None => {
+                    return Err(NotCertified::NotConverged {
+                        iterations,
+                        residual,
+                    });
+                }
+            }
+            if roll.cost.total > j_cap {
+                return Err(NotCertified::Unbounded { iterations });
+            }
+        }
+    }
+
+    /// μ*(k) = λ_max(∇²_φ J₀)/(2τ) at φ = 0 with μ = 0 (SPEC §5), by Lanczos on exact
+    /// Hessian–vector products.
+    pub fn mu_star(&self, k: &Gains<f64, N>) -> Option<(f64, LanczosResult)> {
+        let game = self.game.with_mu(0.0);
+        let phi = game.zero_faults();
+        let roll = game.rollout(k, &phi).ok()?;
+        let model = build(&game, &self.inner_engine, k, &phi, &roll.states);
+        let m = game.faults_per_stage();
+        let steps = game.steps();
+        let result = lambda_max(
+            m * steps,
+            |v| {
+                let parts: Vec<DVector<f64>> =
+                    (0..steps).map(|i| v.rows(i * m, m).into_owned()).collect();
+                let hv = hessian_vector(&model, &parts);
+                DVector::from_iterator(m * steps, hv.iter().flat_map(|h| h.iter().copied()))
+            },
+            self.settings.lanczos_iterations,
+            self.settings.lanczos_tolerance,
+        );
+        Some((result.lambda_max / (2.0 * game.tau()), result))
+    }
+}

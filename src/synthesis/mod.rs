@@ -1,0 +1,81 @@
+//! The min–max synthesis of SPEC §4–8: worst-case faults for fixed gains (inner problem), gains for
+//! fixed μ (outer problem), bisection on μ, and the independent μ*(k) estimate.
+//!
+//! | module | job |
+//! |---|---|
+//! | [`game`] | the discrete game: stage map kinds, rollout, `J_μ` |
+//! | [`stage`] | stage derivatives of `f`, `v` (and the RK4 start-up) by dual / hyper-dual numbers |
+//! | [`model`] | the second-order model along a trajectory (adjoint sweep, Lagrangian Hessians) |
+//! | [`riccati`] | the backward Riccati recursion: exact Newton step, certificate, reduced Hessian in k |
+//! | [`hessian`] | matrix-free Hessian–vector products (second-order adjoint), dense Hessian for tests |
+//! | [`lanczos`] | λ_max by Lanczos |
+//! | [`inner`] | `V_μ(k) = max_φ J_μ(k, φ)` by Newton with Armijo backtracking, and μ*(k) |
+//! | [`outer`] | `min_k V_μ(k)` in the box by projected Newton (Danskin gradient, reduced Hessian) |
+//! | [`bisection`] | bracket and bisection on μ |
+//! | [`proposition`] | Proposition 1's conditions (reconstructed) as diagnostics |
+//! | [`settings`] | tolerances, limits, the box |
+
+pub mod bisection;
+pub mod game;
+pub mod hessian;
+pub mod inner;
+pub mod lanczos;
+pub mod model;
+pub mod outer;
+pub mod proposition;
+pub mod riccati;
+pub mod settings;
+pub mod stage;
+
+pub use game::{FaultPath, Game, Rollout, StageKind};
+pub use settings::Settings;
+
+use crate::robot::Manipulator;
+use stage::{HessianPattern, Layout, StageEngine};
+
+/// A game together with its two derivative engines (over `(x, φ)` and over `(x, k, φ)`) and the
+/// solver settings: everything the inner, outer and bisection solvers share.
+#[derive(Debug, Clone)]
+pub struct Solver<R, const N: usize> {
+    /// The game (μ is set per solve).
+    pub game: Game<R, N>,
+    /// Stage derivatives over `(x, φ)` (inner problem).
+    pub inner_engine: StageEngine<R, N>,
+    /// Stage derivatives over `(x, k, φ)` (outer problem).
+    pub outer_engine: StageEngine<R, N>,
+    /// Tolerances and limits.
+    pub settings: Settings,
+}
+
+impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
+    /// Set up the engines for a game.
+    pub fn new(game: Game<R, N>, settings: Settings) -> Self {
+        let pattern = HessianPattern::detect(&game.closed_loop);
+        let tau = game.tau();
+        let inner_engine = StageEngine::new(
+            &game.closed_loop,
+            Layout::new(N, false, &game.active_faults),
+            &pattern,
+            tau,
+        );
+        let outer_engine = StageEngine::new(
+            &game.closed_loop,
+            Layout::new(N, true, &game.active_faults),
+            &pattern,
+            tau,
+        );
+        Solver {
+            game,
+            inner_engine,
+            outer_engine,
+            settings,
+        }
+    }
+
+    /// The same solver at another μ.
+    pub fn at_mu(&self, mu: f64) -> Self {
+        let mut s = self.clone();
+        s.game.weights.mu = mu;
+        s
+    }
+}

@@ -1,0 +1,252 @@
+//! The second-order model of `J_μ` along a trajectory: per stage the linearised stage map and the
+//! Hessian of the Lagrangian, built in one backward (adjoint) sweep.
+//!
+//! Stage map (SPEC §3, [`StageKind`]): `ζ = [x; h₀; h₁; h₂; k]`,
+//! `ζ⁺ = Π ζ + E Y(y)`, `y = (x, k, φ)`, `Y = [G; f]`, where `Π` is constant (identity on x, the
+//! history weights `c`, the shift, `k⁺ = k`) and `E` puts `G` into `x⁺` and `f` into `h₀⁺` (and into
+//! `h₁⁺`, `h₂⁺` when the history is filled). Adjoint (λ of the constraint `ζᵢ₊₁ = Φᵢ(ζᵢ, φᵢ)`):
+//!
+//! ```text
+//! λ_N = ∇ℓ_N,   λᵢ = Πᵀλᵢ₊₁ + Sᵀ(Y_yᵀ Eᵀλᵢ₊₁ + ∇_y ℓᵢ),   ∂J/∂φᵢ = (Y_yᵀ Eᵀλᵢ₊₁ + ∇_y ℓᵢ)_φ
+//! ```
+//!
+//! and the stage Lagrangian Hessian `Lᵢ = ∇²_yy ℓᵢ + ∇²_yy (λᵢ₊₁ᵀ E Y)` — the dynamics' second-order
+//! term that the paper's eqs. 64–71 drop. With `δζ⁺ = Πδζ + E Y_y δy`, the exact Hessian of the
+//! reduced objective is `δφᵀ H δφ = Σᵢ δyᵢᵀ Lᵢ δyᵢ + δx_Nᵀ ∇²ℓ_N δx_N`; [`super::riccati`] and
+//! [`super::hessian`] both work from this model.
+
+use super::game::{Game, StageKind};
+use super::stage::{Contraction, Layout, Point, StageDerivatives, StageEngine};
+use crate::closed_loop::LoopState;
+use crate::controller::Gains;
+use crate::faults::FaultVector;
+use crate::robot::Manipulator;
+use nalgebra::{DMatrix, DVector};
+
+/// One stage of the model.
+#[derive(Debug, Clone)]
+pub struct StageModel {
+    /// The step's linear structure.
+    pub kind: StageKind,
+    /// `Y_y = [∂G/∂y; ∂f/∂y]` (2n × ny).
+    pub yy: DMatrix<f64>,
+    /// Lagrangian Hessian `Lᵢ` over `y` (ny × ny).
+    pub lyy: DMatrix<f64>,
+    /// `∇_y ℓᵢ` (ny).
+    pub ly: DVector<f64>,
+}
+
+/// The model of a whole trajectory.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Input layout of every stage.
+    pub layout: Layout,
+    /// Stages `0 … N−1`.
+    pub stages: Vec<StageModel>,
+    /// `∇²ℓ_N` on x (n × n): `2·Qf` on the q̂ block.
+    pub terminal_hess: DMatrix<f64>,
+    /// `∇ℓ_N` on x (n).
+    pub terminal_grad: DVector<f64>,
+    /// `λ₀` (nζ): its gain part is `∂J/∂k` (Danskin's gradient at the current φ).
+    pub lambda0: DVector<f64>,
+    /// `∂J/∂φᵢ` per stage (m each).
+    pub grad_phi: Vec<DVector<f64>>,
+}
+
+impl Model {
+    /// `∂J/∂k` (empty without gains in the layout).
+    pub fn grad_k(&self) -> DVector<f64> {
+        let nz = self.layout.nz();
+        self.lambda0.rows(nz, self.layout.nk()).into_owned()
+    }
+
+    /// `‖∇_φ J‖` in the L² sense of SPEC §5: `(Σᵢ ‖∂J/∂φᵢ‖²/τ)^{1/2}`, the norm of the gradient's
+    /// function-space representer (independent of N).
+    pub fn residual(&self, tau: f64) -> f64 {
+        (self.grad_phi.iter().map(|g| g.norm_squared()).sum::<f64>() / tau).sqrt()
+    }
+}
+
+/// `out = Π v` (forward map of the constant part).
+pub fn pi_apply(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut DVector<f64>) {
+    let n = layout.n();
+    let c = kind.history_weights();
+    let fill = kind.fills();
+    out.fill(0.0);
+    for r in 0..n {
+        out[r] = v[r] + c[0] * v[n + r] + c[1] * v[2 * n + r] + c[2] * v[3 * n + r];
+        if !fill {
+            out[2 * n + r] = v[n + r];
+            out[3 * n + r] = v[2 * n + r];
+        }
+    }
+    let nz = layout.nz();
+    for r in 0..layout.nk() {
+        out[nz + r] = v[nz + r];
+    }
+}
+
+/// `out = Πᵀ v`.
+pub fn pi_transpose(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut DVector<f64>) {
+    let n = layout.n();
+    let c = kind.history_weights();
+    let fill = kind.fills();
+    for r in 0..n {
+        let vx = v[r];
+        out[r] = vx;
+        out[n + r] = c[0] * vx + if fill { 0.0 } else { v[2 * n + r] };
+        out[2 * n + r] = c[1] * vx + if fill { 0.0 } else { v[3 * n + r] };
+        out[3 * n + r] = c[2] * vx;
+    }
+    let nz = layout.nz();
+    for r in 0..layout.nk() {
+        out[nz + r] = v[nz + r];
+    }
+}
+
+/// `Eᵀ v` (2n): the weights of `[G; f]` in `vᵀ ζ⁺`.
+pub fn e_transpose(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut DVector<f64>) {
+    let n = layout.n();
+    for r in 0..n {
+        out[r] = v[r];
+        out[n + r] = if kind.fills() {
+            v[n + r] + v[2 * n + r] + v[3 * n + r]
+        } else {
+            v[n + r]
+        };
+    }
+}
+
+/// `out += E w` for `w = [δG; δf]` (2n).
+pub fn e_add(kind: StageKind, layout: &Layout, w: &DVector<f64>, out: &mut DVector<f64>) {
+    let n = layout.n();
+    for r in 0..n {
+        out[r] += w[r];
+        out[n + r] += w[n + r];
+        if kind.fills() {
+            out[2 * n + r] += w[n + r];
+            out[3 * n + r] += w[n + r];
+        }
+    }
+}
+
+/// Build the model of `J_μ` at gains `k` and faults `φ` along the rollout `states`.
+pub fn build<R: Manipulator<N> + Clone, const N: usize>(
+    game: &Game<R, N>,
+    engine: &StageEngine<R, N>,
+    k: &Gains<f64, N>,
+    phi: &[FaultVector<f64, N>],
+    states: &[LoopState<f64, N>],
+) -> Model {
+    let layout = engine.layout().clone();
+    let (n, ny, nzeta) = (layout.n(), layout.ny(), layout.nzeta());
+    let steps = game.steps();
+    let tau = game.tau();
+    let w = &game.weights;
+    let mu = w.mu;
+    let phi_start = layout.phi_start();
+
+    // Terminal cost q̂ᵀ Qf q̂.
+    let mut terminal_hess = DMatrix::zeros(n, n);
+    let mut terminal_grad = DVector::zeros(n);
+    let q_hat_n = states[steps].column(0).into_owned();
+    for a in 0..N {
+        for b in 0..N {
+            terminal_hess[(a, b)] = 2.0 * w.qf[(a, b)];
+            terminal_grad[a] += 2.0 * w.qf[(a, b)] * q_hat_n[b];
+        }
+    }
+    let mut lambda = DVector::zeros(nzeta);
+    lambda.rows_mut(0, n).copy_from(&terminal_grad);
+
+    let mut d = StageDerivatives::new(&layout);
+    let mut stages = Vec::with_capacity(steps);
+    let mut grad_phi = vec![DVector::zeros(layout.m()); steps];
+    let mut et = DVector::zeros(2 * n);
+    let mut t = DVector::zeros(ny);
+    let mut next = DVector::zeros(nzeta);
+    for i in (0..steps).rev() {
+        let kind = game.kind(i);
+        let p = Point {
+            x: states[i],
+            k: *k,
+            phi: phi[i],
+        };
+        let lam = &lambda;
+        engine.evaluate(
+            kind,
+            &p,
+            |v| {
+                let omega = DVector::from_fn(N, |a, _| {
+                    (0..N).map(|b| 2.0 * tau * w.r[(a, b)] * v[b]).sum()
+                });
+                let hsum = |r: usize| {
+                    if kind.fills() {
+                        lam[n + r] + lam[2 * n + r] + lam[3 * n + r]
+                    } else {
+                        lam[n + r]
+                    }
+                };
+                Contraction {
+                    c_g: DVector::from_fn(n, |r, _| lam[r]),
+                    c_f: DVector::from_fn(n, |r, _| hsum(r)),
+                    omega,
+                }
+            },
+            &mut d,
+        );
+        // ℓ = τ(q̂ᵀQq̂ + vᵀRv − μφᵀφ): gradient and Hessian over y.
+        let mut ly = DVector::zeros(ny);
+        let mut lyy = d.hess.clone();
+        let rv = DVector::from_fn(N, |a, _| (0..N).map(|b| w.r[(a, b)] * d.v[b]).sum::<f64>());
+        // J_vᵀ R v and J_vᵀ R J_v.
+        for a in 0..ny {
+            let mut s = 0.0;
+            for r in 0..N {
+                s += d.jv[(r, a)] * rv[r];
+            }
+            ly[a] += 2.0 * tau * s;
+        }
+        let rjv = DMatrix::from_fn(N, ny, |a, c| {
+            (0..N).map(|b| w.r[(a, b)] * d.jv[(b, c)]).sum()
+        });
+        lyy.gemm_tr(2.0 * tau, &d.jv, &rjv, 1.0);
+        for a in 0..N {
+            for b in 0..N {
+                let qab = w.q[(a, b)];
+                if qab != 0.0 {
+                    ly[a] += 2.0 * tau * qab * p.x[(b, 0)];
+                    lyy[(a, b)] += 2.0 * tau * qab;
+                }
+            }
+        }
+        for (slot, &j) in layout.faults.iter().enumerate() {
+            ly[phi_start + slot] -= 2.0 * tau * mu * p.phi.as_slice()[j];
+            lyy[(phi_start + slot, phi_start + slot)] -= 2.0 * tau * mu;
+        }
+        let mut yy = DMatrix::zeros(2 * n, ny);
+        yy.rows_mut(0, n).copy_from(&d.jg);
+        yy.rows_mut(n, n).copy_from(&d.jf);
+
+        // Adjoint step.
+        e_transpose(kind, &layout, &lambda, &mut et);
+        t.gemv_tr(1.0, &yy, &et, 0.0);
+        t += &ly;
+        pi_transpose(kind, &layout, &lambda, &mut next);
+        for a in 0..phi_start {
+            next[layout.q_index(a)] += t[a];
+        }
+        grad_phi[i].copy_from(&t.rows(phi_start, layout.m()));
+        std::mem::swap(&mut lambda, &mut next);
+        stages.push(StageModel { kind, yy, lyy, ly });
+    }
+    stages.reverse();
+    Model {
+        layout,
+        stages,
+        terminal_hess,
+        terminal_grad,
+        lambda0: lambda,
+        grad_phi,
+    }
+}

@@ -1,0 +1,305 @@
+//! The outer problem of SPEC §6: `min_k V_μ(k)` over the box `[k_min, k_max]` by projected Newton.
+//!
+//! Gradient by Danskin (`∂J/∂k` at φ*(k), the gain part of λ₀); Hessian: the exact reduced Hessian
+//! `H_kk − H_kφ H_φφ⁻¹ H_φk`, the gain block of `P₀` from the Riccati pass with k carried as
+//! constant augmented state. Gains at a bound whose gradient pushes outward are held (the active
+//! set); the free block takes a Newton step (Levenberg shift only where the reduced Hessian is not
+//! positive definite); trial points are projected onto the box and accepted by Armijo on `V_μ`.
+//! A trial whose inner problem has no certified maximum, or that trips the AB4 stability guard, is
+//! rejected like a failed line-search step.
+
+use super::Solver;
+use super::inner::{InnerSolution, NotCertified};
+use super::model::build;
+use super::riccati::{backward, forward};
+use crate::controller::Gains;
+use crate::faults::FaultVector;
+use crate::robot::Manipulator;
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+/// One outer iteration, for the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct OuterIteration {
+    /// `V_μ(k)` at the start of the iteration.
+    #[serde(rename = "V")]
+    pub value: f64,
+    /// Projected-gradient norm `‖P(k − ∇V) − k‖`.
+    pub projected_gradient: f64,
+    /// Accepted step length.
+    pub alpha: f64,
+    /// Inner Newton iterations of the accepted trial.
+    pub inner_iterations: usize,
+    /// Trials rejected (Armijo, not certified, guard).
+    pub rejected_trials: usize,
+    /// Number of gains held on a bound.
+    pub active_bounds: usize,
+}
+
+/// A converged outer solve.
+#[derive(Debug, Clone)]
+pub struct OuterSolution<const N: usize> {
+    /// The gains k(μ).
+    pub gains: Gains<f64, N>,
+    /// The certified inner solution at k(μ).
+    pub inner: InnerSolution<N>,
+    /// Danskin gradient at k(μ).
+    pub gradient: Vec<f64>,
+    /// Reduced Hessian at k(μ) (flat, row-major nk×nk).
+    pub reduced_hessian: DMatrix<f64>,
+    /// Final projected-gradient norm.
+    pub projected_gradient: f64,
+    /// Iteration history.
+    pub history: Vec<OuterIteration>,
+    /// Total inner Newton iterations spent.
+    pub inner_iterations: usize,
+}
+
+/// Why an outer solve failed.
+#[derive(Debug, Clone)]
+pub enum OuterFailure {
+    /// The starting gains have no certified inner maximum.
+    StartNotCertified(NotCertified),
+    /// The starting gains trip the stability guard.
+    StartGuard(f64),
+    /// No acceptable step could be found, or the iteration limit was reached.
+    NotConverged {
+        /// Iterations taken.
+        iterations: usize,
+        /// Last projected-gradient norm.
+        projected_gradient: f64,
+        /// History until then.
+        history: Vec<OuterIteration>,
+    },
+}
+
+impl std::fmt::Display for OuterFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            OuterFailure::StartNotCertified(e) => write!(f, "starting gains: {e}"),
+            OuterFailure::StartGuard(r) => {
+                write!(
+                    f,
+                    "starting gains trip the AB4 stability guard (τ·KD/M = {r:.3})"
+                )
+            }
+            OuterFailure::NotConverged {
+                iterations,
+                projected_gradient,
+                ..
+            } => write!(
+                f,
+                "outer Newton did not converge in {iterations} iterations (projected gradient {projected_gradient:.3e})"
+            ),
+        }
+    }
+}
+
+fn project(k: &[f64], lo: &[f64], hi: &[f64]) -> Vec<f64> {
+    k.iter()
+        .zip(lo.iter().zip(hi))
+        .map(|(&x, (&l, &h))| x.clamp(l, h))
+        .collect()
+}
+
+/// `‖P(k − g) − k‖₂`.
+pub fn projected_gradient_norm(k: &[f64], g: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
+    k.iter()
+        .zip(g)
+        .zip(lo.iter().zip(hi))
+        .map(|((&x, &gi), (&l, &h))| ((x - gi).clamp(l, h) - x).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Cholesky solve of `(A + shift·I) x = b` with the smallest shift (0 first) that makes it SPD.
+fn shifted_solve(a: &DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
+    let scale = a
+        .diagonal()
+        .iter()
+        .fold(0.0_f64, |m, d| m.max(d.abs()))
+        .max(1e-300);
+    let mut shift = 0.0;
+    loop {
+        let m = a + DMatrix::identity(a.nrows(), a.ncols()) * shift;
+        if let Some(ch) = m.cholesky() {
+            return ch.solve(b);
+        }
+        shift = if shift == 0.0 {
+            1e-10 * scale
+        } else {
+            shift * 10.0
+        };
+    }
+}
+
+impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
+    /// Largest `τ·KDⱼ/Mⱼⱼ(q)` along the states of a rollout.
+    pub fn guard_ratio(
+        &self,
+        k: &Gains<f64, N>,
+        states: &[crate::closed_loop::LoopState<f64, N>],
+    ) -> f64 {
+        let tau = self.game.tau();
+        let q_ref = self.game.closed_loop.q_ref;
+        let robot = &self.game.closed_loop.robot;
+        states
+            .iter()
+            .map(|x| {
+                let m = robot.inertia(&(x.column(0) + q_ref));
+                (0..N)
+                    .map(|j| tau * k.kd[j] / m[(j, j)])
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    fn guard_ok(&self, k: &Gains<f64, N>, inner: &InnerSolution<N>) -> bool {
+        match self.settings.stability_limit {
+            None => true,
+            Some(limit) => self.guard_ratio(k, &inner.rollout.states) < limit,
+        }
+    }
+
+    /// Minimise `V_μ` over the box from `k0` (inner warm start `phi0`).
+    pub fn solve_outer(
+        &self,
+        k0: &Gains<f64, N>,
+        phi0: Option<&[FaultVector<f64, N>]>,
+        mut progress: impl FnMut(usize, f64, f64),
+    ) -> Result<OuterSolution<N>, OuterFailure> {
+        let s = &self.settings;
+        let (lo, hi) = (&s.k_min, &s.k_max);
+        let nk = 3 * N;
+        let mut k = project(&k0.to_flat(), lo, hi);
+        let mut gains = Gains::from_flat(&k);
+        let mut inner = self
+            .solve_inner(&gains, phi0)
+            .map_err(OuterFailure::StartNotCertified)?;
+        if !self.guard_ok(&gains, &inner) {
+            return Err(OuterFailure::StartGuard(
+                self.guard_ratio(&gains, &inner.rollout.states),
+            ));
+        }
+        let mut history = Vec::new();
+        let mut inner_total = inner.iterations;
+        for it in 0.. {
+            let model = build(
+                &self.game,
+                &self.outer_engine,
+                &gains,
+                &inner.phi,
+                &inner.rollout.states,
+            );
+            let ric = match backward(&model, 0.0) {
+                Ok(r) => r,
+                Err(_) => {
+                    return Err(OuterFailure::NotConverged {
+                        iterations: it,
+                        projected_gradient: f64::NAN,
+                        history,
+                    });
+                }
+            };
+            let g: Vec<f64> = model.grad_k().iter().copied().collect();
+            let h = ric.reduced_hessian(&model.layout);
+            let h = (&h + h.transpose()) * 0.5;
+            let pg = projected_gradient_norm(&k, &g, lo, hi);
+            progress(it, inner.value(), pg);
+            if pg <= s.eps_newton {
+                return Ok(OuterSolution {
+                    gains,
+                    gradient: g,
+                    reduced_hessian: h,
+                    projected_gradient: pg,
+                    history,
+                    inner_iterations: inner_total,
+                    inner,
+                });
+            }
+            if it >= s.max_outer_iterations {
+                return Err(OuterFailure::NotConverged {
+                    iterations: it,
+                    projected_gradient: pg,
+                    history,
+                });
+            }
+            // Active set: pinned gains and gains on a bound pushed outward.
+            let span = |j: usize| (hi[j] - lo[j]).max(1e-300);
+            let active: Vec<bool> = (0..nk)
+                .map(|j| {
+                    let eps = 1e-12 * span(j);
+                    hi[j] - lo[j] <= 0.0
+                        || (k[j] <= lo[j] + eps && g[j] > 0.0)
+                        || (k[j] >= hi[j] - eps && g[j] < 0.0)
+                })
+                .collect();
+            let free: Vec<usize> = (0..nk).filter(|&j| !active[j]).collect();
+            let mut d = vec![0.0; nk];
+            if !free.is_empty() {
+                let hf = DMatrix::from_fn(free.len(), free.len(), |a, b| h[(free[a], free[b])]);
+                let gf = DVector::from_iterator(free.len(), free.iter().map(|&j| -g[j]));
+                let df = shifted_solve(&hf, &gf);
+                for (a, &j) in free.iter().enumerate() {
+                    d[j] = df[a];
+                }
+            }
+            let v0 = inner.value();
+            let mut alpha = 1.0;
+            let mut rejected = 0;
+            let accepted = loop {
+                let trial: Vec<f64> = project(
+                    &k.iter()
+                        .zip(&d)
+                        .map(|(a, b)| a + alpha * b)
+                        .collect::<Vec<_>>(),
+                    lo,
+                    hi,
+                );
+                let dk: Vec<f64> = trial.iter().zip(&k).map(|(a, b)| a - b).collect();
+                let decrease: f64 = g.iter().zip(&dk).map(|(a, b)| a * b).sum();
+                if dk.iter().all(|&x| x == 0.0) {
+                    break None;
+                }
+                let tg = Gains::from_flat(&trial);
+                // Warm start: φ* plus the joint Newton prediction for this δk.
+                let pred = forward(&model, &ric, Some(&DVector::from_column_slice(&dk)));
+                let warm = self.step_faults(&inner.phi, &pred, 1.0);
+                if let Ok(ti) = self.solve_inner(&tg, Some(&warm)) {
+                    if self.guard_ok(&tg, &ti) && ti.value() <= v0 + s.armijo * decrease {
+                        break Some((trial, tg, ti));
+                    }
+                }
+                rejected += 1;
+                alpha *= 0.5;
+                if alpha < 1e-8 {
+                    break None;
+                }
+            };
+            match accepted {
+                Some((trial, tg, ti)) => {
+                    history.push(OuterIteration {
+                        value: v0,
+                        projected_gradient: pg,
+                        alpha,
+                        inner_iterations: ti.iterations,
+                        rejected_trials: rejected,
+                        active_bounds: active.iter().filter(|&&a| a).count(),
+                    });
+                    inner_total += ti.iterations;
+                    k = trial;
+                    gains = tg;
+                    inner = ti;
+                }
+                None => {
+                    return Err(OuterFailure::NotConverged {
+                        iterations: it,
+                        projected_gradient: pg,
+                        history,
+                    });
+                }
+            }
+        }
+        unreachable!()
+    }
+}
