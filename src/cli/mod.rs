@@ -3,7 +3,10 @@
 mod args;
 mod bench;
 mod config_cmd;
+mod evaluate;
 mod simulate;
+mod synthesis_out;
+mod synthesize;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -22,8 +25,12 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Print or check configuration files.
     Config(config_cmd::ConfigArgs),
-    /// Time the closed-loop simulation and the bare right-hand side.
+    /// Time the closed-loop simulation and the bare right-hand side (`bench synth`: the synthesis).
     Bench(bench::BenchArgs),
+    /// The min–max synthesis (bisection on μ, or one game at --mu): gains, worst-case faults, report.
+    Synthesize(synthesize::SynthesizeArgs),
+    /// Worst-case analysis of given gains: V_μ(k) (or "not concave"), μ*(k), settling, peak torque.
+    Evaluate(evaluate::EvaluateArgs),
 }
 
 /// Parse the command line, run, and map errors to a non-zero exit code with a message on stderr.
@@ -33,6 +40,8 @@ pub fn run() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Config(a) => config_cmd::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Synthesize(a) => synthesize::run(a),
+        Command::Evaluate(a) => evaluate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

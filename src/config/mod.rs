@@ -45,9 +45,87 @@ pub struct Config {
     pub integrator: IntegratorConfig,
     /// Objective weights.
     pub objective: ObjectiveConfig,
+    /// Settings of the min–max synthesis (`faultpid synthesize`, `faultpid evaluate`).
+    pub synthesis: SynthesisConfig,
     /// Faults injected in `simulate` (none by default).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub faults: Vec<FaultSpec>,
+}
+
+/// A gain bound: one number for every gain, or nine (`[KP; KD; KI]`, joint order).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum GainBound {
+    /// The same bound for all gains.
+    All(f64),
+    /// One bound per gain, `[KP1, KP2, KP3, KD1, …, KI3]`.
+    PerGain([f64; 3 * DOF]),
+}
+
+impl GainBound {
+    /// The bound of every gain, flat `[KP; KD; KI]`.
+    pub fn values(&self) -> Vec<f64> {
+        match self {
+            GainBound::All(v) => vec![*v; 3 * DOF],
+            GainBound::PerGain(v) => v.to_vec(),
+        }
+    }
+}
+
+/// The `[synthesis]` section (SPEC §5–7 defaults).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SynthesisConfig {
+    /// Lower gain bound(s) of the box (default 1e-3).
+    pub k_min: GainBound,
+    /// Upper gain bound(s) of the box (default 1e4).
+    pub k_max: GainBound,
+    /// ε_N: Newton tolerance on `‖∇_φ J‖_{L²}` (inner) and the projected gradient (outer).
+    pub eps_newton: f64,
+    /// ε_bis: relative width at which the bisection stops.
+    pub eps_bisection: f64,
+    /// Initial bracket `[μ_l, μ_u]`; empty: found by doubling/halving from the initial gains.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub bracket: Vec<f64>,
+    /// Where the bracket search starts, as a multiple of μ*(K0) (default 2).
+    pub start_factor: f64,
+    /// Halving floor as a fraction of the first feasible μ (default 1e-6).
+    pub floor_fraction: f64,
+    /// Inner Newton iteration limit.
+    pub max_inner_iterations: usize,
+    /// Outer Newton iteration limit.
+    pub max_outer_iterations: usize,
+    /// Limit on feasibility tests (bracket search + bisection).
+    pub max_bisection_steps: usize,
+    /// Synthesise even when the AB4 stability guard fires (`τ·KD/M ≥ integrator.stability_limit`).
+    pub force: bool,
+    /// Make the actuator faults φa decision variables (when `channels.Fa ≠ 0`).
+    pub actuator_faults: bool,
+    /// Lanczos iteration limit for μ*(k).
+    pub lanczos_iterations: usize,
+    /// Lanczos relative residual tolerance.
+    pub lanczos_tolerance: f64,
+}
+
+impl Default for SynthesisConfig {
+    fn default() -> Self {
+        SynthesisConfig {
+            k_min: GainBound::All(1e-3),
+            k_max: GainBound::All(1e4),
+            eps_newton: 1e-4,
+            eps_bisection: 1e-3,
+            bracket: Vec::new(),
+            start_factor: 2.0,
+            floor_fraction: 1e-6,
+            max_inner_iterations: 30,
+            max_outer_iterations: 30,
+            max_bisection_steps: 80,
+            force: false,
+            actuator_faults: true,
+            lanczos_iterations: 200,
+            lanczos_tolerance: 1e-8,
+        }
+    }
 }
 
 /// Which robot, and its constants.
@@ -226,7 +304,54 @@ pub fn vector(v: &Vec3) -> SVector<f64, DOF> {
     SVector::<f64, DOF>::from_column_slice(v)
 }
 
+/// The built-in cases (`--case`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum BuiltInCase {
+    /// The paper's case: Fa = 0, Q = R = I (the default).
+    #[default]
+    Paper,
+    /// The actuator-fault case with engineering weights (see [`Config::engineering`]).
+    Engineering,
+}
+
 impl Config {
+    /// A built-in case.
+    pub fn built_in(case: BuiltInCase) -> Config {
+        match case {
+            BuiltInCase::Paper => Config::default(),
+            BuiltInCase::Engineering => Config::engineering(),
+        }
+    }
+
+    /// The `engineering` case: the paper's robot and set-point with the actuator channel active and
+    /// weights under which the synthesised controller settles within the horizon.
+    ///
+    /// * `Fa = I`: actuator faults (N.m, N) enter unscaled, so the trade-off between performance
+    ///   and fault sensitivity has an interior optimum (sensor faults alone reward weak gains).
+    /// * `Fp = 0.01·I`, `Fv = 0.1·I`: a unit of φ is 1 cm (10 mrad) of position-sensor error and
+    ///   0.1 m/s (rad/s) of velocity-sensor error — the scale of the fault library's scenarios.
+    /// * `Q = diag(2000, 50000, 200000)`, `R = I`: each joint's weight ≈ 5000/(step)² for its step
+    ///   |q_d − q0| = (π/2 rad, 0.2 m, 0.1 m), so that a 1 % error on any joint costs about as much
+    ///   as 0.7 N·m (N) of effort — fast settling is worth its torque on every joint.
+    ///
+    /// The choice and the resulting design are documented (with measured numbers) in the README.
+    pub fn engineering() -> Config {
+        let mut c = Config::default();
+        let diag = |d: [f64; DOF]| {
+            let mut m = [[0.0; DOF]; DOF];
+            for i in 0..DOF {
+                m[i][i] = d[i];
+            }
+            m
+        };
+        c.channels.fa = diag([1.0, 1.0, 1.0]);
+        c.channels.fp = diag([0.01, 0.01, 0.01]);
+        c.channels.fv = diag([0.1, 0.1, 0.1]);
+        c.objective.q = diag([2000.0, 50000.0, 200000.0]);
+        c
+    }
+
     /// Parse and validate a TOML document; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Config, ConfigError> {
         let config = validate::parse(text, origin)?;

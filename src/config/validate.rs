@@ -189,6 +189,72 @@ pub(super) fn check(config: &Config) -> Result<(), ConfigError> {
     c.weight("objective.Qf", &o.qf);
     c.non_negative("objective.mu", o.mu, "the fault penalty μ");
 
+    let sy = &config.synthesis;
+    let lo = sy.k_min.values();
+    let hi = sy.k_max.values();
+    for (j, (l, h)) in lo.iter().zip(&hi).enumerate() {
+        c.positive(&format!("synthesis.k_min[{j}]"), *l, "a lower gain bound");
+        c.positive(&format!("synthesis.k_max[{j}]"), *h, "an upper gain bound");
+        if l.is_finite() && h.is_finite() && l > h {
+            c.fail(
+                &format!("synthesis.k_max[{j}]"),
+                format!("must be ≥ k_min ({l}), got {h}"),
+            );
+        }
+    }
+    c.positive("synthesis.eps_newton", sy.eps_newton, "a tolerance");
+    c.positive("synthesis.eps_bisection", sy.eps_bisection, "a tolerance");
+    if sy.eps_bisection.is_finite() && sy.eps_bisection >= 1.0 {
+        c.fail(
+            "synthesis.eps_bisection",
+            format!("must be < 1 (a relative width), got {}", sy.eps_bisection),
+        );
+    }
+    c.positive(
+        "synthesis.start_factor",
+        sy.start_factor,
+        "a multiple of μ*(K0)",
+    );
+    c.positive("synthesis.floor_fraction", sy.floor_fraction, "a fraction");
+    if sy.floor_fraction.is_finite() && sy.floor_fraction >= 1.0 {
+        c.fail(
+            "synthesis.floor_fraction",
+            format!("must be < 1, got {}", sy.floor_fraction),
+        );
+    }
+    match sy.bracket.as_slice() {
+        [] => {}
+        [l, h] => {
+            c.positive("synthesis.bracket[0]", *l, "μ_l");
+            c.positive("synthesis.bracket[1]", *h, "μ_u");
+            if l >= h {
+                c.fail(
+                    "synthesis.bracket",
+                    format!("must be [μ_l, μ_u] with μ_l < μ_u, got [{l}, {h}]"),
+                );
+            }
+        }
+        other => c.fail(
+            "synthesis.bracket",
+            format!("must be empty or [μ_l, μ_u], got {} numbers", other.len()),
+        ),
+    }
+    for (name, v) in [
+        ("max_inner_iterations", sy.max_inner_iterations),
+        ("max_outer_iterations", sy.max_outer_iterations),
+        ("max_bisection_steps", sy.max_bisection_steps),
+        ("lanczos_iterations", sy.lanczos_iterations),
+    ] {
+        if v == 0 {
+            c.fail(&format!("synthesis.{name}"), "must be ≥ 1".into());
+        }
+    }
+    c.positive(
+        "synthesis.lanczos_tolerance",
+        sy.lanczos_tolerance,
+        "a tolerance",
+    );
+
     if let Some(e) = c.first {
         return Err(e);
     }

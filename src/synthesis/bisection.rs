@@ -2,9 +2,18 @@
 //! problem is certified concave. The bracket is given or found by doubling/halving from the initial
 //! gains; every solve is warm-started from the last feasible point; the search stops on the
 //! relative width `(μ_u − μ_l)/μ_u ≤ ε_bis`, or reports that no infeasible μ exists above the floor.
+//!
+//! Starts: every test is warm-started from the last feasible point; when that start fails (its
+//! own threshold may lie between μ and μ_u), a second outer solve starts cold from the lower corner
+//! of the box (the weakest control), and μ is infeasible only when both fail. Only an interior
+//! saddle counts as feasible: an outer solve that ends on the boundary of the certified gains
+//! ([`Stop::Boundary`]: V_μ still decreasing towards gains whose inner problem is not concave) has
+//! no saddle at μ. The predicate is path-dependent (the outer problem is non-convex); the report
+//! lists every test and its start. When halving first fails, the floor itself is tested before
+//! bisecting: feasible there means the bound is not attained.
 
 use super::Solver;
-use super::outer::OuterSolution;
+use super::outer::{OuterFailure, OuterSolution, Stop};
 use crate::controller::Gains;
 use crate::faults::FaultVector;
 use crate::robot::Manipulator;
@@ -14,7 +23,8 @@ use std::time::Instant;
 /// One feasibility test, for the report.
 #[derive(Debug, Clone, Serialize)]
 pub struct BisectionStep {
-    /// The phase: `bracket` (doubling/halving) or `bisect`.
+    /// The phase: `bracket` (doubling/halving), `floor` (the floor itself, tested when halving
+    /// first fails) or `bisect`.
     pub phase: &'static str,
     /// μ tested.
     pub mu: f64,
@@ -37,6 +47,11 @@ pub struct BisectionStep {
     pub inner_residuals: Vec<f64>,
     /// Projected gradient at the end (feasible tests).
     pub projected_gradient: Option<f64>,
+    /// Extra outer solves from the box's lower corner (0: the warm start sufficed).
+    pub continuation_solves: usize,
+    /// Whether the feasible point was found from the box's lower corner (the warm start and its
+    /// continuation having failed).
+    pub from_corner: bool,
     /// Wall time of the test [s].
     pub seconds: f64,
 }
@@ -53,7 +68,8 @@ pub enum BisectionOutcome<const N: usize> {
         /// The outer solution at μ_u.
         solution: Box<OuterSolution<N>>,
     },
-    /// Halving reached the floor with every μ feasible: the bound is not attained.
+    /// The floor is feasible (reached by halving, or tested directly when halving first failed):
+    /// the bound is not attained.
     NotAttained {
         /// The smallest μ tested (feasible), at the floor.
         mu_floor: f64,
@@ -117,26 +133,55 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let mut upper: Option<(f64, Box<OuterSolution<N>>)>;
         let mut test = |mu: f64,
                         phase: &'static str,
-                        warm: (&Gains<f64, N>, Option<&[FaultVector<f64, N>]>),
+                        warm: (&Gains<f64, N>, Option<&[FaultVector<f64, N>]>, Option<f64>),
                         lower: Option<f64>,
                         upper: Option<f64>,
                         steps: &mut Vec<BisectionStep>| {
             let start = Instant::now();
             let step = steps.len();
-            let result = self.at_mu(mu).solve_outer(warm.0, warm.1, |it, v, r| {
-                progress(&Progress {
-                    step,
-                    mu,
-                    bracket: (lower, upper),
-                    outer_iteration: it,
-                    value: v,
-                    residual: r,
+            let mut solve = |mu_t: f64, k: &Gains<f64, N>, phi: Option<&[FaultVector<f64, N>]>| {
+                self.at_mu(mu_t).solve_outer(k, phi, |it, v, r| {
+                    progress(&Progress {
+                        step,
+                        mu: mu_t,
+                        bracket: (lower, upper),
+                        outer_iteration: it,
+                        value: v,
+                        residual: r,
+                    })
                 })
-            });
+            };
+            let mut continuation_solves = 0;
+            let mut from_corner = false;
+            let mut result = solve(mu, warm.0, warm.1);
+            // Only an interior saddle counts (SPEC §7: the outer solve converges).
+            let interior = |r: &Result<OuterSolution<N>, OuterFailure>| matches!(r, Ok(sol) if sol.stopped_on == Stop::ProjectedGradient);
+            if !interior(&result) && (warm.2.is_some() || warm.1.is_some()) {
+                // Second start: the lower corner of the box (weakest control), cold.
+                let corner = Gains::from_flat(&s.k_min);
+                if corner.to_flat() != warm.0.to_flat() {
+                    continuation_solves += 1;
+                    let r = solve(mu, &corner, None);
+                    if interior(&r) {
+                        result = r;
+                        from_corner = true;
+                    }
+                }
+            }
+            let result = match result {
+                Ok(sol) if sol.stopped_on == Stop::Boundary => Err(format!(
+                    "no interior saddle: the minimiser of V_μ lies on the boundary of the certified gains \
+                     (V_μ = {:.6}, projected gradient {:.3e}, μ*(k) ≈ μ)",
+                    sol.inner.value(),
+                    sol.projected_gradient
+                )),
+                Ok(sol) => Ok(sol),
+                Err(e) => Err(e.to_string()),
+            };
             let seconds = start.elapsed().as_secs_f64();
             let (feasible, reason) = match &result {
                 Ok(_) => (true, String::new()),
-                Err(e) => (false, e.to_string()),
+                Err(e) => (false, e.clone()),
             };
             let (mut lo, mut up) = (lower, upper);
             if feasible {
@@ -159,6 +204,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     .map(|r| r.inner.residuals.clone())
                     .unwrap_or_default(),
                 projected_gradient: result.as_ref().ok().map(|r| r.projected_gradient),
+                continuation_solves,
+                from_corner,
                 seconds,
             });
             result.ok()
@@ -179,7 +226,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     steps,
                 };
             }
-            match test(mu, "bracket", (k0, None), lower, None, &mut steps) {
+            match test(mu, "bracket", (k0, None, None), lower, None, &mut steps) {
                 Some(sol) => {
                     upper = Some((mu, Box::new(sol)));
                     break;
@@ -210,13 +257,12 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             };
             loop {
                 let (mu_u, sol) = upper.as_ref().expect("upper end known");
-                let _ = mu_u;
-                let warm = (sol.gains, sol.inner.phi.clone());
-                let up = upper.as_ref().map(|u| u.0);
+                let warm = (sol.gains, sol.inner.phi.clone(), *mu_u);
+                let up = Some(*mu_u);
                 match test(
                     mu,
                     "bracket",
-                    (&warm.0, Some(&warm.1)),
+                    (&warm.0, Some(&warm.1), Some(warm.2)),
                     None,
                     up,
                     &mut steps,
@@ -234,6 +280,29 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     }
                     None => {
                         lower = Some(mu);
+                        // The predicate is path-dependent: before bisecting, test the floor itself
+                        // (warm, then from the box's lower corner). Feasible there means the
+                        // feasible μ reach the floor and the bound is not attained.
+                        if mu > floor {
+                            let (mu_u, sol) = upper.as_ref().expect("upper end known");
+                            let warm = (sol.gains, sol.inner.phi.clone(), *mu_u);
+                            if let Some(sol) = test(
+                                floor,
+                                "floor",
+                                (&warm.0, Some(&warm.1), None),
+                                Some(mu),
+                                Some(*mu_u),
+                                &mut steps,
+                            ) {
+                                return Bisection {
+                                    outcome: BisectionOutcome::NotAttained {
+                                        mu_floor: floor,
+                                        solution: Box::new(sol),
+                                    },
+                                    steps,
+                                };
+                            }
+                        }
                         break;
                     }
                 }
@@ -273,12 +342,12 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 };
             }
             let mu = 0.5 * (mu_l + mu_u);
-            let warm = (sol.gains, sol.inner.phi.clone());
+            let warm = (sol.gains, sol.inner.phi.clone(), *mu_u);
             let up = Some(*mu_u);
             match test(
                 mu,
                 "bisect",
-                (&warm.0, Some(&warm.1)),
+                (&warm.0, Some(&warm.1), Some(warm.2)),
                 lower,
                 up,
                 &mut steps,

@@ -167,6 +167,21 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             residuals.push(residual);
             if let Some(ric) = &riccati {
                 if residual <= s.eps_newton {
+                    // φ = 0 is admissible, so V_μ(k) ≥ J(k, 0): a warm-started ascent that ends on a
+                    // lower local maximum is discarded and the ascent restarted from φ = 0.
+                    if !cold {
+                        let zero = game.zero_faults();
+                        if let Ok(r0) = game.rollout(k, &zero) {
+                            if r0.cost.total > roll.cost.total + 1e-12 * r0.cost.total.abs() {
+                                cold = true;
+                                at_start = true;
+                                phi = zero;
+                                roll = r0;
+                                residuals.clear();
+                                continue;
+                            }
+                        }
+                    }
                     return Ok(InnerSolution {
                         phi,
                         rollout: roll,

@@ -20,9 +20,12 @@ pub mod game;
 pub mod hessian;
 pub mod inner;
 pub mod lanczos;
+pub mod linalg;
 pub mod model;
 pub mod outer;
 pub mod proposition;
+pub mod report;
+pub mod result;
 pub mod riccati;
 pub mod settings;
 pub mod stage;
@@ -64,6 +67,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             &pattern,
             tau,
         );
+        let mut settings = settings;
+        settings.cap_kd_for_guard(&game);
         Solver {
             game,
             inner_engine,

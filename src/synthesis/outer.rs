@@ -3,8 +3,10 @@
 //! Gradient by Danskin (`∂J/∂k` at φ*(k), the gain part of λ₀); Hessian: the exact reduced Hessian
 //! `H_kk − H_kφ H_φφ⁻¹ H_φk`, the gain block of `P₀` from the Riccati pass with k carried as
 //! constant augmented state. Gains at a bound whose gradient pushes outward are held (the active
-//! set); the free block takes a Newton step (Levenberg shift only where the reduced Hessian is not
-//! positive definite); trial points are projected onto the box and accepted by Armijo on `V_μ`.
+//! set); the free block takes a Newton step in `u = ln k` (the exact Hessian transformed by the chain
+//! rule — gains span orders of magnitude and the box stays a box; a Levenberg shift only where that
+//! Hessian is not positive definite); trial points are projected onto the box and accepted by
+//! Armijo on `V_μ`. Convergence is judged on the projected gradient in k (SPEC §6).
 //! A trial whose inner problem has no certified maximum, or that trips the AB4 stability guard, is
 //! rejected like a failed line-search step.
 
@@ -32,8 +34,12 @@ pub struct OuterIteration {
     pub inner_iterations: usize,
     /// Trials rejected (Armijo, not certified, guard).
     pub rejected_trials: usize,
+    /// Trials rejected because the inner problem was not certified or the guard fired.
+    pub boundary_rejections: usize,
     /// Number of gains held on a bound.
     pub active_bounds: usize,
+    /// The gains at the start of the iteration (flat `[KP; KD; KI]`).
+    pub gains: Vec<f64>,
 }
 
 /// A converged outer solve.
@@ -53,6 +59,22 @@ pub struct OuterSolution<const N: usize> {
     pub history: Vec<OuterIteration>,
     /// Total inner Newton iterations spent.
     pub inner_iterations: usize,
+    /// Which test ended the solve.
+    pub stopped_on: Stop,
+}
+
+/// How a converged outer solve ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    /// The projected gradient fell below ε_N: a stationary point of V_μ in the box.
+    ProjectedGradient,
+    /// A minimiser of V_μ on the boundary of the certified gains: the line search is blocked by
+    /// trial gains whose inner problem is not certified (or that trip the guard) while V_μ still
+    /// decreases towards them. V_μ stays finite there when the fault direction that loses
+    /// concavity barely moves the nominal trajectory (e.g. a velocity-sensor fault entering the
+    /// effort as `KD·φv`), so the certificate acts as a constraint `μ*_cert(k) ≤ μ`.
+    Boundary,
 }
 
 /// Why an outer solve failed.
@@ -94,6 +116,12 @@ impl std::fmt::Display for OuterFailure {
         }
     }
 }
+
+/// Iterations without halving the projected gradient after which the solve is declared stalled.
+const STALL: usize = 6;
+
+/// Smallest step length of the outer line search (2⁻¹²): every trial costs an inner solve.
+const MIN_STEP: f64 = 1.0 / 4096.0;
 
 fn project(k: &[f64], lo: &[f64], hi: &[f64]) -> Vec<f64> {
     k.iter()
@@ -182,6 +210,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             ));
         }
         let mut history = Vec::new();
+        let mut best_pg: Vec<f64> = Vec::new();
         let mut inner_total = inner.iterations;
         for it in 0.. {
             let model = build(
@@ -201,23 +230,56 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     });
                 }
             };
-            let g: Vec<f64> = model.grad_k().iter().copied().collect();
+            // ∂V/∂k: Danskin's ∂J/∂k at φ* corrected for the inner residual (the gradient of the
+            // φ-maximised quadratic model, p₀'s gain part; equal to Danskin's at an exact φ*).
+            let danskin: Vec<f64> = model.grad_k().iter().copied().collect();
+            let g: Vec<f64> = ric
+                .reduced_gradient(&model.layout)
+                .iter()
+                .copied()
+                .collect();
             let h = ric.reduced_hessian(&model.layout);
             let h = (&h + h.transpose()) * 0.5;
             let pg = projected_gradient_norm(&k, &g, lo, hi);
             progress(it, inner.value(), pg);
-            if pg <= s.eps_newton {
-                return Ok(OuterSolution {
+            let done = |stopped_on: Stop, history: Vec<OuterIteration>, inner: InnerSolution<N>| {
+                OuterSolution {
                     gains,
-                    gradient: g,
-                    reduced_hessian: h,
+                    gradient: danskin.clone(),
+                    reduced_hessian: h.clone(),
                     projected_gradient: pg,
                     history,
                     inner_iterations: inner_total,
                     inner,
-                });
+                    stopped_on,
+                }
+            };
+            if pg <= s.eps_newton {
+                return Ok(done(Stop::ProjectedGradient, history, inner));
             }
-            if it >= s.max_outer_iterations {
+            let boundary_limited = |h: &[OuterIteration]| {
+                h.len() >= STALL
+                    && h[h.len() - STALL..]
+                        .iter()
+                        .all(|it| it.boundary_rejections > 0)
+            };
+            // Stall: no halving of the best projected gradient over the last STALL iterations.
+            best_pg.push(pg);
+            let stalled = it >= STALL && {
+                let before = best_pg[..best_pg.len() - STALL]
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min);
+                let recent = best_pg[best_pg.len() - STALL..]
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min);
+                recent > 0.5 * before
+            };
+            if stalled && boundary_limited(&history) {
+                return Ok(done(Stop::Boundary, history, inner));
+            }
+            if it >= s.max_outer_iterations || stalled {
                 return Err(OuterFailure::NotConverged {
                     iterations: it,
                     projected_gradient: pg,
@@ -235,23 +297,29 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 })
                 .collect();
             let free: Vec<usize> = (0..nk).filter(|&j| !active[j]).collect();
-            let mut d = vec![0.0; nk];
+            // Newton in u = ln k (gains span orders of magnitude; the box stays a box):
+            // ∇_u V = k∘g, ∇²_u V = D H D + diag(k∘g), D = diag(k) — the exact Hessian in u.
+            let mut du = vec![0.0; nk];
             if !free.is_empty() {
-                let hf = DMatrix::from_fn(free.len(), free.len(), |a, b| h[(free[a], free[b])]);
-                let gf = DVector::from_iterator(free.len(), free.iter().map(|&j| -g[j]));
+                let hf = DMatrix::from_fn(free.len(), free.len(), |a, b| {
+                    let (i, j) = (free[a], free[b]);
+                    k[i] * h[(i, j)] * k[j] + if i == j { k[i] * g[i] } else { 0.0 }
+                });
+                let gf = DVector::from_iterator(free.len(), free.iter().map(|&j| -k[j] * g[j]));
                 let df = shifted_solve(&hf, &gf);
                 for (a, &j) in free.iter().enumerate() {
-                    d[j] = df[a];
+                    du[j] = df[a];
                 }
             }
             let v0 = inner.value();
             let mut alpha = 1.0;
             let mut rejected = 0;
+            let mut boundary = 0;
             let accepted = loop {
                 let trial: Vec<f64> = project(
                     &k.iter()
-                        .zip(&d)
-                        .map(|(a, b)| a + alpha * b)
+                        .zip(&du)
+                        .map(|(a, b)| a * (alpha * b).exp())
                         .collect::<Vec<_>>(),
                     lo,
                     hi,
@@ -265,14 +333,17 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 // Warm start: φ* plus the joint Newton prediction for this δk.
                 let pred = forward(&model, &ric, Some(&DVector::from_column_slice(&dk)));
                 let warm = self.step_faults(&inner.phi, &pred, 1.0);
-                if let Ok(ti) = self.solve_inner(&tg, Some(&warm)) {
-                    if self.guard_ok(&tg, &ti) && ti.value() <= v0 + s.armijo * decrease {
+                match self.solve_inner(&tg, Some(&warm)) {
+                    Ok(ti) if !self.guard_ok(&tg, &ti) => boundary += 1,
+                    Ok(ti) if ti.value() <= v0 + s.armijo * decrease => {
                         break Some((trial, tg, ti));
                     }
+                    Ok(_) => {}
+                    Err(_) => boundary += 1,
                 }
                 rejected += 1;
                 alpha *= 0.5;
-                if alpha < 1e-8 {
+                if alpha < MIN_STEP {
                     break None;
                 }
             };
@@ -284,12 +355,17 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                         alpha,
                         inner_iterations: ti.iterations,
                         rejected_trials: rejected,
+                        boundary_rejections: boundary,
                         active_bounds: active.iter().filter(|&&a| a).count(),
+                        gains: k.clone(),
                     });
                     inner_total += ti.iterations;
                     k = trial;
                     gains = tg;
                     inner = ti;
+                }
+                None if boundary > 0 && boundary * 2 >= rejected => {
+                    return Ok(done(Stop::Boundary, history, inner));
                 }
                 None => {
                     return Err(OuterFailure::NotConverged {

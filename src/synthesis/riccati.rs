@@ -20,6 +20,7 @@
 //! every `−Q_φφ` is positive definite iff H ≺ 0: the certificate is exact, and the forward
 //! [`forward`] pass of the linearised dynamics returns the exact Newton step `−H⁻¹∇J`.
 
+use super::linalg::{Op, gemm};
 use super::model::{Model, e_add, pi_apply};
 use super::stage::Layout;
 use crate::synthesis::game::StageKind;
@@ -156,41 +157,116 @@ fn backward_subst(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
     }
 }
 
+/// Reusable buffers of the backward pass.
+struct Work {
+    t1: DMatrix<f64>,
+    pn: DMatrix<f64>,
+    u: DMatrix<f64>,
+    v1: DMatrix<f64>,
+    w: DMatrix<f64>,
+    c: DMatrix<f64>,
+    z: DMatrix<f64>,
+    ywy: DMatrix<f64>,
+    yy: DMatrix<f64>,
+    et: DVector<f64>,
+    t: DVector<f64>,
+    pit: DVector<f64>,
+    qphi: DVector<f64>,
+    qpz: DMatrix<f64>,
+    neg_qpp: DMatrix<f64>,
+}
+
+/// `E'` of a stage: the weights with which the outputs `Y` enter `ζ⁺`. Adams steps have
+/// `G = g·f`, so their `Y` is `f` alone (n outputs) entering `x⁺` with weight g and `h₀⁺` (and
+/// `h₁⁺`, `h₂⁺` when filled) with weight 1; RK4 steps keep `Y = [G; f]` (2n outputs).
+fn outputs(kind: StageKind, n: usize) -> usize {
+    match kind {
+        StageKind::Adams { .. } => n,
+        StageKind::Rk4 => 2 * n,
+    }
+}
+
+/// `out = M E'` (columns).
+fn right_e(kind: StageKind, n: usize, m: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let rows = m.nrows();
+    match kind {
+        StageKind::Adams { g, fill, .. } => {
+            for j in 0..n {
+                let (cx, ch0) = (m.column(j), m.column(n + j));
+                let mut dst = out.column_mut(j);
+                for r in 0..rows {
+                    dst[r] = g * cx[r] + ch0[r];
+                }
+                if fill {
+                    let (c1, c2) = (m.column(2 * n + j), m.column(3 * n + j));
+                    for r in 0..rows {
+                        dst[r] += c1[r] + c2[r];
+                    }
+                }
+            }
+        }
+        StageKind::Rk4 => {
+            for j in 0..2 * n {
+                out.column_mut(j).copy_from(&m.column(j));
+            }
+        }
+    }
+}
+
+/// `out = E'ᵀ v`.
+fn e_t_vec(kind: StageKind, n: usize, v: &DVector<f64>, out: &mut DVector<f64>) {
+    match kind {
+        StageKind::Adams { g, fill, .. } => {
+            for j in 0..n {
+                out[j] = g * v[j]
+                    + v[n + j]
+                    + if fill {
+                        v[2 * n + j] + v[3 * n + j]
+                    } else {
+                        0.0
+                    };
+            }
+        }
+        StageKind::Rk4 => {
+            for j in 0..2 * n {
+                out[j] = v[j];
+            }
+        }
+    }
+}
+
 /// The backward pass with regularisation `ν ≥ 0` (`Q_φφ − νI`; ν = 0 is the exact Newton step and
 /// the certificate).
 pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
     let layout = &model.layout;
-    let (n, ny, m, nzeta, nz) = (
-        layout.n(),
-        layout.ny(),
-        layout.m(),
-        layout.nzeta(),
-        layout.nz(),
-    );
+    let (n, ny, m, nzeta) = (layout.n(), layout.ny(), layout.m(), layout.nzeta());
     let steps = model.stages.len();
-    let qdim = nzeta + m;
+    let phi_start = layout.phi_start();
     let mut p = DMatrix::zeros(nzeta, nzeta);
     p.view_mut((0, 0), (n, n)).copy_from(&model.terminal_hess);
     let mut pv = DVector::zeros(nzeta);
     pv.rows_mut(0, n).copy_from(&model.terminal_grad);
 
-    let qmap: Vec<usize> = (0..ny).map(|a| layout.q_index(a)).collect();
-    let mut t1 = DMatrix::zeros(nzeta, nzeta);
-    let mut q = DMatrix::zeros(qdim, qdim);
-    let mut qzz = DMatrix::zeros(nzeta, nzeta);
-    let mut u = DMatrix::zeros(nzeta, 2 * n);
-    let mut v1 = DMatrix::zeros(nzeta, 2 * n);
-    let mut wmat = DMatrix::zeros(2 * n, 2 * n);
-    let mut cmat = DMatrix::zeros(nzeta, ny);
-    let mut zmat = DMatrix::zeros(2 * n, ny);
-    let mut ywy = DMatrix::zeros(ny, ny);
-    let mut et = DVector::zeros(2 * n);
-    let mut t = DVector::zeros(ny);
-    let mut qv = DVector::zeros(qdim);
-    let mut pit = DVector::zeros(nzeta);
-    let mut neg_qpp = DMatrix::zeros(m, m);
-    let mut x = DMatrix::zeros(m, nzeta);
-    let mut s = DMatrix::zeros(m, 1);
+    let qmap: Vec<usize> = (0..phi_start).map(|a| layout.q_index(a)).collect();
+    let alloc = |no: usize| Work {
+        t1: DMatrix::zeros(nzeta, nzeta),
+        pn: DMatrix::zeros(nzeta, nzeta),
+        u: DMatrix::zeros(nzeta, no),
+        v1: DMatrix::zeros(nzeta, no),
+        w: DMatrix::zeros(no, no),
+        c: DMatrix::zeros(nzeta, ny),
+        z: DMatrix::zeros(no, ny),
+        ywy: DMatrix::zeros(ny, ny),
+        yy: DMatrix::zeros(no, ny),
+        et: DVector::zeros(no),
+        t: DVector::zeros(ny),
+        pit: DVector::zeros(nzeta),
+        qphi: DVector::zeros(m),
+        qpz: DMatrix::zeros(m, nzeta),
+        neg_qpp: DMatrix::zeros(m, m),
+    };
+    let mut work_adams = alloc(n);
+    let mut work_rk4 = alloc(2 * n);
     let mut feedback = vec![DMatrix::zeros(0, 0); steps];
     let mut feedforward = vec![DVector::zeros(0); steps];
     let mut min_pivot = f64::INFINITY;
@@ -198,99 +274,90 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
     for i in (0..steps).rev() {
         let st = &model.stages[i];
         let kind = st.kind;
-        // ΠᵀP'Π.
-        right_pi(kind, layout, &p, &mut t1);
-        left_pi_t(kind, layout, &t1, &mut qzz);
-        // U = P'E, V1 = ΠᵀU, W = EᵀP'E.
-        for r in 0..nzeta {
-            for j in 0..n {
-                u[(r, j)] = p[(r, j)];
-                u[(r, n + j)] = if kind.fills() {
-                    p[(r, n + j)] + p[(r, 2 * n + j)] + p[(r, 3 * n + j)]
-                } else {
-                    p[(r, n + j)]
-                };
-            }
+        let wk = match kind {
+            StageKind::Adams { .. } => &mut work_adams,
+            StageKind::Rk4 => &mut work_rk4,
+        };
+        let no = outputs(kind, n);
+        // Y_y: f's Jacobian (Adams) or [G; f]'s (RK4).
+        match kind {
+            StageKind::Adams { .. } => wk.yy.copy_from(&st.yy.rows(n, n)),
+            StageKind::Rk4 => wk.yy.copy_from(&st.yy),
         }
-        left_pi_t(kind, layout, &u, &mut v1);
-        for c in 0..2 * n {
-            for j in 0..n {
-                wmat[(j, c)] = u[(j, c)];
-                wmat[(n + j, c)] = if kind.fills() {
-                    u[(n + j, c)] + u[(2 * n + j, c)] + u[(3 * n + j, c)]
-                } else {
-                    u[(n + j, c)]
-                };
-            }
+        // U = P'E', W = E'ᵀP'E', V1 = ΠᵀU.
+        right_e(kind, n, &p, &mut wk.u);
+        let ut = wk.u.transpose();
+        let mut wt = DMatrix::zeros(no, no);
+        right_e(kind, n, &ut, &mut wt);
+        wk.w.copy_from(&wt);
+        left_pi_t(kind, layout, &wk.u, &mut wk.v1);
+        // C = V1·Y_y, YWY = Y_yᵀ W Y_y + L.
+        gemm(1.0, &wk.v1, Op::N, &wk.yy, Op::N, 0.0, &mut wk.c);
+        gemm(1.0, &wk.w, Op::N, &wk.yy, Op::N, 0.0, &mut wk.z);
+        gemm(1.0, &wk.yy, Op::T, &wk.z, Op::N, 0.0, &mut wk.ywy);
+        wk.ywy += &st.lyy;
+        // Linear terms: t = Y_yᵀE'ᵀp' + ∇ℓ, q_ζ = Πᵀp' + S_ζᵀt, q_φ = t_φ.
+        e_t_vec(kind, n, &pv, &mut wk.et);
+        wk.t.gemv_tr(1.0, &wk.yy, &wk.et, 0.0);
+        wk.t += &st.ly;
+        super::model::pi_transpose(kind, layout, &pv, &mut wk.pit);
+        for a in 0..phi_start {
+            wk.pit[qmap[a]] += wk.t[a];
         }
-        cmat.gemm(1.0, &v1, &st.yy, 0.0);
-        zmat.gemm(1.0, &wmat, &st.yy, 0.0);
-        ywy.gemm_tr(1.0, &st.yy, &zmat, 0.0);
-        ywy += &st.lyy;
-        // Assemble Q over (ζ, φ).
-        q.fill(0.0);
-        q.view_mut((0, 0), (nzeta, nzeta)).copy_from(&qzz);
-        for b in 0..ny {
-            let qb = qmap[b];
+        wk.qphi.copy_from(&wk.t.rows(phi_start, m));
+        // Q_φζ = C_φᵀ + YWY[φ, ζ-inputs]; Q_φφ = YWY[φ, φ].
+        for b in 0..m {
+            let cb = wk.c.column(phi_start + b);
             for r in 0..nzeta {
-                let c = cmat[(r, b)];
-                q[(r, qb)] += c;
-                q[(qb, r)] += c;
+                wk.qpz[(b, r)] = cb[r];
             }
-        }
-        for b in 0..ny {
-            let qb = qmap[b];
-            for a in 0..ny {
-                q[(qmap[a], qb)] += ywy[(a, b)];
+            for a in 0..phi_start {
+                wk.qpz[(b, qmap[a])] += wk.ywy[(phi_start + b, a)];
             }
-        }
-        // Linear terms.
-        super::model::e_transpose(kind, layout, &pv, &mut et);
-        t.gemv_tr(1.0, &st.yy, &et, 0.0);
-        t += &st.ly;
-        super::model::pi_transpose(kind, layout, &pv, &mut pit);
-        qv.fill(0.0);
-        qv.rows_mut(0, nzeta).copy_from(&pit);
-        for a in 0..ny {
-            qv[qmap[a]] += t[a];
         }
         // Certificate: Cholesky of −Q_φφ + νI.
         for a in 0..m {
             for b in 0..m {
-                neg_qpp[(a, b)] = -q[(nzeta + a, nzeta + b)];
+                wk.neg_qpp[(a, b)] = -wk.ywy[(phi_start + a, phi_start + b)];
             }
-            neg_qpp[(a, a)] += nu;
+            wk.neg_qpp[(a, a)] += nu;
         }
-        let pivot = cholesky_in_place(&mut neg_qpp).ok_or(CertificateFailure { stage: i })?;
+        let pivot = cholesky_in_place(&mut wk.neg_qpp).ok_or(CertificateFailure { stage: i })?;
         min_pivot = min_pivot.min(pivot);
-        // X = L⁻¹ Q_φζ, s = L⁻¹ q_φ.
-        x.copy_from(&q.view((nzeta, 0), (m, nzeta)));
-        forward_subst(&neg_qpp, &mut x);
-        for a in 0..m {
-            s[(a, 0)] = qv[nzeta + a];
+        // P = ΠᵀP'Π + S C + Cᵀ Sᵀ + S YWY Sᵀ + XᵀX with X = L⁻¹ Q_φζ.
+        right_pi(kind, layout, &p, &mut wk.t1);
+        left_pi_t(kind, layout, &wk.t1, &mut wk.pn);
+        for (b, &qb) in qmap.iter().enumerate() {
+            let cb = wk.c.column(b);
+            for r in 0..nzeta {
+                wk.pn[(r, qb)] += cb[r];
+                wk.pn[(qb, r)] += cb[r];
+            }
+            for (a, &qa) in qmap.iter().enumerate() {
+                wk.pn[(qa, qb)] += wk.ywy[(a, b)];
+            }
         }
-        forward_subst(&neg_qpp, &mut s);
-        // P = Q_ζζ + XᵀX, p = q_ζ + Xᵀs.
-        p.copy_from(&q.view((0, 0), (nzeta, nzeta)));
-        p.gemm_tr(1.0, &x, &x, 1.0);
-        pv.copy_from(&qv.rows(0, nzeta));
+        let mut x = wk.qpz.clone();
+        forward_subst(&wk.neg_qpp, &mut x);
+        let mut s = DMatrix::from_column_slice(m, 1, wk.qphi.as_slice());
+        forward_subst(&wk.neg_qpp, &mut s);
+        gemm(1.0, &x, Op::T, &x, Op::N, 1.0, &mut wk.pn);
+        pv.copy_from(&wk.pit);
         pv.gemv_tr(1.0, &x, &s.column(0), 1.0);
         // Symmetrise against rounding drift.
         for a in 0..nzeta {
             for b in 0..a {
-                let avg = 0.5 * (p[(a, b)] + p[(b, a)]);
-                p[(a, b)] = avg;
-                p[(b, a)] = avg;
+                let avg = 0.5 * (wk.pn[(a, b)] + wk.pn[(b, a)]);
+                wk.pn[(a, b)] = avg;
+                wk.pn[(b, a)] = avg;
             }
         }
-        let mut k = x.clone();
-        backward_subst(&neg_qpp, &mut k);
-        let mut kap = s.clone();
-        backward_subst(&neg_qpp, &mut kap);
-        feedback[i] = k;
-        feedforward[i] = kap.column(0).into_owned();
+        std::mem::swap(&mut p, &mut wk.pn);
+        backward_subst(&wk.neg_qpp, &mut x);
+        backward_subst(&wk.neg_qpp, &mut s);
+        feedback[i] = x;
+        feedforward[i] = s.column(0).into_owned();
     }
-    let _ = nz;
     Ok(Riccati {
         feedback,
         feedforward,

@@ -1,0 +1,69 @@
+//! Small dense kernels for the Riccati pass: `C ← α·op(A)·op(B) + β·C` through `matrixmultiply`
+//! with strides, so transposes cost nothing (nalgebra's `gemm_tr` on dynamic matrices does not use
+//! a blocked kernel).
+
+use nalgebra::DMatrix;
+
+/// Whether an operand is used as is or transposed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Op {
+    /// `A`.
+    N,
+    /// `Aᵀ`.
+    T,
+}
+
+/// `c ← alpha·op(a)·op(b) + beta·c` (column-major nalgebra matrices).
+pub fn gemm(
+    alpha: f64,
+    a: &DMatrix<f64>,
+    op_a: Op,
+    b: &DMatrix<f64>,
+    op_b: Op,
+    beta: f64,
+    c: &mut DMatrix<f64>,
+) {
+    let (m, k) = match op_a {
+        Op::N => (a.nrows(), a.ncols()),
+        Op::T => (a.ncols(), a.nrows()),
+    };
+    let (kb, n) = match op_b {
+        Op::N => (b.nrows(), b.ncols()),
+        Op::T => (b.ncols(), b.nrows()),
+    };
+    assert_eq!(k, kb, "inner dimensions");
+    assert_eq!((c.nrows(), c.ncols()), (m, n), "output shape");
+    // Column-major: element (i, j) at i + j·ld. Transposing swaps the strides.
+    let (rsa, csa) = match op_a {
+        Op::N => (1, a.nrows() as isize),
+        Op::T => (a.nrows() as isize, 1),
+    };
+    let (rsb, csb) = match op_b {
+        Op::N => (1, b.nrows() as isize),
+        Op::T => (b.nrows() as isize, 1),
+    };
+    let ldc = c.nrows() as isize;
+    if m == 0 || n == 0 {
+        return;
+    }
+    // SAFETY: the pointers and strides describe exactly the matrices' storage (checked shapes
+    // above); `c` does not alias `a` or `b` (distinct borrows).
+    unsafe {
+        matrixmultiply::dgemm(
+            m,
+            k,
+            n,
+            alpha,
+            a.as_ptr(),
+            rsa,
+            csa,
+            b.as_ptr(),
+            rsb,
+            csb,
+            beta,
+            c.as_mut_ptr(),
+            1,
+            ldc,
+        );
+    }
+}
