@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the built-in case (the paper's cylindrical robot, initial gains K0):
-# builds faultpid, then simulates the nominal run and a set of sensor-fault scenarios.
+# builds faultpid, simulates the nominal run and a set of sensor-fault scenarios, then runs the
+# min–max synthesis on both built-in cases (paper, engineering).
 # Results (trajectory CSV, summary JSON, plots) go to out/main/<run>/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,5 +23,11 @@ run position-gain-drop --fault gain-drop:channel=p3,rho=0.5,onset=0.5
 run position-dropout --fault dropout:channel=p1,mode=freeze,start=0.4,duration=0.1,period=0.5,count=3
 run sensor-noise --fault noise:channel=p1,sigma=0.005,cutoff=20,seed=1 \
   --fault noise:channel=v1,sigma=0.05,cutoff=20,seed=2
+
+# The min–max synthesis on both built-in cases (SPEC §4–8).
+echo "== synthesis: paper case"
+"$faultpid" synthesize --case paper --out "$out/synthesis-paper"
+echo "== synthesis: engineering case"
+"$faultpid" synthesize --case engineering --out "$out/synthesis-engineering"
 echo
 echo "main job done: results in $out/"

@@ -12,9 +12,20 @@ use faultpid::simulation::GainedLoop;
 use std::hint::black_box;
 use std::time::Instant;
 
+/// What to benchmark.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum BenchTarget {
+    /// The synthesis: time per exact Newton iteration at N = 500 … 8000, and the default case
+    /// end to end.
+    Synth,
+}
+
 /// Arguments of `faultpid bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
+    /// `synth` for the synthesis benchmark; without it, the simulation benchmark.
+    #[arg(value_enum)]
+    target: Option<BenchTarget>,
     /// Number of steps of the simulated horizon.
     #[arg(long, default_value_t = 2000)]
     steps: usize,
@@ -30,6 +41,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Run `faultpid bench`.
 pub fn run(args: BenchArgs) -> Result<()> {
+    if let Some(BenchTarget::Synth) = args.target {
+        return super::bench_synth::run();
+    }
     let mut config = Config::default();
     config.horizon.steps = args.steps;
     config.validate()?;

@@ -2,6 +2,7 @@
 
 mod args;
 mod bench;
+mod bench_synth;
 mod config_cmd;
 mod evaluate;
 mod simulate;

@@ -158,10 +158,10 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
     if args.force {
         config.synthesis.force = true;
     }
-    if let Some(mu) = args.mu {
-        if !(mu.is_finite() && mu > 0.0) {
-            bail!("--mu: must be a finite number > 0, got {mu}");
-        }
+    if let Some(mu) = args.mu
+        && !(mu.is_finite() && mu > 0.0)
+    {
+        bail!("--mu: must be a finite number > 0, got {mu}");
     }
     let k0 = config.gains();
     let base = solver(&config, 0.0);

@@ -20,6 +20,13 @@ use crate::robot::Manipulator;
 use serde::Serialize;
 use std::time::Instant;
 
+/// A warm start: gains, faults (None: cold) and the μ they were feasible at (None: initial gains).
+type WarmStart<'a, const N: usize> = (
+    &'a Gains<f64, N>,
+    Option<&'a [FaultVector<f64, N>]>,
+    Option<f64>,
+);
+
 /// One feasibility test, for the report.
 #[derive(Debug, Clone, Serialize)]
 pub struct BisectionStep {
@@ -133,7 +140,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let mut upper: Option<(f64, Box<OuterSolution<N>>)>;
         let mut test = |mu: f64,
                         phase: &'static str,
-                        warm: (&Gains<f64, N>, Option<&[FaultVector<f64, N>]>, Option<f64>),
+                        warm: WarmStart<'_, N>,
                         lower: Option<f64>,
                         upper: Option<f64>,
                         steps: &mut Vec<BisectionStep>| {

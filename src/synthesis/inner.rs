@@ -165,32 +165,32 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 }
             };
             residuals.push(residual);
-            if let Some(ric) = &riccati {
-                if residual <= s.eps_newton {
-                    // φ = 0 is admissible, so V_μ(k) ≥ J(k, 0): a warm-started ascent that ends on a
-                    // lower local maximum is discarded and the ascent restarted from φ = 0.
-                    if !cold {
-                        let zero = game.zero_faults();
-                        if let Ok(r0) = game.rollout(k, &zero) {
-                            if r0.cost.total > roll.cost.total + 1e-12 * r0.cost.total.abs() {
-                                cold = true;
-                                at_start = true;
-                                phi = zero;
-                                roll = r0;
-                                residuals.clear();
-                                continue;
-                            }
-                        }
+            if let Some(ric) = &riccati
+                && residual <= s.eps_newton
+            {
+                // φ = 0 is admissible, so V_μ(k) ≥ J(k, 0): a warm-started ascent that ends on a
+                // lower local maximum is discarded and the ascent restarted from φ = 0.
+                if !cold {
+                    let zero = game.zero_faults();
+                    if let Ok(r0) = game.rollout(k, &zero)
+                        && r0.cost.total > roll.cost.total + 1e-12 * r0.cost.total.abs()
+                    {
+                        cold = true;
+                        at_start = true;
+                        phi = zero;
+                        roll = r0;
+                        residuals.clear();
+                        continue;
                     }
-                    return Ok(InnerSolution {
-                        phi,
-                        rollout: roll,
-                        model,
-                        riccati: ric.clone(),
-                        iterations,
-                        residuals,
-                    });
                 }
+                return Ok(InnerSolution {
+                    phi,
+                    rollout: roll,
+                    model,
+                    riccati: ric.clone(),
+                    iterations,
+                    residuals,
+                });
             }
             if iterations >= s.max_inner_iterations {
                 return Err(NotCertified::NotConverged {
@@ -223,10 +223,10 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             let mut alpha = 1.0;
             let accepted = loop {
                 let trial = self.step_faults(&phi, &dir, alpha);
-                if let Ok(r) = game.rollout(k, &trial) {
-                    if r.cost.total >= j0 + s.armijo * alpha * slope - noise {
-                        break Some((trial, r));
-                    }
+                if let Ok(r) = game.rollout(k, &trial)
+                    && r.cost.total >= j0 + s.armijo * alpha * slope - noise
+                {
+                    break Some((trial, r));
                 }
                 alpha *= 0.5;
                 if alpha < 1e-10 {

@@ -118,7 +118,7 @@ impl std::fmt::Display for OuterFailure {
 }
 
 /// Iterations without halving the projected gradient after which the solve is declared stalled.
-const STALL: usize = 6;
+const STALL: usize = 10;
 
 /// Smallest step length of the outer line search (2⁻¹²): every trial costs an inner solve.
 const MIN_STEP: f64 = 1.0 / 4096.0;

@@ -20,6 +20,8 @@
 //! every `−Q_φφ` is positive definite iff H ≺ 0: the certificate is exact, and the forward
 //! [`forward`] pass of the linearised dynamics returns the exact Newton step `−H⁻¹∇J`.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the block formulas
+
 use super::linalg::{Op, gemm};
 use super::model::{Model, e_add, pi_apply};
 use super::stage::Layout;
