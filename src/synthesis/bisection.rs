@@ -4,8 +4,10 @@
 //! relative width `(μ_u − μ_l)/μ_u ≤ ε_bis`, or reports that no infeasible μ exists above the floor.
 //!
 //! Starts: every test is warm-started from the last feasible point; when that start fails (its
-//! own threshold may lie between μ and μ_u), a second outer solve starts cold from the lower corner
-//! of the box (the weakest control), and μ is infeasible only when both fail. Only an interior
+//! own threshold may lie between μ and μ_u), the floor test and the bisection tests make a second
+//! outer solve cold from the lower corner of the box (the weakest control), and μ is infeasible
+//! only when both fail (the halving tests use the warm start alone: their failure only triggers
+//! the floor test). Only an interior
 //! saddle counts as feasible: an outer solve that ends on the boundary of the certified gains
 //! ([`Stop::Boundary`]: V_μ still decreasing towards gains whose inner problem is not concave) has
 //! no saddle at μ. The predicate is path-dependent (the outer problem is non-convex); the report
@@ -163,7 +165,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             let mut result = solve(mu, warm.0, warm.1);
             // Only an interior saddle counts (SPEC §7: the outer solve converges).
             let interior = |r: &Result<OuterSolution<N>, OuterFailure>| matches!(r, Ok(sol) if sol.stopped_on == Stop::ProjectedGradient);
-            if !interior(&result) && (warm.2.is_some() || warm.1.is_some()) {
+            if !interior(&result) && phase != "bracket" && (warm.2.is_some() || warm.1.is_some()) {
                 // Second start: the lower corner of the box (weakest control), cold.
                 let corner = Gains::from_flat(&s.k_min);
                 if corner.to_flat() != warm.0.to_flat() {

@@ -3,10 +3,9 @@
 //! Gradient by Danskin (`∂J/∂k` at φ*(k), the gain part of λ₀); Hessian: the exact reduced Hessian
 //! `H_kk − H_kφ H_φφ⁻¹ H_φk`, the gain block of `P₀` from the Riccati pass with k carried as
 //! constant augmented state. Gains at a bound whose gradient pushes outward are held (the active
-//! set); the free block takes a Newton step in `u = ln k` (the exact Hessian transformed by the chain
-//! rule — gains span orders of magnitude and the box stays a box; a Levenberg shift only where that
-//! Hessian is not positive definite); trial points are projected onto the box and accepted by
-//! Armijo on `V_μ`. Convergence is judged on the projected gradient in k (SPEC §6).
+//! set); the free block takes a Newton step (a Levenberg shift only where the reduced Hessian is
+//! not positive definite); trial points are projected onto the box and accepted by Armijo on `V_μ`.
+//! Convergence is judged on the projected gradient (SPEC §6).
 //! A trial whose inner problem has no certified maximum, or that trips the AB4 stability guard, is
 //! rejected like a failed line-search step.
 
@@ -117,8 +116,8 @@ impl std::fmt::Display for OuterFailure {
     }
 }
 
-/// Iterations without halving the projected gradient after which the solve is declared stalled.
-const STALL: usize = 10;
+/// Iterations over which V_μ must fall by more than 1e-9 (relative) for the solve not to be stalled.
+const STALL: usize = 5;
 
 /// Smallest step length of the outer line search (2⁻¹²): every trial costs an inner solve.
 const MIN_STEP: f64 = 1.0 / 4096.0;
@@ -210,7 +209,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             ));
         }
         let mut history = Vec::new();
-        let mut best_pg: Vec<f64> = Vec::new();
+        let mut values: Vec<f64> = Vec::new();
         let mut inner_total = inner.iterations;
         for it in 0.. {
             let model = build(
@@ -263,18 +262,11 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                         .iter()
                         .all(|it| it.boundary_rejections > 0)
             };
-            // Stall: no halving of the best projected gradient over the last STALL iterations.
-            best_pg.push(pg);
-            let stalled = it >= STALL && {
-                let before = best_pg[..best_pg.len() - STALL]
-                    .iter()
-                    .copied()
-                    .fold(f64::INFINITY, f64::min);
-                let recent = best_pg[best_pg.len() - STALL..]
-                    .iter()
-                    .copied()
-                    .fold(f64::INFINITY, f64::min);
-                recent > 0.5 * before
+            // Stall: the last STALL iterations lowered V_μ by less than 1e-9 relative in total.
+            values.push(inner.value());
+            let stalled = values.len() > STALL && {
+                let then = values[values.len() - 1 - STALL];
+                then - inner.value() <= 1e-9 * then.abs().max(1.0)
             };
             if stalled && boundary_limited(&history) {
                 return Ok(done(Stop::Boundary, history, inner));
@@ -297,15 +289,10 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 })
                 .collect();
             let free: Vec<usize> = (0..nk).filter(|&j| !active[j]).collect();
-            // Newton in u = ln k (gains span orders of magnitude; the box stays a box):
-            // ∇_u V = k∘g, ∇²_u V = D H D + diag(k∘g), D = diag(k) — the exact Hessian in u.
             let mut du = vec![0.0; nk];
             if !free.is_empty() {
-                let hf = DMatrix::from_fn(free.len(), free.len(), |a, b| {
-                    let (i, j) = (free[a], free[b]);
-                    k[i] * h[(i, j)] * k[j] + if i == j { k[i] * g[i] } else { 0.0 }
-                });
-                let gf = DVector::from_iterator(free.len(), free.iter().map(|&j| -k[j] * g[j]));
+                let hf = DMatrix::from_fn(free.len(), free.len(), |a, b| h[(free[a], free[b])]);
+                let gf = DVector::from_iterator(free.len(), free.iter().map(|&j| -g[j]));
                 let df = shifted_solve(&hf, &gf);
                 for (a, &j) in free.iter().enumerate() {
                     du[j] = df[a];
@@ -319,7 +306,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 let trial: Vec<f64> = project(
                     &k.iter()
                         .zip(&du)
-                        .map(|(a, b)| a * (alpha * b).exp())
+                        .map(|(a, b)| a + alpha * b)
                         .collect::<Vec<_>>(),
                     lo,
                     hi,
