@@ -148,3 +148,29 @@ fn evaluate_reports_not_concave_below_the_threshold_and_v_above() {
     assert_eq!(e["certified"], true);
     assert!(e["mu_star"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn synthesize_refuses_initial_gains_that_trip_the_stability_guard_unless_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("guard");
+    // τ = 2 ms: K0's joint 1 has τ·KD/M = 0.332 ≥ 0.3.
+    let a = faultpid()
+        .args([
+            "synthesize",
+            "--no-plots",
+            "--steps",
+            "1000",
+            "--mu",
+            "1e6",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .failure();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains("stability guard") && err.contains("--force"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing written");
+}
