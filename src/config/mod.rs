@@ -54,7 +54,10 @@ pub struct Config {
 
 /// A gain bound: one number for every gain, or nine (`[KP; KD; KI]`, joint order).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "a number, or a list of 9 numbers [KP1, KP2, KP3, KD1, KD2, KD3, KI1, KI2, KI3]"
+)]
 pub enum GainBound {
     /// The same bound for all gains.
     All(f64),

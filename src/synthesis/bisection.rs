@@ -57,9 +57,9 @@ pub struct BisectionStep {
     /// Projected gradient at the end (feasible tests).
     pub projected_gradient: Option<f64>,
     /// Extra outer solves from the box's lower corner (0: the warm start sufficed).
-    pub continuation_solves: usize,
-    /// Whether the feasible point was found from the box's lower corner (the warm start and its
-    /// continuation having failed).
+    pub corner_solves: usize,
+    /// Whether the feasible point was found from the box's lower corner (the warm start having
+    /// failed).
     pub from_corner: bool,
     /// Wall time of the test [s].
     pub seconds: f64,
@@ -160,7 +160,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     })
                 })
             };
-            let mut continuation_solves = 0;
+            let mut corner_solves = 0;
             let mut from_corner = false;
             let mut result = solve(mu, warm.0, warm.1);
             // Only an interior saddle counts (SPEC §7: the outer solve converges).
@@ -169,7 +169,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 // Second start: the lower corner of the box (weakest control), cold.
                 let corner = Gains::from_flat(&s.k_min);
                 if corner.to_flat() != warm.0.to_flat() {
-                    continuation_solves += 1;
+                    corner_solves += 1;
                     let r = solve(mu, &corner, None);
                     if interior(&r) {
                         result = r;
@@ -213,7 +213,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     .map(|r| r.inner.residuals.clone())
                     .unwrap_or_default(),
                 projected_gradient: result.as_ref().ok().map(|r| r.projected_gradient),
-                continuation_solves,
+                corner_solves,
                 from_corner,
                 seconds,
             });

@@ -196,7 +196,7 @@ pub fn evaluate(
     let mu = game.mu();
     let case = case_with(config, k);
     let zero = game.zero_faults();
-    let nominal_roll = game.with_mu(mu).rollout(k, &zero);
+    let nominal_roll = game.rollout(k, &zero);
     let nominal_roll = nominal_roll.unwrap_or_else(|_| Rollout {
         states: vec![case.initial_state(); game.steps() + 1],
         cost: CostBreakdown {
