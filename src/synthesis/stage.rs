@@ -7,7 +7,8 @@
 //! [`HyperDual64`] evaluation per Hessian entry. The loop is linear in most inputs, so most Hessian
 //! entries vanish identically; [`HessianPattern`] finds the structurally non-zero pairs once (from
 //! exact hyper-dual evaluations at random points) and only those are evaluated per stage. For the
-//! cylindrical robot that is 10 of the 120 entries over `(x, φ)`: a robot with denser coupling
+//! cylindrical robot that is 9 of the 120 entries over `(x, φ)` (10 of 171 with actuator faults;
+//! 27 of 300 over `(x, k, φ)`): a robot with denser coupling
 //! only gets slower, never wrong.
 
 use super::game::StageKind;
