@@ -2,10 +2,14 @@
 
 mod args;
 mod bench;
+mod bench_synth;
 mod config_cmd;
+mod evaluate;
 mod fmu;
 mod fmu_reference;
 mod simulate;
+mod synthesis_out;
+mod synthesize;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -24,10 +28,14 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Print or check configuration files.
     Config(config_cmd::ConfigArgs),
-    /// Time the closed-loop simulation and the bare right-hand side.
+    /// Time the closed-loop simulation and the bare right-hand side (`bench synth`: the synthesis).
     Bench(bench::BenchArgs),
     /// Build the FMI 2.0 FMUs (robot plant, fault-aware PID), or compute their Rust references.
     Fmu(fmu::FmuArgs),
+    /// The min–max synthesis (bisection on μ, or one game at --mu): gains, worst-case faults, report.
+    Synthesize(synthesize::SynthesizeArgs),
+    /// Worst-case analysis of given gains: V_μ(k) (or "not concave"), μ*(k), settling, peak torque.
+    Evaluate(evaluate::EvaluateArgs),
 }
 
 /// Parse the command line, run, and map errors to a non-zero exit code with a message on stderr.
@@ -38,6 +46,8 @@ pub fn run() -> ExitCode {
         Command::Config(a) => config_cmd::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Fmu(a) => fmu::run(a),
+        Command::Synthesize(a) => synthesize::run(a),
+        Command::Evaluate(a) => evaluate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

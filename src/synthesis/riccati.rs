@@ -1,0 +1,406 @@
+//! The backward Riccati recursion that gives the exact Newton step in φ (Pantoja's stagewise
+//! Newton) and, with the gains carried as constant augmented state, the exact reduced Hessian in k.
+//!
+//! From the [`Model`] (`δζ⁺ = Πδζ + E Y_y δy`, stage Lagrangian Hessians `Lᵢ`), with the quadratic
+//! value function `Vᵢ(δζ) = ½δζᵀPᵢδζ + pᵢᵀδζ`, `P_N = ∇²ℓ_N`, `p_N = ∇ℓ_N`:
+//!
+//! ```text
+//! J   = [Π + E Y_y S_ζ,  E Y_φ]                 (∂ζ⁺/∂(ζ, φ))
+//! Q   = S̄ᵀ Lᵢ S̄ + Jᵀ P' J,   q = S̄ᵀ ∇_y ℓᵢ + Jᵀ p'
+//! −Q_φφ = LLᵀ (Cholesky: the per-stage concavity certificate)
+//! K = (−Q_φφ)⁻¹ Q_φζ,   κ = (−Q_φφ)⁻¹ q_φ,   δφᵢ = κᵢ + Kᵢ δζᵢ
+//! P = Q_ζζ + Q_ζφ K,    p = q_ζ + Q_ζφ κ
+//! ```
+//!
+//! `Jᵀ P' J` is formed from its structure (Π is a sparse copy/weight map, `E` a selection), never as
+//! a dense product: `ΠᵀP'Π` by row/column axpys, then `(ΠᵀP'E)Y_y` and `Y_yᵀ(EᵀP'E)Y_y`. The cost per
+//! stage is O(nζ²·n); nothing of size N×N (or 6N×6N) is ever formed.
+//!
+//! Because the recursion is a block elimination of the reduced Hessian H in reverse stage order,
+//! every `−Q_φφ` is positive definite iff H ≺ 0: the certificate is exact, and the forward
+//! [`forward`] pass of the linearised dynamics returns the exact Newton step `−H⁻¹∇J`.
+
+#![allow(clippy::needless_range_loop)] // index loops mirror the block formulas
+
+use super::linalg::{Op, gemm};
+use super::model::{Model, e_add, pi_apply};
+use super::stage::Layout;
+use crate::synthesis::game::StageKind;
+use nalgebra::{DMatrix, DVector};
+
+/// The recursion failed at a stage: `−Q_φφ` (plus the regularisation) is not positive definite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CertificateFailure {
+    /// The stage whose φ-block is not negative definite.
+    pub stage: usize,
+}
+
+/// The result of a successful backward pass.
+#[derive(Debug, Clone)]
+pub struct Riccati {
+    /// Feedback `Kᵢ` (m × nζ).
+    pub feedback: Vec<DMatrix<f64>>,
+    /// Feed-forward `κᵢ` (m).
+    pub feedforward: Vec<DVector<f64>>,
+    /// `P₀` (nζ × nζ): its gain block is the exact reduced Hessian `H_kk − H_kφ H_φφ⁻¹ H_φk`.
+    pub p0: DMatrix<f64>,
+    /// `p₀` (nζ): its gain part is the gradient of the φ-maximised quadratic model.
+    pub p0_vec: DVector<f64>,
+    /// Smallest pivot `min_i min_j Lᵢ[j, j]²` of the Cholesky factors (a concavity margin).
+    pub min_pivot: f64,
+}
+
+impl Riccati {
+    /// The reduced Hessian in k (`P₀`'s gain block).
+    pub fn reduced_hessian(&self, layout: &Layout) -> DMatrix<f64> {
+        let (nz, nk) = (layout.nz(), layout.nk());
+        self.p0.view((nz, nz), (nk, nk)).into_owned()
+    }
+    /// The gain part of `p₀`.
+    pub fn reduced_gradient(&self, layout: &Layout) -> DVector<f64> {
+        self.p0_vec.rows(layout.nz(), layout.nk()).into_owned()
+    }
+}
+
+/// `out = M Π` (columns of M combined as Π prescribes).
+fn right_pi(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let n = layout.n();
+    let c = kind.history_weights();
+    let fill = kind.fills();
+    let rows = m.nrows();
+    for j in 0..n {
+        for r in 0..rows {
+            let mx = m[(r, j)];
+            out[(r, j)] = mx;
+            out[(r, n + j)] = c[0] * mx + if fill { 0.0 } else { m[(r, 2 * n + j)] };
+            out[(r, 2 * n + j)] = c[1] * mx + if fill { 0.0 } else { m[(r, 3 * n + j)] };
+            out[(r, 3 * n + j)] = c[2] * mx;
+        }
+    }
+    let nz = layout.nz();
+    for j in nz..nz + layout.nk() {
+        out.column_mut(j).copy_from(&m.column(j));
+    }
+}
+
+/// `out = Πᵀ M` (rows of M combined as Πᵀ prescribes).
+fn left_pi_t(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let n = layout.n();
+    let c = kind.history_weights();
+    let fill = kind.fills();
+    let nz = layout.nz();
+    for col in 0..m.ncols() {
+        let src = m.column(col);
+        let mut dst = out.column_mut(col);
+        for r in 0..n {
+            let mx = src[r];
+            dst[r] = mx;
+            dst[n + r] = c[0] * mx + if fill { 0.0 } else { src[2 * n + r] };
+            dst[2 * n + r] = c[1] * mx + if fill { 0.0 } else { src[3 * n + r] };
+            dst[3 * n + r] = c[2] * mx;
+        }
+        for r in nz..nz + layout.nk() {
+            dst[r] = src[r];
+        }
+    }
+}
+
+/// In-place Cholesky `A = LLᵀ` of a small SPD matrix (lower triangle); `false` if not PD.
+fn cholesky_in_place(a: &mut DMatrix<f64>) -> Option<f64> {
+    let m = a.nrows();
+    let mut min_pivot = f64::INFINITY;
+    for j in 0..m {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return None;
+        }
+        min_pivot = min_pivot.min(d);
+        let l = d.sqrt();
+        a[(j, j)] = l;
+        for i in j + 1..m {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / l;
+        }
+    }
+    Some(min_pivot)
+}
+
+/// Solve `L X = B` in place (L lower triangular from [`cholesky_in_place`]).
+fn forward_subst(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+    let m = l.nrows();
+    for col in 0..b.ncols() {
+        for i in 0..m {
+            let mut s = b[(i, col)];
+            for k in 0..i {
+                s -= l[(i, k)] * b[(k, col)];
+            }
+            b[(i, col)] = s / l[(i, i)];
+        }
+    }
+}
+
+/// Solve `Lᵀ X = B` in place.
+fn backward_subst(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+    let m = l.nrows();
+    for col in 0..b.ncols() {
+        for i in (0..m).rev() {
+            let mut s = b[(i, col)];
+            for k in i + 1..m {
+                s -= l[(k, i)] * b[(k, col)];
+            }
+            b[(i, col)] = s / l[(i, i)];
+        }
+    }
+}
+
+/// Reusable buffers of the backward pass.
+struct Work {
+    t1: DMatrix<f64>,
+    pn: DMatrix<f64>,
+    u: DMatrix<f64>,
+    v1: DMatrix<f64>,
+    w: DMatrix<f64>,
+    c: DMatrix<f64>,
+    z: DMatrix<f64>,
+    ywy: DMatrix<f64>,
+    yy: DMatrix<f64>,
+    et: DVector<f64>,
+    t: DVector<f64>,
+    pit: DVector<f64>,
+    qphi: DVector<f64>,
+    qpz: DMatrix<f64>,
+    neg_qpp: DMatrix<f64>,
+}
+
+/// `E'` of a stage: the weights with which the outputs `Y` enter `ζ⁺`. Adams steps have
+/// `G = g·f`, so their `Y` is `f` alone (n outputs) entering `x⁺` with weight g and `h₀⁺` (and
+/// `h₁⁺`, `h₂⁺` when filled) with weight 1; RK4 steps keep `Y = [G; f]` (2n outputs).
+fn outputs(kind: StageKind, n: usize) -> usize {
+    match kind {
+        StageKind::Adams { .. } => n,
+        StageKind::Rk4 => 2 * n,
+    }
+}
+
+/// `out = M E'` (columns).
+fn right_e(kind: StageKind, n: usize, m: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let rows = m.nrows();
+    match kind {
+        StageKind::Adams { g, fill, .. } => {
+            for j in 0..n {
+                let (cx, ch0) = (m.column(j), m.column(n + j));
+                let mut dst = out.column_mut(j);
+                for r in 0..rows {
+                    dst[r] = g * cx[r] + ch0[r];
+                }
+                if fill {
+                    let (c1, c2) = (m.column(2 * n + j), m.column(3 * n + j));
+                    for r in 0..rows {
+                        dst[r] += c1[r] + c2[r];
+                    }
+                }
+            }
+        }
+        StageKind::Rk4 => {
+            for j in 0..2 * n {
+                out.column_mut(j).copy_from(&m.column(j));
+            }
+        }
+    }
+}
+
+/// `out = E'ᵀ v`.
+fn e_t_vec(kind: StageKind, n: usize, v: &DVector<f64>, out: &mut DVector<f64>) {
+    match kind {
+        StageKind::Adams { g, fill, .. } => {
+            for j in 0..n {
+                out[j] = g * v[j]
+                    + v[n + j]
+                    + if fill {
+                        v[2 * n + j] + v[3 * n + j]
+                    } else {
+                        0.0
+                    };
+            }
+        }
+        StageKind::Rk4 => {
+            for j in 0..2 * n {
+                out[j] = v[j];
+            }
+        }
+    }
+}
+
+/// The backward pass with regularisation `ν ≥ 0` (`Q_φφ − νI`; ν = 0 is the exact Newton step and
+/// the certificate).
+pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
+    let layout = &model.layout;
+    let (n, ny, m, nzeta) = (layout.n(), layout.ny(), layout.m(), layout.nzeta());
+    let steps = model.stages.len();
+    let phi_start = layout.phi_start();
+    let mut p = DMatrix::zeros(nzeta, nzeta);
+    p.view_mut((0, 0), (n, n)).copy_from(&model.terminal_hess);
+    let mut pv = DVector::zeros(nzeta);
+    pv.rows_mut(0, n).copy_from(&model.terminal_grad);
+
+    let qmap: Vec<usize> = (0..phi_start).map(|a| layout.q_index(a)).collect();
+    let alloc = |no: usize| Work {
+        t1: DMatrix::zeros(nzeta, nzeta),
+        pn: DMatrix::zeros(nzeta, nzeta),
+        u: DMatrix::zeros(nzeta, no),
+        v1: DMatrix::zeros(nzeta, no),
+        w: DMatrix::zeros(no, no),
+        c: DMatrix::zeros(nzeta, ny),
+        z: DMatrix::zeros(no, ny),
+        ywy: DMatrix::zeros(ny, ny),
+        yy: DMatrix::zeros(no, ny),
+        et: DVector::zeros(no),
+        t: DVector::zeros(ny),
+        pit: DVector::zeros(nzeta),
+        qphi: DVector::zeros(m),
+        qpz: DMatrix::zeros(m, nzeta),
+        neg_qpp: DMatrix::zeros(m, m),
+    };
+    let mut work_adams = alloc(n);
+    let mut work_rk4 = alloc(2 * n);
+    let mut feedback = vec![DMatrix::zeros(0, 0); steps];
+    let mut feedforward = vec![DVector::zeros(0); steps];
+    let mut min_pivot = f64::INFINITY;
+
+    for i in (0..steps).rev() {
+        let st = &model.stages[i];
+        let kind = st.kind;
+        let wk = match kind {
+            StageKind::Adams { .. } => &mut work_adams,
+            StageKind::Rk4 => &mut work_rk4,
+        };
+        let no = outputs(kind, n);
+        // Y_y: f's Jacobian (Adams) or [G; f]'s (RK4).
+        match kind {
+            StageKind::Adams { .. } => wk.yy.copy_from(&st.yy.rows(n, n)),
+            StageKind::Rk4 => wk.yy.copy_from(&st.yy),
+        }
+        // U = P'E', W = E'ᵀP'E', V1 = ΠᵀU.
+        right_e(kind, n, &p, &mut wk.u);
+        let ut = wk.u.transpose();
+        let mut wt = DMatrix::zeros(no, no);
+        right_e(kind, n, &ut, &mut wt);
+        wk.w.copy_from(&wt);
+        left_pi_t(kind, layout, &wk.u, &mut wk.v1);
+        // C = V1·Y_y, YWY = Y_yᵀ W Y_y + L.
+        gemm(1.0, &wk.v1, Op::N, &wk.yy, Op::N, 0.0, &mut wk.c);
+        gemm(1.0, &wk.w, Op::N, &wk.yy, Op::N, 0.0, &mut wk.z);
+        gemm(1.0, &wk.yy, Op::T, &wk.z, Op::N, 0.0, &mut wk.ywy);
+        wk.ywy += &st.lyy;
+        // Linear terms: t = Y_yᵀE'ᵀp' + ∇ℓ, q_ζ = Πᵀp' + S_ζᵀt, q_φ = t_φ.
+        e_t_vec(kind, n, &pv, &mut wk.et);
+        wk.t.gemv_tr(1.0, &wk.yy, &wk.et, 0.0);
+        wk.t += &st.ly;
+        super::model::pi_transpose(kind, layout, &pv, &mut wk.pit);
+        for a in 0..phi_start {
+            wk.pit[qmap[a]] += wk.t[a];
+        }
+        wk.qphi.copy_from(&wk.t.rows(phi_start, m));
+        // Q_φζ = C_φᵀ + YWY[φ, ζ-inputs]; Q_φφ = YWY[φ, φ].
+        for b in 0..m {
+            let cb = wk.c.column(phi_start + b);
+            for r in 0..nzeta {
+                wk.qpz[(b, r)] = cb[r];
+            }
+            for a in 0..phi_start {
+                wk.qpz[(b, qmap[a])] += wk.ywy[(phi_start + b, a)];
+            }
+        }
+        // Certificate: Cholesky of −Q_φφ + νI.
+        for a in 0..m {
+            for b in 0..m {
+                wk.neg_qpp[(a, b)] = -wk.ywy[(phi_start + a, phi_start + b)];
+            }
+            wk.neg_qpp[(a, a)] += nu;
+        }
+        let pivot = cholesky_in_place(&mut wk.neg_qpp).ok_or(CertificateFailure { stage: i })?;
+        min_pivot = min_pivot.min(pivot);
+        // P = ΠᵀP'Π + S C + Cᵀ Sᵀ + S YWY Sᵀ + XᵀX with X = L⁻¹ Q_φζ.
+        right_pi(kind, layout, &p, &mut wk.t1);
+        left_pi_t(kind, layout, &wk.t1, &mut wk.pn);
+        for (b, &qb) in qmap.iter().enumerate() {
+            let cb = wk.c.column(b);
+            for r in 0..nzeta {
+                wk.pn[(r, qb)] += cb[r];
+                wk.pn[(qb, r)] += cb[r];
+            }
+            for (a, &qa) in qmap.iter().enumerate() {
+                wk.pn[(qa, qb)] += wk.ywy[(a, b)];
+            }
+        }
+        let mut x = wk.qpz.clone();
+        forward_subst(&wk.neg_qpp, &mut x);
+        let mut s = DMatrix::from_column_slice(m, 1, wk.qphi.as_slice());
+        forward_subst(&wk.neg_qpp, &mut s);
+        gemm(1.0, &x, Op::T, &x, Op::N, 1.0, &mut wk.pn);
+        pv.copy_from(&wk.pit);
+        pv.gemv_tr(1.0, &x, &s.column(0), 1.0);
+        // Symmetrise against rounding drift.
+        for a in 0..nzeta {
+            for b in 0..a {
+                let avg = 0.5 * (wk.pn[(a, b)] + wk.pn[(b, a)]);
+                wk.pn[(a, b)] = avg;
+                wk.pn[(b, a)] = avg;
+            }
+        }
+        std::mem::swap(&mut p, &mut wk.pn);
+        backward_subst(&wk.neg_qpp, &mut x);
+        backward_subst(&wk.neg_qpp, &mut s);
+        feedback[i] = x;
+        feedforward[i] = s.column(0).into_owned();
+    }
+    Ok(Riccati {
+        feedback,
+        feedforward,
+        p0: p,
+        p0_vec: pv,
+        min_pivot,
+    })
+}
+
+/// The forward pass of the linearised dynamics: the Newton step `δφᵢ = κᵢ + Kᵢδζᵢ` from
+/// `δζ₀ = [0; δk]` (`dk = None`: δk = 0, the inner step).
+pub fn forward(model: &Model, ric: &Riccati, dk: Option<&DVector<f64>>) -> Vec<DVector<f64>> {
+    let layout = &model.layout;
+    let (n, ny, nzeta, nz, nk) = (
+        layout.n(),
+        layout.ny(),
+        layout.nzeta(),
+        layout.nz(),
+        layout.nk(),
+    );
+    let mut dz = DVector::zeros(nzeta);
+    if let Some(dk) = dk {
+        dz.rows_mut(nz, nk).copy_from(dk);
+    }
+    let mut next = DVector::zeros(nzeta);
+    let mut dy = DVector::zeros(ny);
+    let mut w = DVector::zeros(2 * n);
+    let phi_start = layout.phi_start();
+    let mut out = Vec::with_capacity(model.stages.len());
+    for (i, st) in model.stages.iter().enumerate() {
+        let mut dphi = ric.feedforward[i].clone();
+        dphi.gemv(1.0, &ric.feedback[i], &dz, 1.0);
+        for a in 0..phi_start {
+            dy[a] = dz[layout.q_index(a)];
+        }
+        dy.rows_mut(phi_start, layout.m()).copy_from(&dphi);
+        w.gemv(1.0, &st.yy, &dy, 0.0);
+        pi_apply(st.kind, layout, &dz, &mut next);
+        e_add(st.kind, layout, &w, &mut next);
+        std::mem::swap(&mut dz, &mut next);
+        out.push(dphi);
+    }
+    out
+}
