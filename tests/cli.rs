@@ -312,3 +312,18 @@ fn a_fault_csv_is_replayed() {
     let value: f64 = row_at_half[column].parse().unwrap();
     assert!((value - 0.1).abs() < 1e-15, "φv1(0.5) = {value}");
 }
+
+#[test]
+fn a_closed_stdout_pipe_does_not_panic() {
+    // `faultpid config --print-default | head -1`: the reader goes away early.
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("faultpid"))
+        .args(["config", "--print-default"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
