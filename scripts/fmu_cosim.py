@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """A small fmpy co-simulation master: the robot plant FMU and the fault-aware PID FMU in a loop,
-optionally with fault signals from an fmpy input CSV (columns time, phi_p[1], ..., phi_a[3]).
+optionally with fault signals from an fmpy input CSV (columns time, phi_p[1], ..., phi_a[3]) —
+e.g. the worst-case faults phi_star.csv of `faultpid synthesize`.
 
-Coupling scheme, at every communication point t_k = k*H (k = 0..K):
+Coupling scheme `feedthrough` (the default), at every communication point t_k = k*H (k = 0..K):
   1. apply the fault signals phi(t_k) to the plant (fmpy's Input, value after a step);
   2. read the plant's sensor readings q_meas, qdot_meas and set them as the PID's inputs;
   3. read the PID's u (direct feedthrough: it already reflects those inputs) and set it as the
@@ -10,11 +11,21 @@ Coupling scheme, at every communication point t_k = k*H (k = 0..K):
   4. fmi2DoStep both FMUs from t_k by H (inputs held over the step).
 `faultpid fmu reference --scheme cosim` computes the same scheme with the core library.
 
+Coupling scheme `jacobi`: what `fmpy.ssp.simulate_ssp` does with an SSP of the same FMUs — every
+connector starts at 0; each step first sets every FMU's inputs from the connector values, steps all
+FMUs, then copies outputs to the connected inputs and the system inputs (faults, sampled at t_k) to
+the plant. Every signal therefore arrives one step late (u = 0 and phi = 0 on the first step). The
+rows are the values at t_k, as here; fmpy.ssp records them at t_{k-1}.
+
 Usage (command line):
   scripts/fmu_cosim.py --plant faultpid_plant.fmu --pid faultpid_pid.fmu \
-      [--faults phi.csv] [--step 1e-3] [--stop 2] [--set NAME=VALUE ...] [--out result.csv]
-`--set plant.m3=1.2` or `--set pid.KP[1]=150` sets a start value (before initialization).
-From Python: `cosimulate(plant, pid, step=..., stop=..., faults=..., plant_start=..., pid_start=...)`.
+      [--parameters faultpid_loop.ssv] [--faults phi_star.csv] [--step 1e-3] [--stop 2] \
+      [--set NAME=VALUE ...] [--coupling feedthrough|jacobi] [--out result.csv]
+`--parameters` applies an SSP parameter set (`plant.NAME`, `pid.NAME`, as `faultpid synthesize
+--fmu-out` writes it); `--set plant.m3=1.2` or `--set pid.KP[1]=150` sets single start values
+(applied after it). All are set before initialization.
+From Python: `cosimulate(plant, pid, step=..., stop=..., faults=..., plant_start=..., pid_start=...,
+coupling=...)`, `read_parameters(ssv)`.
 """
 
 import argparse
@@ -70,8 +81,31 @@ class Component:
 COLUMNS = ["time"] + names("q") + names("qdot") + names("q_meas") + names("qdot_meas") + names("u") + names("ups")
 
 
-def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start=None, pid_start=None):
+COUPLINGS = ("feedthrough", "jacobi")
+
+
+def read_parameters(ssv, skip=()):
+    """Start values of an SSP parameter set (.ssv) as (plant_start, pid_start) dicts; parameters
+    whose name (without the component prefix) is in `skip` are left out."""
+    from fmpy.ssp.ssd import read_ssv
+
+    plant, pid = {}, {}
+    for p in read_ssv(str(ssv)).parameters:
+        component, _, name = p.name.partition(".")
+        if component not in ("plant", "pid"):
+            raise ValueError(f"{ssv}: parameter {p.name} is for neither plant nor pid")
+        if p.type != "Real":
+            raise ValueError(f"{ssv}: parameter {p.name} is not Real")
+        if name not in skip:
+            (plant if component == "plant" else pid)[name] = float(p.value)
+    return plant, pid
+
+
+def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start=None, pid_start=None,
+               coupling="feedthrough"):
     """Run the coupled simulation; returns a numpy structured array with COLUMNS."""
+    if coupling not in COUPLINGS:
+        raise ValueError(f"coupling {coupling!r}: expected one of {COUPLINGS}")
     steps = int(round(stop / step))
     if steps < 1 or abs(steps * step - stop) > 1e-9 * stop:
         raise ValueError(f"stop time {stop} is not a multiple of the step {step}")
@@ -86,6 +120,8 @@ def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start
             c.fmu.exitInitializationMode()
         signals = read_csv(faults) if faults else None
         fault_input = Input(plant.fmu, plant.md, signals)
+        if coupling == "jacobi":
+            return _jacobi(plant, pid, step, steps, fault_input)
         rows = []
         for k in range(steps + 1):
             t = k * step
@@ -106,6 +142,33 @@ def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start
     return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in COLUMNS])
 
 
+def _jacobi(plant, pid, step, steps, fault_input):
+    """fmpy.ssp's scheme (see the module docs): inputs from the previous exchange, then step all."""
+    readings = names("q_meas") + names("qdot_meas")
+    faults = [n for g in ("phi_p", "phi_v", "phi_a") for n in names(g)]
+    u, pid_in = [0.0] * 3, [0.0] * 6
+    plant_faults = [0.0] * 9
+    plant.set(names("u"), u)
+    plant.set(faults, plant_faults)
+    rows = [[0.0] + plant.get(names("q") + names("qdot")) + plant.get(readings) + pid.get(names("u"))
+            + pid.get(names("ups"))]
+    for k in range(steps):
+        t = k * step
+        plant.set(names("u"), u)
+        plant.set(faults, plant_faults)
+        pid.set(readings, pid_in)
+        h = (k + 1) * step - t
+        plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        pid.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        pid_in = plant.get(readings)
+        u = pid.get(names("u"))
+        # The system inputs sampled at t_k reach the plant's connectors after the step.
+        fault_input.apply(t, continuous=True, discrete=True, after_event=True)
+        plant_faults = plant.get(faults)
+        rows.append([(k + 1) * step] + plant.get(names("q") + names("qdot")) + pid_in + u + pid.get(names("ups")))
+    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in COLUMNS])
+
+
 def parse_start(items):
     plant, pid = {}, {}
     for item in items:
@@ -122,13 +185,19 @@ def main(argv=None):
     parser.add_argument("--plant", required=True)
     parser.add_argument("--pid", required=True)
     parser.add_argument("--faults", help="fmpy input CSV with phi_* columns")
+    parser.add_argument("--parameters", help="SSP parameter set (.ssv) with plant.NAME / pid.NAME start values")
+    parser.add_argument("--coupling", choices=COUPLINGS, default="feedthrough")
     parser.add_argument("--step", type=float, default=1e-3)
     parser.add_argument("--stop", type=float, default=2.0)
     parser.add_argument("--set", action="append", default=[], metavar="FMU.NAME=VALUE")
     parser.add_argument("--out", help="result CSV (default: print the final row)")
     args = parser.parse_args(argv)
-    plant_start, pid_start = parse_start(args.set)
-    result = cosimulate(args.plant, args.pid, args.step, args.stop, args.faults, plant_start, pid_start)
+    plant_start, pid_start = read_parameters(args.parameters) if args.parameters else ({}, {})
+    extra_plant, extra_pid = parse_start(args.set)
+    plant_start.update(extra_plant)
+    pid_start.update(extra_pid)
+    result = cosimulate(args.plant, args.pid, args.step, args.stop, args.faults, plant_start, pid_start,
+                        coupling=args.coupling)
     if args.out:
         header = ",".join(f'"{c}"' for c in COLUMNS)
         np.savetxt(args.out, np.array(result.tolist()), delimiter=",", header=header, comments="", fmt="%.17g")

@@ -2,6 +2,7 @@
 
 use crate::robot::Manipulator;
 use crate::simulation::{Case, Trajectory};
+use nalgebra::SVector;
 use serde::Serialize;
 
 /// Settling band: `|q̂ⱼ(t)| ≤ SETTLING_FRACTION·|q_dⱼ − q0ⱼ|` for good.
@@ -39,15 +40,43 @@ pub fn performance<R: Manipulator<N>, const N: usize>(
     case: &Case<R, N>,
     trajectory: &Trajectory<N>,
 ) -> Performance {
-    let last = trajectory.len() - 1;
-    let step = case.closed_loop.q_ref - case.q0;
+    let signals: Vec<_> = (0..trajectory.len())
+        .map(|i| case.signals_at(trajectory, i))
+        .collect();
+    let q_hat: Vec<SVector<f64, N>> = trajectory
+        .states
+        .iter()
+        .map(|x| x.column(0).into_owned())
+        .collect();
+    let applied: Vec<SVector<f64, N>> = signals.iter().map(|s| s.applied).collect();
+    let effort: Vec<SVector<f64, N>> = signals.iter().map(|s| s.effort).collect();
+    performance_of_series(
+        &(case.closed_loop.q_ref - case.q0),
+        &trajectory.times,
+        &q_hat,
+        &applied,
+        &effort,
+    )
+}
+
+/// Performance figures from sampled signals at the grid times: the position error `q̂ᵢ`, the
+/// force reaching the joints `u + Fa·φa` and the PID effort `v = u − g(q̄)`; `step` is
+/// `q_d − q0` (the settling band's reference). The one implementation behind [`performance`]
+/// and the scoring of co-simulation results (`faultpid fmu score`).
+pub fn performance_of_series<const N: usize>(
+    step: &SVector<f64, N>,
+    times: &[f64],
+    q_hat: &[SVector<f64, N>],
+    applied: &[SVector<f64, N>],
+    effort: &[SVector<f64, N>],
+) -> Performance {
+    let last = times.len() - 1;
     let mut peak_torque = vec![0.0_f64; N];
     let mut peak_effort = vec![0.0_f64; N];
-    for i in 0..trajectory.len() {
-        let s = case.signals_at(trajectory, i);
+    for (a, v) in applied.iter().zip(effort) {
         for j in 0..N {
-            peak_torque[j] = peak_torque[j].max(s.applied[j].abs());
-            peak_effort[j] = peak_effort[j].max(s.effort[j].abs());
+            peak_torque[j] = peak_torque[j].max(a[j].abs());
+            peak_effort[j] = peak_effort[j].max(v[j].abs());
         }
     }
     let settling_time_2pct = (0..N)
@@ -56,16 +85,16 @@ pub fn performance<R: Manipulator<N>, const N: usize>(
             if band == 0.0 {
                 return None;
             }
-            let outside = |i: &usize| trajectory.states[*i][(j, 0)].abs() > band;
-            match (0..trajectory.len()).rev().find(outside) {
-                None => Some(trajectory.times[0]),
+            let outside = |i: &usize| q_hat[*i][j].abs() > band;
+            match (0..times.len()).rev().find(outside) {
+                None => Some(times[0]),
                 Some(i) if i == last => None,
-                Some(i) => Some(trajectory.times[i + 1]),
+                Some(i) => Some(times[i + 1]),
             }
         })
         .collect();
     Performance {
-        final_error: (0..N).map(|j| trajectory.states[last][(j, 0)]).collect(),
+        final_error: (0..N).map(|j| q_hat[last][j]).collect(),
         settling_time_2pct,
         peak_torque,
         peak_effort,

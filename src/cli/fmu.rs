@@ -9,6 +9,8 @@
 //! written atomically.
 
 use super::fmu_reference::{self, ReferenceArgs};
+use super::fmu_score::{self, ScoreArgs};
+use super::fmu_tune::{self, TuneArgs};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
 use faultpid::output::write_atomically;
@@ -29,6 +31,11 @@ enum FmuCommand {
     Build(BuildArgs),
     /// Simulate with the core library what an FMU experiment should produce (CSV).
     Reference(ReferenceArgs),
+    /// Write the gains of a synthesis result (result.json) into a PID FMU: start values, the
+    /// binary's defaults and a new GUID, atomically.
+    Tune(TuneArgs),
+    /// Score a run (co-simulation CSV or trajectory CSV): J_μ, final error, settling, peak torque.
+    Score(ScoreArgs),
 }
 
 /// Arguments of `faultpid fmu build`.
@@ -43,7 +50,7 @@ pub struct BuildArgs {
 }
 
 /// The FMU packages of the workspace: (cargo package, describe binary, modelIdentifier).
-const FMUS: [(&str, &str, &str); 2] = [
+pub(super) const FMUS: [(&str, &str, &str); 2] = [
     (
         "faultpid-plant",
         "faultpid_plant-describe",
@@ -57,17 +64,22 @@ pub fn run(args: FmuArgs) -> Result<()> {
     match args.command {
         FmuCommand::Build(a) => build(a),
         FmuCommand::Reference(a) => fmu_reference::run(a),
+        FmuCommand::Tune(a) => fmu_tune::run(a),
+        FmuCommand::Score(a) => fmu_score::run(a),
     }
 }
 
 /// What cargo built for one package.
 #[derive(Debug, Default)]
-struct Artifacts {
-    cdylib: Option<PathBuf>,
-    describe: Option<PathBuf>,
+pub(super) struct Artifacts {
+    /// The cdylib (`lib<id>.so`).
+    pub(super) cdylib: Option<PathBuf>,
+    /// The `<id>-describe` binary.
+    pub(super) describe: Option<PathBuf>,
 }
 
-fn cargo_build(workspace: &Path) -> Result<Vec<Artifacts>> {
+/// Build the FMU crates of `workspace` with cargo; what was built, in the order of [`FMUS`].
+pub(super) fn cargo_build(workspace: &Path) -> Result<Vec<Artifacts>> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(&cargo);
     cmd.arg("build")
@@ -124,17 +136,27 @@ fn cargo_build(workspace: &Path) -> Result<Vec<Artifacts>> {
 }
 
 /// Zip the files of `dir` (relative paths, forward slashes, sorted, fixed time stamps).
-fn zip_dir(dir: &Path, files: &[String]) -> Result<Vec<u8>> {
-    let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
+pub(super) fn zip_dir(dir: &Path, files: &[String]) -> Result<Vec<u8>> {
+    let mut entries = Vec::with_capacity(files.len());
     for rel in files {
         let bytes = std::fs::read(dir.join(rel)).with_context(|| format!("cannot read {rel}"))?;
+        entries.push((rel.clone(), bytes));
+    }
+    zip_entries(&entries)
+}
+
+/// Zip `(relative path, bytes)` entries in the given order (deflate, fixed time stamps; `.so`
+/// files executable), so identical inputs give identical archives.
+pub(super) fn zip_entries(entries: &[(String, Vec<u8>)]) -> Result<Vec<u8>> {
+    let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
+    for (rel, bytes) in entries {
         let mode = if rel.ends_with(".so") { 0o755 } else { 0o644 };
         let options = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated)
             .unix_permissions(mode)
             .last_modified_time(zip::DateTime::default());
         zip.start_file(rel.as_str(), options)?;
-        zip.write_all(&bytes)?;
+        zip.write_all(bytes)?;
     }
     Ok(zip.finish()?.into_inner())
 }
@@ -177,19 +199,30 @@ fn package(describe: &Path, cdylib: &Path, id: &str, out_dir: &Path) -> Result<(
     Ok((target, guid))
 }
 
+/// The workspace this binary was built from (holds `fmu/`).
+pub(super) fn default_workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
 fn build(args: BuildArgs) -> Result<()> {
-    let workspace = args
-        .workspace
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")));
+    let workspace = args.workspace.unwrap_or_else(default_workspace);
+    for (path, guid) in build_into(&workspace, &args.out)? {
+        println!("wrote {} (GUID {guid})", path.display());
+    }
+    Ok(())
+}
+
+/// Build and package both FMUs of `workspace` into `out`; the paths written and their GUIDs.
+pub(super) fn build_into(workspace: &Path, out: &Path) -> Result<Vec<(PathBuf, String)>> {
     if !workspace.join("fmu").is_dir() {
         bail!(
             "{} is not the faultpid workspace (no fmu/ directory); pass --workspace",
             workspace.display()
         );
     }
-    let artifacts = cargo_build(&workspace)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let artifacts = cargo_build(workspace)?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut written = Vec::new();
     // Each .fmu is written atomically; the error says which one failed.
     for ((package_name, _, id), a) in FMUS.iter().zip(&artifacts) {
         let cdylib = a
@@ -200,9 +233,9 @@ fn build(args: BuildArgs) -> Result<()> {
             .describe
             .as_ref()
             .ok_or_else(|| anyhow!("cargo reported no describe binary for {package_name}"))?;
-        let (path, guid) = package(describe, cdylib, id, &args.out)
-            .with_context(|| format!("packaging {id}.fmu"))?;
-        println!("wrote {} (GUID {guid})", path.display());
+        written.push(
+            package(describe, cdylib, id, out).with_context(|| format!("packaging {id}.fmu"))?,
+        );
     }
-    Ok(())
+    Ok(written)
 }

@@ -7,6 +7,8 @@ mod config_cmd;
 mod evaluate;
 mod fmu;
 mod fmu_reference;
+mod fmu_score;
+mod fmu_tune;
 mod simulate;
 mod synthesis_out;
 mod synthesize;

@@ -28,7 +28,8 @@ pub fn write_phi_csv(path: &Path, times: &[f64], faults: &[FaultVector<f64, DOF>
     Ok(())
 }
 
-/// Write the trajectories (and φ* and plots) of an evaluation under `dir` with file stem `stem`.
+/// Write the trajectories (and plots, and the direction of μ*(k) as `directions/<stem>_mu_star.csv`)
+/// of an evaluation under `dir` with file stem `stem`.
 pub fn write_evaluation(
     dir: &Path,
     config: &Config,
@@ -48,6 +49,16 @@ pub fn write_evaluation(
         let worst = traj_dir.join(format!("{stem}_worst.csv"));
         write_atomically_with(&worst, |w| trajectory_csv::write(w, &case, t))?;
         written.push(worst);
+    }
+    if let Some(d) = &ev.mu_star_direction {
+        // The direction of μ*(k) as an fmpy input file (unit energy; scale it before use).
+        let dir_dir = dir.join("directions");
+        std::fs::create_dir_all(&dir_dir)?;
+        let path = dir_dir.join(format!("{stem}_mu_star.csv"));
+        let mut faults = d.clone();
+        faults.push(d.last().copied().unwrap_or_else(FaultVector::zeros));
+        write_phi_csv(&path, &ev.nominal.times, &faults)?;
+        written.push(path);
     }
     if with_plots {
         for (which, traj) in [

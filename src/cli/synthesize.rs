@@ -4,8 +4,13 @@
 //! Everything is computed first; files are written only after success, each atomically, and
 //! `result.json` last. A failure (no feasible μ, non-convergence, the stability guard) exits
 //! non-zero, writes `failure.json` without gains, and no other file.
+//!
+//! `--fmu-out DIR` then writes k* into the PID FMU, with the SSP and φ* (see [`super::fmu_tune`]);
+//! the untuned FMUs and the describe binary are located (or built) before the solve, and nothing
+//! is written to DIR unless the synthesis succeeded.
 
 use super::args::load_config;
+use super::fmu_tune::{self, Tuning};
 use super::synthesis_out::{write_evaluation, write_json, write_phi_csv};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
@@ -85,6 +90,13 @@ pub struct SynthesizeArgs {
     /// Skip the PNG/SVG plots.
     #[arg(long)]
     no_plots: bool,
+    /// After a successful synthesis, write the tuned PID FMU (k* as start values, binary defaults
+    /// and a new GUID), the plant FMU, the SSP with its parameter set and φ* into DIR.
+    #[arg(long, value_name = "DIR")]
+    fmu_out: Option<PathBuf>,
+    /// The untuned FMUs to start from (default: those already in --fmu-out, else built).
+    #[arg(long, value_name = "DIR", requires = "fmu_out")]
+    fmu_from: Option<PathBuf>,
 }
 
 /// A progress display on stderr (hidden when stderr is not a terminal).
@@ -163,6 +175,11 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
     {
         bail!("--mu: must be a finite number > 0, got {mu}");
     }
+    // Locate (or build) the FMUs to tune before solving, so a bad set-up fails fast.
+    let fmu_plan = match &args.fmu_out {
+        Some(dir) => Some(fmu_tune::plan(dir, args.fmu_from.as_deref())?),
+        None => None,
+    };
     let k0 = config.gains();
     let base = solver(&config, 0.0);
     // The stability guard at the initial gains (SPEC §3).
@@ -448,6 +465,17 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
     if stale.exists() {
         std::fs::remove_file(stale)?;
     }
+    let fmu_files = match &fmu_plan {
+        Some(plan) => {
+            let tuning = Tuning::from_json(
+                &serde_json::to_value(&result)?,
+                &dir.join("result.json").display().to_string(),
+            )?;
+            let phi = std::fs::read(dir.join("phi_star.csv"))?;
+            fmu_tune::write_bundle(plan, &tuning, &phi)?
+        }
+        None => Vec::new(),
+    };
 
     if status == "bound_not_attained" {
         eprintln!("warning: {message}");
@@ -486,5 +514,8 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         result.files.len(),
         dir.display()
     );
+    for f in fmu_files {
+        println!("wrote {}", f.display());
+    }
     Ok(())
 }

@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 
 /// Result of a Lanczos run.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct LanczosResult {
     /// The Ritz value estimating λ_max.
     pub lambda_max: f64,
@@ -15,6 +15,8 @@ pub struct LanczosResult {
     pub iterations: usize,
     /// Whether the residual reached the tolerance.
     pub converged: bool,
+    /// The Ritz vector of `lambda_max` (unit norm): the direction of largest gain.
+    pub vector: DVector<f64>,
 }
 
 /// λ_max of the symmetric operator `apply` on `R^dim`, to relative residual `tol`; deterministic
@@ -37,7 +39,9 @@ pub fn lambda_max(
         residual: f64::INFINITY,
         iterations: 0,
         converged: false,
+        vector: DVector::zeros(0),
     };
+    let mut ritz = DVector::zeros(0);
     for it in 0..max_iter {
         let qj = basis[it].clone();
         let mut w = apply(&qj);
@@ -70,11 +74,13 @@ pub fn lambda_max(
             |acc, (i, v)| if v > acc.1 { (i, v) } else { acc },
         );
         let residual = (bnorm * eig.eigenvectors[(k - 1, imax)]).abs();
+        ritz = eig.eigenvectors.column(imax).into_owned();
         best = LanczosResult {
             lambda_max: theta,
             residual,
             iterations: it + 1,
             converged: residual <= tol * theta.abs().max(f64::MIN_POSITIVE),
+            vector: DVector::zeros(0),
         };
         if best.converged || bnorm <= 1e-14 * theta.abs().max(1.0) {
             best.converged = true;
@@ -83,5 +89,14 @@ pub fn lambda_max(
         beta.push(bnorm);
         basis.push(w / bnorm);
     }
+    let mut y = DVector::zeros(dim);
+    for (b, c) in basis.iter().zip(ritz.iter()) {
+        y.axpy(*c, b, 1.0);
+    }
+    let norm = y.norm();
+    if norm > 0.0 {
+        y /= norm;
+    }
+    best.vector = y;
     best
 }

@@ -175,6 +175,9 @@ pub struct Evaluation {
     pub nominal: Trajectory<DOF>,
     /// The worst-case trajectory and φ* (when certified).
     pub worst: Option<(Trajectory<DOF>, FaultPath<DOF>)>,
+    /// The direction of μ*(k): Lanczos' Ritz vector as a fault path of unit energy
+    /// (`τ·Σᵢ‖dᵢ‖² = 1`), so `J₀(k, εd) ≈ J₀(k, 0) + (linear) + ε²·μ*(k)` for small ε.
+    pub mu_star_direction: Option<FaultPath<DOF>>,
 }
 
 /// The case with other gains (for the core's metrics).
@@ -241,18 +244,24 @@ pub fn evaluate(
         not_certified,
         inner_residuals: residuals,
         worst_cost,
-        mu_star: mu_star.map(|m| m.0),
-        mu_star_lanczos: mu_star.map(|m| (m.1.iterations, m.1.residual)),
+        mu_star: mu_star.as_ref().map(|m| m.0),
+        mu_star_lanczos: mu_star.as_ref().map(|m| (m.1.iterations, m.1.residual)),
         nominal_cost: nominal_roll.cost,
         nominal: performance(&case, &nominal),
         worst: worst.as_ref().map(|(t, _)| performance(&case, t)),
         stability_ratio: solver.guard_ratio(k, &nominal.states),
         proposition1: proposition_report(config, k, mu),
     };
+    let mu_star_direction = mu_star.map(|(_, l)| {
+        // Unit flat vector v → fault path d = v/√τ with τ·Σᵢ‖dᵢ‖² = 1.
+        let scaled: Vec<f64> = l.vector.iter().map(|x| x / game.tau().sqrt()).collect();
+        game.unflatten(&scaled)
+    });
     Evaluation {
         report,
         nominal,
         worst,
+        mu_star_direction,
     }
 }
 
