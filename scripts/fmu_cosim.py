@@ -21,15 +21,21 @@ Usage (command line):
   scripts/fmu_cosim.py --plant faultpid_plant.fmu --pid faultpid_pid.fmu \
       [--parameters faultpid_loop.ssv] [--faults phi_star.csv] [--step 1e-3] [--stop 2] \
       [--set NAME=VALUE ...] [--coupling feedthrough|jacobi] [--out result.csv]
+`--score result.json` scores the run with `faultpid fmu score` (J_mu, final error, settling, peak
+torque, the one implementation of the objective the synthesis uses) against the case of that result.
 `--parameters` applies an SSP parameter set (`plant.NAME`, `pid.NAME`, as `faultpid synthesize
 --fmu-out` writes it); `--set plant.m3=1.2` or `--set pid.KP[1]=150` sets single start values
 (applied after it). All are set before initialization.
 From Python: `cosimulate(plant, pid, step=..., stop=..., faults=..., plant_start=..., pid_start=...,
-coupling=...)`, `read_parameters(ssv)`.
+coupling=...)`, `read_parameters(ssv)`, `write_csv(result, path)`, `score(csv, result_json, faults)`.
 """
 
 import argparse
+import json
+import os
+import pathlib
 import shutil
+import subprocess
 import sys
 
 import numpy as np
@@ -169,6 +175,36 @@ def _jacobi(plant, pid, step, steps, fault_input):
     return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in COLUMNS])
 
 
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def faultpid_binary():
+    """The faultpid command: $FAULTPID_BIN, else the workspace's release build."""
+    return os.environ.get("FAULTPID_BIN", str(ROOT / "target" / "release" / "faultpid"))
+
+
+def write_csv(result, path):
+    """Write a co-simulation result (structured array) as CSV, exactly (17 significant digits)."""
+    header = ",".join(f'"{c}"' for c in result.dtype.names)
+    np.savetxt(path, np.array(result.tolist()), delimiter=",", header=header, comments="", fmt="%.17g")
+
+
+def score(csv, result_json, faults=None, mu=None, label="run", plots=None, compare=None, compare_label=None):
+    """`faultpid fmu score` of a run CSV against the case of a synthesis result: a dict with
+    `cost` (J and its terms) and `performance` (final error, settling, peak torque)."""
+    cmd = [faultpid_binary(), "fmu", "score", "--result", str(result_json), "--csv", str(csv), "--label", label]
+    if faults is not None:
+        cmd += ["--faults", str(faults)]
+    if mu is not None:
+        cmd += ["--mu", repr(float(mu))]
+    if plots is not None:
+        cmd += ["--plots", str(plots)]
+        if compare is not None:
+            cmd += ["--compare", str(compare), "--compare-label", compare_label or "compare"]
+    done = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    return json.loads(done.stdout)
+
+
 def parse_start(items):
     plant, pid = {}, {}
     for item in items:
@@ -191,6 +227,7 @@ def main(argv=None):
     parser.add_argument("--stop", type=float, default=2.0)
     parser.add_argument("--set", action="append", default=[], metavar="FMU.NAME=VALUE")
     parser.add_argument("--out", help="result CSV (default: print the final row)")
+    parser.add_argument("--score", metavar="RESULT.json", help="score the run against this synthesis result")
     args = parser.parse_args(argv)
     plant_start, pid_start = read_parameters(args.parameters) if args.parameters else ({}, {})
     extra_plant, extra_pid = parse_start(args.set)
@@ -199,8 +236,7 @@ def main(argv=None):
     result = cosimulate(args.plant, args.pid, args.step, args.stop, args.faults, plant_start, pid_start,
                         coupling=args.coupling)
     if args.out:
-        header = ",".join(f'"{c}"' for c in COLUMNS)
-        np.savetxt(args.out, np.array(result.tolist()), delimiter=",", header=header, comments="", fmt="%.17g")
+        write_csv(result, args.out)
         print(f"wrote {args.out} ({len(result)} rows)")
     last = result[-1]
     print("t = %g: q = [%s], u = [%s]" % (
@@ -208,6 +244,18 @@ def main(argv=None):
         ", ".join(f"{last[n]:.6f}" for n in names("q")),
         ", ".join(f"{last[n]:.4f}" for n in names("u")),
     ))
+    if args.score:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            csv = args.out or os.path.join(tmp, "run.csv")
+            if not args.out:
+                write_csv(result, csv)
+            s = score(csv, args.score, faults=args.faults)
+        c, p = s["cost"], s["performance"]
+        print(f"J_mu = {c['J']:.9g} (mu {c['mu']:g}: state {c['state']:.6g}, control {c['control']:.6g}, "
+              f"fault energy {c['fault_energy']:.6g}); final error {p['final_error']}, "
+              f"settling 2 % {p['settling_time_2pct']}, peak torque {p['peak_torque']}")
     return 0
 
 

@@ -81,3 +81,38 @@ def reference(faultpid_bin, tmp_path):
         return read_csv(out)
 
     return run
+
+
+class Tuned:
+    """One built-in case synthesised with `--fmu-out`: the synthesis directory, the FMU bundle
+    (tuned PID, plant, SSP, parameter set, phi_star.csv) and result.json."""
+
+    def __init__(self, case, synthesis, fmu):
+        self.case = case
+        self.synthesis = synthesis
+        self.fmu = fmu
+        self.result_path = synthesis / "result.json"
+        self.result = json.loads(self.result_path.read_text())
+        self.plant = fmu / "faultpid_plant.fmu"
+        self.pid = fmu / "faultpid_pid.fmu"
+        self.ssv = fmu / "faultpid_loop.ssv"
+        self.ssp = fmu / "faultpid_loop.ssp"
+        self.phi_star = fmu / "phi_star.csv"
+
+
+@pytest.fixture(scope="session")
+def tuned(faultpid_bin, fmu_dir, tmp_path_factory):
+    """Both built-in cases (paper, engineering) synthesised once per session with
+    `faultpid synthesize --fmu-out DIR --fmu-from <the untuned FMUs>`. Returns
+    {"cases": {case: Tuned}, "untuned_pid_bytes": the untuned PID FMU's bytes before}."""
+    before = (fmu_dir / "faultpid_pid.fmu").read_bytes()
+    cases = {}
+    for case in ("paper", "engineering"):
+        base = tmp_path_factory.mktemp(f"tuned-{case}")
+        subprocess.run(
+            [str(faultpid_bin), "synthesize", "--case", case, "--no-plots", "--out", str(base / "synthesis"),
+             "--fmu-out", str(base / "fmu"), "--fmu-from", str(fmu_dir)],
+            check=True, capture_output=True, text=True,
+        )
+        cases[case] = Tuned(case, base / "synthesis", base / "fmu")
+    return {"cases": cases, "untuned_pid_bytes": before}

@@ -78,3 +78,15 @@ class Instance:
             self.fmu.freeInstance()
         finally:
             shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def load_master():
+    """scripts/fmu_cosim.py as a module (the co-simulation master and its scoring helper)."""
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "scripts" / "fmu_cosim.py"
+    spec = importlib.util.spec_from_file_location("fmu_cosim", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

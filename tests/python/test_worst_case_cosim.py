@@ -1,0 +1,161 @@
+"""The worst case holds through the FMUs: plant FMU + tuned PID FMU co-simulated by fmpy
+(scripts/fmu_cosim.py, feedthrough coupling, H = τ) with φ* injected reproduces the synthesis'
+J_μ(k*, φ*) to 1e-3 (relative), and no other fault — every scenario of the fault library at
+several energies, random signals, perturbations of φ* — scores above it beyond that tolerance.
+
+The co-simulation is not the synthesis' discretisation: it holds u over each communication step
+(the RK4 start-up stages see the held u) and integrates υ exactly under held readings, where the
+monolithic AB4 loop evaluates the controller inside every stage and integrates υ by AB4. The gap
+is O(H); the figures printed here are the measured ones (README, "Tuned FMUs and the report")."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy.util import read_csv
+
+from fmu_helpers import load_master
+
+master = load_master()
+TOL = 1e-3
+CHANNELS = [f"phi_{g}[{j}]" for g in "pva" for j in (1, 2, 3)]
+
+
+def cosim_score(t, faults, tmp_path, name):
+    plant_start, _ = master.read_parameters(t.ssv)
+    run = master.cosimulate(t.plant, t.pid, step=t.result["integrator"]["tau"], stop=t.result["integrator"]["tf"],
+                            faults=faults, plant_start=plant_start)
+    csv = tmp_path / f"{name}.csv"
+    master.write_csv(run, csv)
+    return master.score(csv, t.result_path, faults=faults), run
+
+
+def write_faults(path, times, phi):
+    np.savetxt(path, np.column_stack([times, phi]), delimiter=",", header=",".join(["time"] + CHANNELS),
+               comments="", fmt="%.17g")
+    return path
+
+
+def energy(phi, tau):
+    return tau * float(np.sum(phi[:-1] ** 2))
+
+
+def library_faults(faultpid_bin, t, specs, tmp_path, name):
+    """φ(tᵢ) of a library scenario as the Rust engine produces it along k*'s trajectory (gain drops
+    and dropouts depend on the state); returned as an (N+1)×9 array."""
+    g = t.result["gains"]
+    out = tmp_path / f"sim-{name}"
+    cmd = [str(faultpid_bin), "simulate", "--no-plots", "--config", str(t.synthesis / "config.toml"),
+           "--kp", ",".join(map(repr, g["kp"])), "--kd", ",".join(map(repr, g["kd"])),
+           "--ki", ",".join(map(repr, g["ki"])), "--out", str(out)]
+    for s in specs:
+        cmd += ["--fault", s]
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    traj = read_csv(out / "trajectory.csv")
+    return traj["time"], np.column_stack([traj[c] for c in CHANNELS])
+
+
+def scenarios(case, tmp_path):
+    s = [
+        ("bias p1", ["bias:channel=p1,value=1,onset=0.5"]),
+        ("bias v2", ["bias:channel=v2,value=1,onset=0.2"]),
+        ("drift p3", ["drift:channel=p3,rate=1,onset=0.3"]),
+        ("drift v1", ["drift:channel=v1,rate=1"]),
+        ("gain-drop p1", ["gain-drop:channel=p1,rho=0.3,onset=0.5"]),
+        ("gain-drop v3", ["gain-drop:channel=v3,rho=0.5,onset=0.1"]),
+        ("dropout p2 freeze", ["dropout:channel=p2,mode=freeze,start=0.1,duration=0.1,period=0.4,count=4"]),
+        ("dropout v1 zero", ["dropout:channel=v1,mode=zero,start=0.05,duration=0.2"]),
+        ("noise p1+v2", ["noise:channel=p1,sigma=1,cutoff=20,seed=1", "noise:channel=v2,sigma=1,cutoff=50,seed=2"]),
+    ]
+    table = tmp_path / "steps.csv"
+    table.write_text("time,phi_p[2],phi_v[3]\n0,0,0\n0.3,0,0\n0.3,1,0\n0.9,1,-1\n1.4,-0.5,-1\n2,-0.5,0.2\n")
+    s.append(("table", [f"table:path={table}"]))
+    if case == "engineering":  # the actuator channel is active (Fa = I)
+        s += [
+            ("bias a1", ["bias:channel=a1,value=1,onset=0.3"]),
+            ("noise a2+a3", ["noise:channel=a2,sigma=1,cutoff=10,seed=3", "noise:channel=a3,sigma=1,cutoff=5,seed=4"]),
+            ("drift a3 + bias p1", ["drift:channel=a3,rate=1,onset=0.5", "bias:channel=p1,value=1"]),
+        ]
+    return s
+
+
+@pytest.mark.parametrize("case", ["paper", "engineering"])
+def test_cosimulated_worst_case_reproduces_the_synthesis_j(tuned, case, tmp_path):
+    t = tuned["cases"][case]
+    s, run = cosim_score(t, t.phi_star, tmp_path, "worst")
+    j, j_star = s["cost"]["J"], t.result["J_star"]
+    rel = (j - j_star) / abs(j_star)
+    print(f"{case}: J_mu(k*, phi*) co-simulated through the FMUs (H = tau) = {j:.9f}, synthesis {j_star:.9f}, "
+          f"relative {rel:+.3e}")
+    assert abs(rel) <= TOL
+    # The scorer (faultpid fmu score) against an independent numpy evaluation of the same columns.
+    cfg = t.result["config"]
+    q = np.column_stack([run[f"q[{j}]"] for j in (1, 2, 3)])
+    u = np.column_stack([run[f"u[{j}]"] for j in (1, 2, 3)])
+    phi_t = read_csv(t.phi_star)
+    phi = np.column_stack([np.interp(run["time"], phi_t["time"], phi_t[c]) for c in CHANNELS])
+    fp, fa = np.array(cfg["channels"]["Fp"]), np.array(cfg["channels"]["Fa"])
+    r = cfg["robot"]["cylindrical"]
+    grav = np.array([0.0, r["g"] * (r["m2"] + r["m3"]), 0.0])  # constant for this robot
+    q_hat = q - np.array(cfg["controller"]["q_ref"])
+    v = u - grav
+    Q, R, tau, mu = np.array(cfg["objective"]["Q"]), np.array(cfg["objective"]["R"]), t.result["integrator"]["tau"], \
+        t.result["mu"]
+    n = len(run) - 1
+    j_np = tau * float(np.sum(np.einsum("ij,jk,ik->i", q_hat[:n], Q, q_hat[:n])
+                              + np.einsum("ij,jk,ik->i", v[:n], R, v[:n]) - mu * np.sum(phi[:n] ** 2, 1)))
+    assert abs(j_np - j) <= 1e-10 * abs(j)
+    applied = u + phi[:, 6:9] @ fa.T
+    assert np.allclose(s["performance"]["peak_torque"], np.max(np.abs(applied), 0), rtol=1e-14, atol=0)
+    assert fp.shape == (3, 3)
+
+
+@pytest.mark.parametrize("case", ["paper", "engineering"])
+def test_no_library_or_random_fault_beats_phi_star_through_the_fmus(tuned, faultpid_bin, case, tmp_path):
+    t = tuned["cases"][case]
+    tau, j_star = t.result["integrator"]["tau"], t.result["J_star"]
+    phi_t = read_csv(t.phi_star)
+    times = phi_t["time"]
+    phi_star = np.column_stack([phi_t[c] for c in CHANNELS])
+    e_star = energy(phi_star, tau)
+    active = 9 if case == "engineering" else 6
+    runs = []
+    # Every scenario of the fault library, scaled to 1/4, 1 and 4 times the energy of φ*.
+    for name, specs in scenarios(case, tmp_path):
+        _, phi = library_faults(faultpid_bin, t, specs, tmp_path, name.replace(" ", "_"))
+        e = energy(phi, tau)
+        assert e > 0, name
+        for f in (0.5, 1.0, 2.0):
+            runs.append((f"{name} (energy {f * f:g}·E*)", phi * f * np.sqrt(e_star / e)))
+    runs.append(("none", np.zeros_like(phi_star)))
+    rng = np.random.default_rng(20261214)
+    # Random smooth signals on the active channels (5 sinusoids each, 0.2–20 Hz).
+    for k in range(6):
+        phi = np.zeros_like(phi_star)
+        for c in range(active):
+            f = rng.uniform(0.2, 20.0, 5)
+            a = rng.normal(size=5)
+            p = rng.uniform(0, 2 * np.pi, 5)
+            phi[:, c] = np.sin(2 * np.pi * np.outer(times, f) + p) @ a
+        scale = rng.choice([0.5, 1.0, 2.0])
+        runs.append((f"random #{k} (energy {scale:g}·E*)", phi * np.sqrt(scale * e_star / energy(phi, tau))))
+    # Near φ*: random perturbations and points on its ray.
+    for k, share in enumerate((0.01, 0.05, 0.2, 0.5)):
+        d = np.zeros_like(phi_star)
+        d[:, :active] = np.cumsum(rng.normal(size=(len(times), active)), 0)  # random walks
+        d -= d.mean(0)
+        runs.append((f"φ* + δ, |δ|² = {share:g}·E*", phi_star + d * np.sqrt(share * e_star / energy(d, tau))))
+    for alpha in (0.8, 0.95, 1.05, 1.25):
+        runs.append((f"{alpha:g}·φ*", alpha * phi_star))
+    scores = []
+    for k, (name, phi) in enumerate(runs):
+        faults = write_faults(tmp_path / f"faults-{k}.csv", times, phi)
+        s, _ = cosim_score(t, faults, tmp_path, f"run-{k}")
+        scores.append((s["cost"]["J"], name))
+    worst_j, worst_name = max(scores)
+    print(f"{case}: {len(scores)} co-simulated faults; J_mu(k*, phi*) = {j_star:.6f}; largest other J_mu "
+          f"{worst_j:.6f} ({worst_name}), ratio {worst_j / j_star:.6f}")
+    for j, name in sorted(scores, reverse=True)[:3]:
+        print(f"    {j:14.6f}  {name}")
+    assert worst_j <= j_star * (1 + TOL), worst_name
