@@ -31,6 +31,8 @@ coupling=...)`, `read_parameters(ssv)`, `write_csv(result, path)`, `score(csv, r
 """
 
 import argparse
+import contextlib
+import io
 import json
 import os
 import pathlib
@@ -125,7 +127,13 @@ def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start
             c.fmu.enterInitializationMode()
             c.fmu.exitInitializationMode()
         signals = read_csv(faults) if faults else None
-        fault_input = Input(plant.fmu, plant.md, signals)
+        # fmpy warns about every plant input the file lacks; u comes from the PID, so only the
+        # other warnings are passed on.
+        with contextlib.redirect_stdout(io.StringIO()) as said:
+            fault_input = Input(plant.fmu, plant.md, signals)
+        for line in said.getvalue().splitlines():
+            if not line.startswith('Warning: missing input for variable "u['):
+                print(line)
         if coupling == "jacobi":
             return _jacobi(plant, pid, step, steps, fault_input)
         rows = []

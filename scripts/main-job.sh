@@ -1,10 +1,15 @@
 #!/usr/bin/env bash
-# The main job on the built-in case (the paper's cylindrical robot, initial gains K0):
-# builds faultpid, simulates the nominal run and a set of sensor-fault scenarios, then runs the
-# min–max synthesis on both built-in cases (paper, engineering) and builds the two FMI 2.0 FMUs
-# (robot plant, fault-aware PID), followed by a plant + PID co-simulation of them through fmpy
-# when the project's Python environment (.venv, scripts/setup-python.sh) exists.
-# Results (trajectory CSV, summary JSON, plots) go to out/main/<run>/, the FMUs to out/main/fmu/.
+# The main job, end to end on a fresh checkout (the README's first command):
+#  1. builds faultpid and simulates the paper's robot with its initial gains K0, nominally and under
+#     six sensor-fault scenarios (out/main/<run>/);
+#  2. builds the two FMI 2.0 FMUs, robot plant and fault-aware PID (out/main/fmu/);
+#  3. runs the min–max synthesis on both built-in cases, paper and engineering
+#     (out/main/synthesis-<case>/), and writes each k* into a tuned PID FMU with the SSP and the
+#     worst-case faults φ* (out/main/tuned-<case>/);
+#  4. co-simulates the FMUs through fmpy (nominal, under φ*, μ* probes) for K0, the paper's gains and
+#     k*, scores every run against the Rust engine, and writes out/main/report.md (with plots) and
+#     out/main/report.json.
+# The Python environment (.venv: pinned fmpy, numpy) is created by scripts/setup-python.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -26,16 +31,18 @@ run position-dropout --fault dropout:channel=p1,mode=freeze,start=0.4,duration=0
 run sensor-noise --fault noise:channel=p1,sigma=0.005,cutoff=20,seed=1 \
   --fault noise:channel=v1,sigma=0.05,cutoff=20,seed=2
 
-# The min–max synthesis on both built-in cases (SPEC §4–8).
-echo "== synthesis: paper case"
-"$faultpid" synthesize --case paper --out "$out/synthesis-paper"
-echo "== synthesis: engineering case"
-"$faultpid" synthesize --case engineering --out "$out/synthesis-engineering"
 echo "== fmu"
 "$faultpid" fmu build --out "$out/fmu"
-if [[ -x .venv/bin/python ]]; then
-  .venv/bin/python scripts/fmu_cosim.py --plant "$out/fmu/faultpid_plant.fmu" --pid "$out/fmu/faultpid_pid.fmu" \
-    --out "$out/fmu/cosim.csv"
-fi
+
+# The min–max synthesis on both built-in cases (SPEC §4–8), k* into the PID FMU.
+for case in paper engineering; do
+  echo "== synthesis: $case case"
+  "$faultpid" synthesize --case "$case" --out "$out/synthesis-$case" \
+    --fmu-out "$out/tuned-$case" --fmu-from "$out/fmu"
+done
+
+echo "== report: co-simulation of the FMUs against the Rust engine"
+scripts/setup-python.sh
+FAULTPID_BIN=$faultpid .venv/bin/python scripts/report.py --out "$out"
 echo
-echo "main job done: results in $out/"
+echo "main job done: results in $out/, report $out/report.md"

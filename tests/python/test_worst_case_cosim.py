@@ -159,3 +159,37 @@ def test_no_library_or_random_fault_beats_phi_star_through_the_fmus(tuned, fault
     for j, name in sorted(scores, reverse=True)[:3]:
         print(f"    {j:14.6f}  {name}")
     assert worst_j <= j_star * (1 + TOL), worst_name
+
+
+def test_mu_star_along_its_direction_through_the_engine_and_the_fmus(tuned, faultpid_bin, tmp_path):
+    """directions/<k>_mu_star.csv is the Lanczos direction d of μ*(k) (unit energy): the second
+    difference (J₀(εd) + J₀(−εd) − 2J₀(0))/(2ε²) of the performance part reproduces μ*(k) through
+    `faultpid simulate`, and estimates it through the FMUs (the report's FMU column)."""
+    t = tuned["cases"]["engineering"]
+    eps = 0.1
+    for stem, k in (("k0", 0), ("paper", 1), ("kstar", 2)):
+        d = read_csv(t.synthesis / "directions" / f"{stem}_mu_star.csv")
+        phi = np.column_stack([d[c] for c in CHANNELS])
+        assert energy(phi, t.result["integrator"]["tau"]) == pytest.approx(1.0, rel=1e-12)
+        g = t.result["comparison"][k]["gains"]
+        p_engine, p_fmu = [], []
+        for sign in (1, -1, 0):
+            faults = write_faults(tmp_path / f"{stem}-{sign}.csv", d["time"], sign * eps * phi)
+            out = tmp_path / f"sim-{stem}-{sign}"
+            subprocess.run([str(faultpid_bin), "simulate", "--no-plots", "--config", str(t.synthesis / "config.toml"),
+                            "--kp", ",".join(map(repr, g["kp"])), "--kd", ",".join(map(repr, g["kd"])),
+                            "--ki", ",".join(map(repr, g["ki"])), "--fault-csv", str(faults), "--out", str(out)],
+                           check=True, capture_output=True)
+            s = json.loads((out / "summary.json").read_text())
+            p_engine.append(s["state"] + s["control"])
+            if stem == "kstar":
+                p_fmu.append(cosim_score(t, faults, tmp_path, f"probe-{sign}")[0]["cost"]["J"]
+                             + t.result["mu"] * eps ** 2 * abs(sign))
+        lanczos = t.result["comparison"][k]["mu_star"]
+        engine = (p_engine[0] + p_engine[1] - 2 * p_engine[2]) / (2 * eps ** 2)
+        print(f"engineering, {stem}: mu* Lanczos {lanczos:.9g}, second difference through faultpid simulate "
+              f"{engine:.9g}" + (f", through the FMUs {(p_fmu[0] + p_fmu[1] - 2 * p_fmu[2]) / (2 * eps ** 2):.9g}"
+                                 if p_fmu else ""))
+        assert engine == pytest.approx(lanczos, rel=1e-5)  # O(ε²) from the nonlinear dynamics
+        if p_fmu:
+            assert (p_fmu[0] + p_fmu[1] - 2 * p_fmu[2]) / (2 * eps ** 2) == pytest.approx(lanczos, rel=1e-2)

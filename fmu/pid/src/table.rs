@@ -203,8 +203,11 @@ u         = -KP*(q_meas - q_ref) - KD*qdot_meas - KI*ups + g(q_meas)
 der(ups)  = q_meas - q_ref,        ups(0) = 0 (start value, settable before initialization)
 g(q)      = [ 0 ; g*(m2 + m3) ; 0 ]   (the cylindrical robot's gravity vector)
 </pre>
-<p>KP, KD, KI are the diagonals of the gain matrices. Defaults: the paper's initial gains
+<p>KP, KD, KI are the diagonals of the gain matrices. Compiled defaults: the paper's initial gains
 K0 = KP (120, 100, 50), KD (110, 50, 30), KI (50, 50, 20) and set-point q_ref = (pi/2, 0.2, 0.1).
+An FMU tuned by faultpid (<code>faultpid fmu tune</code>, <code>faultpid synthesize --fmu-out</code>)
+carries other gains: the start values in the table below, which are also the binary's defaults;
+<code>resources/tuning.json</code> records the synthesis they come from and its status.
 Gravity is compensated with the measured position q_meas, the only position the controller has;
 for this robot g does not depend on q, so this equals the paper's g(q).</p>";
 
