@@ -5,7 +5,7 @@
 use faultpid::config::Config;
 use faultpid::controller::Gains;
 use faultpid::faults::FaultVector;
-use faultpid::integrators::Startup;
+use faultpid::integrators::{FixedStep, Startup};
 use faultpid::robot::CylindricalRobot;
 use faultpid::synthesis::hessian::{dense_hessian, hessian_vector};
 use faultpid::synthesis::inner::path_dot;
@@ -91,7 +91,7 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
     for kind in [
         s.game.kind(0),
         s.game.kind(5),
-        StageKind::of(0, Startup::Const, tau),
+        StageKind::of(0, FixedStep::Ab4(Startup::Const), tau),
     ] {
         for _ in 0..5 {
             let p = random_point(&mut rng);

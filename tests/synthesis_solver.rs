@@ -5,8 +5,8 @@
 
 use faultpid::config::Config;
 use faultpid::controller::Gains;
-use faultpid::faults::{FaultChannels, FaultSpec, FaultVector};
-use faultpid::integrators::Startup;
+use faultpid::faults::{Channel, FaultChannels, FaultProcess, FaultSpec, FaultTable, FaultVector};
+use faultpid::integrators::{Grid, Method, Startup};
 use faultpid::robot::{JointKind, Manipulator};
 use faultpid::scalar::Real;
 use faultpid::synthesis::bisection::BisectionOutcome;
@@ -28,35 +28,110 @@ fn short_engineering(steps: usize, tf: f64) -> Config {
 
 #[test]
 fn inner_newton_converges_quadratically() {
-    let c = short_engineering(500, 0.5);
-    let base = solver(&c, 0.0);
-    let k = c.gains();
-    let (mu_star, _) = base.mu_star(&k).unwrap();
-    let mut s = base.at_mu(1.05 * mu_star);
-    s.settings.eps_newton = 1e-10;
-    let sol = s.solve_inner(&k, None).expect("certified at 1.05 μ*");
-    let r = &sol.residuals;
-    println!("μ = 1.05 μ*(K0) = {:.4}: residuals {r:?}", 1.05 * mu_star);
-    let ratios: Vec<f64> = r.windows(2).map(|w| w[1] / (w[0] * w[0])).collect();
-    println!("r_(j+1)/r_j² = {ratios:?}");
-    assert!(
-        r.len() >= 4,
-        "needs a few iterations to show the rate: {r:?}"
-    );
-    // Quadratic: each of the last steps above the rounding floor at least squares the error
-    // relative to the first residual's scale (log r_(j+1) / log r_j ≥ 1.8 once r_j < 1e-2·r_0).
-    let r0 = r[0];
-    let mut checked = 0;
-    for w in r.windows(2) {
-        let (a, b) = (w[0] / r0, w[1] / r0);
-        if a < 1e-2 && b > 1e-13 {
-            let order = b.ln() / a.ln();
-            println!("order estimate {order:.3}");
-            assert!(order >= 1.8, "order {order}");
-            checked += 1;
+    // Both discretisations, each at a μ where the inner problem is certified (for RK4 the
+    // nonlinear problem is still unbounded at 1.05 μ*(K0): its certified threshold sits higher).
+    for (method, factor) in [(Method::Ab4, 1.05), (Method::Rk4, 1.2)] {
+        let mut c = short_engineering(500, 0.5);
+        c.integrator.method = method;
+        let base = solver(&c, 0.0);
+        let k = c.gains();
+        let (mu_star, _) = base.mu_star(&k).unwrap();
+        let mut s = base.at_mu(factor * mu_star);
+        s.settings.eps_newton = 1e-10;
+        let sol = s.solve_inner(&k, None).expect("certified");
+        let r = &sol.residuals;
+        println!(
+            "{method}: μ = {factor} μ*(K0) = {:.4}: residuals {r:?}",
+            factor * mu_star
+        );
+        let ratios: Vec<f64> = r.windows(2).map(|w| w[1] / (w[0] * w[0])).collect();
+        println!("{method}: r_(j+1)/r_j² = {ratios:?}");
+        assert!(
+            r.len() >= 4,
+            "needs a few iterations to show the rate: {r:?}"
+        );
+        // Quadratic: each of the last steps above the rounding floor at least squares the error
+        // relative to the first residual's scale (log r_(j+1) / log r_j ≥ 1.8 once r_j < 5e-2·r_0).
+        let r0 = r[0];
+        let mut checked = 0;
+        for w in r.windows(2) {
+            let (a, b) = (w[0] / r0, w[1] / r0);
+            if a < 5e-2 && b > 1e-13 {
+                let order = b.ln() / a.ln();
+                println!("{method}: order estimate {order:.3}");
+                assert!(order >= 1.8, "order {order}");
+                checked += 1;
+            }
+        }
+        assert!(checked >= 1, "no step in the asymptotic range");
+    }
+}
+
+/// `φ` held over each step as a fault table (two rows per step: a step at every grid time), so
+/// the adaptive reference integrates the continuous loop under exactly that zero-order hold.
+fn zero_order_hold(grid: Grid, phi: &[FaultVector<f64, 3>]) -> FaultTable {
+    let channels: Vec<Channel> = Channel::all(3).collect();
+    let mut times = Vec::new();
+    let mut values = vec![Vec::new(); channels.len()];
+    for (i, p) in phi.iter().enumerate() {
+        times.extend([grid.time(i), grid.time(i + 1)]);
+        for (c, ch) in channels.iter().enumerate() {
+            let v = p[(ch.joint, ch.group.column())];
+            values[c].extend([v, v]);
         }
     }
-    assert!(checked >= 1, "no step in the asymptotic range");
+    FaultTable::new(times, channels, values).expect("a valid table")
+}
+
+#[test]
+fn the_rk4_worst_case_is_felt_by_the_continuous_loop_and_the_ab4_one_is_partly_an_artifact() {
+    // For each discretisation: φ* at 1.5 μ*(K0), then the continuous loop (adaptive reference)
+    // under φ* held over each step — what a plant FMU under co-simulation feels. The fault's
+    // effect ΔJ = J(φ*) − J(0) must agree for RK4; for AB4 it does not (AB4 weighs a fault that
+    // alternates from step to step by up to 160/24 instead of 1), which is why the engineering
+    // case uses RK4.
+    let dir = tempfile::tempdir().unwrap();
+    let mut mismatch = Vec::new();
+    for method in [Method::Ab4, Method::Rk4] {
+        let mut c = short_engineering(300, 0.3);
+        c.integrator.method = method;
+        let base = solver(&c, 0.0);
+        let k = c.gains();
+        let (mu_star, _) = base.mu_star(&k).unwrap();
+        let s = base.at_mu(1.5 * mu_star);
+        let sol = s.solve_inner(&k, None).expect("certified at 1.5 μ*");
+        let zero = s.game.rollout(&k, &s.game.zero_faults()).unwrap();
+        let discrete = sol.rollout.cost.total - zero.cost.total;
+
+        let path = dir.path().join(format!("{method}.csv"));
+        let mut file = std::fs::File::create(&path).unwrap();
+        zero_order_hold(c.case().grid, &sol.phi)
+            .write_csv(&mut file)
+            .unwrap();
+        let mut r = c.clone();
+        r.integrator.method = Method::Reference;
+        r.objective.mu = s.game.mu();
+        r.faults = vec![FaultSpec::Table { path }];
+        let case = r.case();
+        let faulty = case
+            .simulate(&mut r.fault_process().unwrap(), |_| {})
+            .unwrap();
+        let nominal = case.simulate(&mut FaultProcess::none(), |_| {}).unwrap();
+        let continuous = case.cost(&faulty).total - case.cost(&nominal).total;
+        let relative = (discrete - continuous).abs() / continuous.abs();
+        println!(
+            "{method}: μ*(K0) = {mu_star:.3}; ΔJ discrete {discrete:.6}, continuous {continuous:.6} (relative gap {relative:.2e})"
+        );
+        mismatch.push(relative);
+    }
+    assert!(
+        mismatch[1] <= 1e-3,
+        "RK4's worst case must be the continuous loop's: {mismatch:?}"
+    );
+    assert!(
+        mismatch[0] >= 0.1,
+        "AB4's gap is the measured artifact: {mismatch:?}"
+    );
 }
 
 #[test]

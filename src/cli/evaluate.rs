@@ -88,7 +88,7 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
         report: &ev.report,
         case: case_name,
         integrator: IntegratorInfo {
-            method: "ab4".into(),
+            method: config.integrator.method.to_string(),
             startup: config.integrator.startup.to_string(),
             tau: s.game.tau(),
             steps: s.game.steps(),

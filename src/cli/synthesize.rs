@@ -10,9 +10,11 @@ use super::synthesis_out::{write_evaluation, write_json, write_phi_csv};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use faultpid::config::{BuiltInCase, Config};
+use faultpid::integrators::Method;
 use faultpid::output::write_atomically;
 use faultpid::report::IntegratorInfo;
 use faultpid::synthesis::bisection::{BisectionOutcome, BisectionStep, Progress};
+use faultpid::synthesis::game::game_scheme;
 use faultpid::synthesis::outer::{OuterSolution, Stop};
 use faultpid::synthesis::report::{
     bounds_hit, comparison_table, evaluate, gains_info, paper_gains, proposition_report, solver,
@@ -47,6 +49,19 @@ pub struct CaseArgs {
     /// Number of steps N (overrides the config; τ = tf/N).
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
+    /// Game discretisation (overrides `integrator.method`): `ab4` (SPEC §3, the paper's) or `rk4`
+    /// (every step RK4 with the fault held: what a co-simulation master applies).
+    #[arg(long, value_enum)]
+    pub method: Option<GameMethodArg>,
+}
+
+/// The discretisations a game can use.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum GameMethodArg {
+    /// AB4 with the configured start-up.
+    Ab4,
+    /// RK4 with φ held over each step.
+    Rk4,
 }
 
 impl CaseArgs {
@@ -63,7 +78,20 @@ impl CaseArgs {
         if let Some(n) = self.steps {
             config.horizon.steps = n;
         }
+        if let Some(m) = self.method {
+            config.integrator.method = match m {
+                GameMethodArg::Ab4 => Method::Ab4,
+                GameMethodArg::Rk4 => Method::Rk4,
+            };
+        }
         config.validate()?;
+        if game_scheme(config.integrator.method, config.integrator.startup).is_none() {
+            bail!(
+                "invalid config: `integrator.method`: the synthesis needs a fixed-step \
+                 discretisation (ab4 or rk4), got {}",
+                config.integrator.method
+            );
+        }
         Ok((config, name))
     }
 }
@@ -424,7 +452,7 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
             k_star: proposition_report(&config, &k_star, mu),
         },
         integrator: IntegratorInfo {
-            method: "ab4".into(),
+            method: config.integrator.method.to_string(),
             startup: config.integrator.startup.to_string(),
             tau: base.game.tau(),
             steps: base.game.steps(),

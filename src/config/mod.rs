@@ -337,6 +337,7 @@ impl Config {
     /// * `Q = diag(2000, 50000, 200000)`, `R = I`: each joint's weight ≈ 5000/(step)² for its step
     ///   |q_d − q0| = (π/2 rad, 0.2 m, 0.1 m), so that a 1 % error on any joint costs about as much
     ///   as 0.7 N·m (N) of effort — fast settling is worth its torque on every joint.
+    /// * `integrator.method = "rk4"`: the game (and `simulate`) discretised by RK4 with φ held.
     ///
     /// The choice and the resulting design are documented (with measured numbers) in the README.
     pub fn engineering() -> Config {
@@ -352,6 +353,11 @@ impl Config {
         c.channels.fp = diag([0.01, 0.01, 0.01]);
         c.channels.fv = diag([0.1, 0.1, 0.1]);
         c.objective.q = diag([2000.0, 50000.0, 200000.0]);
+        // The game is discretised with RK4 and φ held per step (zero-order hold): AB4's worst
+        // case for these channels is a step-to-step alternating fault that AB4 over-weights by
+        // up to 160/24 and the continuous loop barely feels (README, "What the AB4 worst case
+        // exploits"). RK4's worst case is one the plant FMU under co-simulation feels too.
+        c.integrator.method = Method::Rk4;
         c
     }
 

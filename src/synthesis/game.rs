@@ -1,19 +1,38 @@
-//! The discrete game of SPEC §4–5: the AB4 stage map as the synthesis sees it, the rollout and
+//! The discrete game of SPEC §4–5: the stage map as the synthesis sees it, the rollout and
 //! `J_μ(k, φ)`.
 //!
-//! The rollout runs the core integrator ([`integrate_fixed`] with AB4 and the configured start-up)
-//! on the loop with the gains fixed and the fault sequence `φ(i)` held over each step, and sums the
-//! cost with the core [`CostAccumulator`]: the objective the solver optimises is the `J` that
-//! `faultpid simulate` reports for the same `φ` (checked by a test to rounding).
+//! The rollout runs the core integrator ([`integrate_fixed`]) on the loop with the gains fixed and
+//! the fault sequence `φ(i)` held over each step, and sums the cost with the core
+//! [`CostAccumulator`]: the objective the solver optimises is the `J` that `faultpid simulate`
+//! reports for the same `φ` and the same `[integrator]` settings (checked by a test to rounding).
+//!
+//! Two discretisations (`[integrator] method`):
+//! * `ab4` — SPEC §3, the paper's method: AB4 on the extended state with the configured start-up.
+//! * `rk4` — every step a classical RK4 step with φ held (zero-order hold), i.e. the exact
+//!   semantics of a fault that a co-simulation master applies per communication step. This is a
+//!   departure offered because AB4 over-weights a fault that alternates from step to step: its
+//!   weights sum to 160/24 ≈ 6.7 for a sign-alternating sequence instead of 1, so the AB4 game's
+//!   worst case can be a grid-scale oscillation the continuous loop barely feels (README,
+//!   "What the AB4 worst case exploits").
 
 use crate::closed_loop::{ClosedLoop, LoopState};
 use crate::controller::Gains;
 use crate::faults::FaultVector;
 use crate::integrators::ab4::adams_weights;
-use crate::integrators::{Diverged, FixedStep, Grid, Startup, integrate_fixed};
+use crate::integrators::{Diverged, FixedStep, Grid, Method, Startup, integrate_fixed};
 use crate::objective::{CostAccumulator, CostBreakdown, Weights};
 use crate::robot::Manipulator;
 use crate::simulation::{Case, GainedLoop};
+
+/// The game discretisation of an integration method: `Some` for the fixed-step methods `ab4`
+/// (with its start-up) and `rk4`, `None` for `reference` (adaptive, not a discrete game).
+pub fn game_scheme(method: Method, startup: Startup) -> Option<FixedStep> {
+    match method {
+        Method::Ab4 => Some(FixedStep::Ab4(startup)),
+        Method::Rk4 => Some(FixedStep::Rk4),
+        Method::Reference => None,
+    }
+}
 
 /// A fault sequence `φ(0) … φ(N−1)`, one fault vector per stage (held over the step).
 pub type FaultPath<const N: usize> = Vec<FaultVector<f64, N>>;
@@ -33,13 +52,19 @@ pub enum StageKind {
         /// `h⁺ = [f, f, f]` instead of the shift (the `const` start-up's step 0).
         fill: bool,
     },
-    /// A classical RK4 step with φ held (`rk4` start-up, steps 0–2): `G = Φ_RK4(x) − x`, `c = 0`.
+    /// A classical RK4 step with φ held (`rk4` start-up steps 0–2, and every step of the `rk4`
+    /// discretisation): `G = Φ_RK4(x) − x`, `c = 0`.
     Rk4,
 }
 
 impl StageKind {
-    /// The kind of step `i` for a start-up and step τ (the same weights as the simulation's AB4).
-    pub fn of(step: usize, startup: Startup, tau: f64) -> StageKind {
+    /// The kind of step `i` of a fixed-step scheme with step τ (the same weights as the
+    /// simulation's integrator).
+    pub fn of(step: usize, scheme: FixedStep, tau: f64) -> StageKind {
+        let startup = match scheme {
+            FixedStep::Rk4 => return StageKind::Rk4,
+            FixedStep::Ab4(startup) => startup,
+        };
         match adams_weights(step, startup) {
             None => StageKind::Rk4,
             Some(w) if step == 0 && startup == Startup::Const => {
@@ -81,8 +106,8 @@ pub struct Game<R, const N: usize> {
     pub x0: LoopState<f64, N>,
     /// The grid.
     pub grid: Grid,
-    /// AB4 start-up (recorded in every output).
-    pub startup: Startup,
+    /// The discretisation: AB4 with its start-up (SPEC §3), or RK4 with φ held.
+    pub scheme: FixedStep,
     /// Weights Q, R, Qf and μ.
     pub weights: Weights<N>,
     /// Flat indices (into `[φp; φv; φa]`, length 3N) of the fault entries that are decision
@@ -101,7 +126,9 @@ pub struct Rollout<const N: usize> {
 
 impl<R: Manipulator<N> + Clone, const N: usize> Game<R, N> {
     /// The game of a simulation case at fault penalty `mu`; `actuator` makes φa a decision
-    /// variable (meaningful only when `Fa ≠ 0`).
+    /// variable (meaningful only when `Fa ≠ 0`). The case's method picks the discretisation
+    /// (`rk4` → RK4 with φ held; `ab4` → AB4 with the case's start-up). `reference` is no grid
+    /// discretisation: the synthesis commands reject it first ([`game_scheme`]); here it means AB4.
     pub fn from_case(case: &Case<R, N>, mu: f64, actuator: bool) -> Self {
         let mut weights = case.weights;
         weights.mu = mu;
@@ -110,7 +137,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Game<R, N> {
             closed_loop: case.closed_loop.clone(),
             x0: case.initial_state(),
             grid: case.grid,
-            startup: case.startup,
+            scheme: game_scheme(case.method, case.startup).unwrap_or(FixedStep::Ab4(case.startup)),
             weights,
             active_faults: (0..groups * N).collect(),
         }
@@ -145,7 +172,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Game<R, N> {
 
     /// The kind of stage `i`.
     pub fn kind(&self, i: usize) -> StageKind {
-        StageKind::of(i, self.startup, self.tau())
+        StageKind::of(i, self.scheme, self.tau())
     }
 
     /// The zero fault path.
@@ -171,7 +198,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Game<R, N> {
             &system,
             self.x0,
             self.grid,
-            FixedStep::Ab4(self.startup),
+            self.scheme,
             |i, _, _| {
                 if i < last {
                     phi[i]
