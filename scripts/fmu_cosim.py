@@ -102,10 +102,11 @@ def read_parameters(ssv, skip=()):
         component, _, name = p.name.partition(".")
         if component not in ("plant", "pid"):
             raise ValueError(f"{ssv}: parameter {p.name} is for neither plant nor pid")
-        if p.type != "Real":
-            raise ValueError(f"{ssv}: parameter {p.name} is not Real")
+        if p.type not in ("Real", "Integer"):
+            raise ValueError(f"{ssv}: parameter {p.name} is {p.type}, expected Real or Integer")
         if name not in skip:
-            (plant if component == "plant" else pid)[name] = float(p.value)
+            value = float(p.value) if p.type == "Real" else int(p.value)
+            (plant if component == "plant" else pid)[name] = value
     return plant, pid
 
 

@@ -3,8 +3,9 @@
 #  1. builds faultpid and simulates the paper's robot with its initial gains K0, nominally and under
 #     six sensor-fault scenarios (out/main/<run>/);
 #  2. builds the two FMI 2.0 FMUs, robot plant and fault-aware PID (out/main/fmu/);
-#  3. runs the min–max synthesis on both built-in cases, paper and engineering
-#     (out/main/synthesis-<case>/), and writes each k* into a tuned PID FMU with the SSP and the
+#  3. runs the min–max synthesis on both built-in cases, paper and engineering, as the sampled-data
+#     game the FMUs run (out/main/synthesis-<case>/; the paper case also under SPEC's AB4,
+#     out/main/synthesis-paper-ab4/), and writes each k* into a tuned PID FMU with the SSP and the
 #     worst-case faults φ* (out/main/tuned-<case>/);
 #  4. co-simulates the FMUs through fmpy (nominal, under φ*, μ* probes) for K0, the paper's gains and
 #     k*, scores every run against the Rust engine, and writes out/main/report.md (with plots) and
@@ -34,10 +35,15 @@ run sensor-noise --fault noise:channel=p1,sigma=0.005,cutoff=20,seed=1 \
 echo "== fmu"
 "$faultpid" fmu build --out "$out/fmu"
 
-# The min–max synthesis on both built-in cases (SPEC §4–8), k* into the PID FMU.
+# The min–max synthesis on both built-in cases (SPEC §4–8), k* into the PID FMU. The game is the
+# sampled-data loop the FMUs run (`--method sampled`; the engineering case's default), so the
+# co-simulation reproduces J*; the paper case is also solved as SPEC §3 states it (AB4), for the
+# record (no FMUs: no co-simulation reproduces an AB4 game).
+echo "== synthesis: paper case, AB4 (SPEC §3)"
+"$faultpid" synthesize --case paper --out "$out/synthesis-paper-ab4"
 for case in paper engineering; do
-  echo "== synthesis: $case case"
-  "$faultpid" synthesize --case "$case" --out "$out/synthesis-$case" \
+  echo "== synthesis: $case case, sampled-data game"
+  "$faultpid" synthesize --case "$case" --method sampled --out "$out/synthesis-$case" \
     --fmu-out "$out/tuned-$case" --fmu-from "$out/fmu"
 done
 

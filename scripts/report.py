@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The main job's report: K0, the paper's gains and k* side by side, each figure measured twice —
-by co-simulating the FMUs through fmpy and by the Rust engine (the monolithic AB4 closed loop the
-synthesis optimises).
+by co-simulating the FMUs through fmpy and by the Rust engine (the closed loop in the discretisation
+the synthesis optimises: the sampled-data loop of `--method sampled`, which the FMUs run).
 
 Inputs (as scripts/main-job.sh lays them out under OUT):
   OUT/fmu/                        the untuned FMUs (faultpid fmu build)
@@ -268,8 +268,8 @@ def markdown(report, out):
         "(`faultpid synthesize`), its gains k* written into the PID FMU (`--fmu-out`), and K0, the paper's gains "
         "and k* side by side. Every figure twice: **FMU** = the plant and PID FMUs co-simulated through fmpy "
         "(`scripts/fmu_cosim.py`, direct feedthrough, communication step H = τ = 1 ms; K0 and the paper's gains as "
-        "start values of the untuned PID FMU, k* as the tuned FMU's own defaults); **engine** = the Rust monolithic "
-        "AB4 closed loop the synthesis optimises. All scored by `faultpid fmu score`.", "",
+        "start values of the untuned PID FMU, k* as the tuned FMU's own defaults); **engine** = the Rust closed loop in "
+        "the synthesis' discretisation (`sampled`: the PID's command held over each step, the plant by RK4). All scored by `faultpid fmu score`.", "",
         "* *worst-case J* is J_μ(k, φ*) with φ* the certified worst case of k* at the case's μ. For k* it is "
         "V_μ(k*); for K0 and the paper's gains the inner maximum is not concave at that μ (V_μ = ∞), so this is "
         "only how they fare under k*'s worst case.",

@@ -111,15 +111,30 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         phi: &FaultVector<D, N>,
     ) -> (LoopState<D, N>, SVector<D, N>) {
         let s = self.signals(x, gains, phi);
+        (self.rhs_held(x, &s, phi), s.effort)
+    }
+
+    /// `f` at `x` with the controller's outputs held at `held` (signals sampled at the step's
+    /// start): the plant moves under the held command `u = v + g(q̄)` while its own gravity, inertia
+    /// and Coriolis terms follow `x`, and the integrator's rate is the held measured error. At
+    /// `x` = the sample point this is [`rhs`](Self::rhs), bit for bit. The sampled-data scheme
+    /// ([`crate::integrators::FixedStep::Sampled`]) integrates it: what a digital PID does, and
+    /// what the PID FMU does between communication points.
+    #[inline(always)]
+    pub fn rhs_held<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        held: &LoopSignals<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> LoopState<D, N> {
+        let q_ref = self.q_ref.map(D::from);
+        let q: SVector<D, N> = x.column(0) + q_ref;
         let qdot: SVector<D, N> = x.column(1).into_owned();
-        let q_measured = s.error_measured + self.q_ref.map(D::from);
-        let gravity_mismatch = self.robot.gravity(&q_measured) - self.robot.gravity(&s.q);
-        let force = s.effort + gravity_mismatch + self.channels.actuator_fault(phi)
-            - self.robot.coriolis_force(&s.q, &qdot);
-        let qddot = self.robot.solve_inertia(&s.q, &force);
-        (
-            LoopState::<D, N>::from_columns(&[qdot, qddot, s.error_measured]),
-            s.effort,
-        )
+        let q_measured = held.error_measured + q_ref;
+        let gravity_mismatch = self.robot.gravity(&q_measured) - self.robot.gravity(&q);
+        let force = held.effort + gravity_mismatch + self.channels.actuator_fault(phi)
+            - self.robot.coriolis_force(&q, &qdot);
+        let qddot = self.robot.solve_inertia(&q, &force);
+        LoopState::<D, N>::from_columns(&[qdot, qddot, held.error_measured])
     }
 }

@@ -94,6 +94,16 @@ impl<R: Manipulator<N>, const N: usize> StepSystem<N, 3> for GainedLoop<'_, R, N
     fn derivative(&self, x: &LoopState<f64, N>, phi: &FaultVector<f64, N>) -> LoopState<f64, N> {
         self.closed_loop.rhs(x, &self.gains, phi)
     }
+    #[inline(always)]
+    fn held_derivative(
+        &self,
+        x: &LoopState<f64, N>,
+        sample: &LoopState<f64, N>,
+        phi: &FaultVector<f64, N>,
+    ) -> LoopState<f64, N> {
+        let held = self.closed_loop.signals(sample, &self.gains, phi);
+        self.closed_loop.rhs_held(x, &held, phi)
+    }
 }
 
 /// The loop driven by a fault process in continuous time (for the reference integrator).
@@ -136,6 +146,7 @@ impl<R: Manipulator<N>, const N: usize> Case<R, N> {
         let fixed = match self.method {
             Method::Ab4 => FixedStep::Ab4(self.startup),
             Method::Rk4 => FixedStep::Rk4,
+            Method::Sampled => FixedStep::Sampled,
             Method::Reference => return self.simulate_reference(faults, progress),
         };
         let system = GainedLoop {

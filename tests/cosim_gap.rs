@@ -1,4 +1,5 @@
-//! Where the FMU co-simulation and the synthesis' discretisation part (issue 5's J gap).
+//! Why no FMU co-simulation reproduces the AB4 game (SPEC §3), and hence why the FMUs are tuned
+//! with the `sampled` game, which a co-simulation reproduces to rounding.
 //!
 //! The plant + PID co-simulation (`scripts/fmu_cosim.py`, H = h = τ) is, at loop level, the
 //! monolithic AB4 loop with two differences: (1) on the three RK4 start-up steps the plant holds
@@ -8,12 +9,13 @@
 //! only evaluates f at the grid point, where the held u *is* the controller's output, so the plant
 //! part is the same. This test models the scheme at loop level with each difference switched on or
 //! off: with both off it must be the monolithic loop (the synthesis' J) to rounding; with both on
-//! it is what the FMU co-simulation gives (137.970881 for K0 in the paper case, measured through
-//! fmpy by scripts/report.py); the start-up accounts for nearly all of the gap.
+//! it is what the FMU co-simulation with the plant's AB4 integrator gives (137.970881 for K0 in the
+//! paper case, measured through fmpy); the start-up accounts for nearly all of the gap.
 
 use faultpid::closed_loop::LoopState;
 use faultpid::config::{BuiltInCase, Config};
 use faultpid::faults::FaultProcess;
+use faultpid::integrators::Method;
 use faultpid::integrators::ab4::AB4_WEIGHTS;
 use faultpid::integrators::rk4;
 use faultpid::objective::CostAccumulator;
@@ -70,10 +72,13 @@ fn cosim_model_j(config: &Config, held_startup: bool, exact_ups: bool) -> f64 {
 
 #[test]
 fn the_gap_is_the_start_up_and_the_integral_rule() {
-    for (name, config) in [
+    for (name, mut config) in [
         ("paper", Config::built_in(BuiltInCase::Paper)),
         ("engineering", Config::built_in(BuiltInCase::Engineering)),
     ] {
+        // The AB4 game (SPEC §3); the engineering case's own game is `sampled`, which the
+        // co-simulation reproduces (tests/python/test_worst_case_cosim.py).
+        config.integrator.method = Method::Ab4;
         let mono = config
             .case()
             .simulate(&mut FaultProcess::none(), |_| {})

@@ -5,7 +5,7 @@
 use faultpid::config::Config;
 use faultpid::controller::Gains;
 use faultpid::faults::FaultVector;
-use faultpid::integrators::{FixedStep, Startup};
+use faultpid::integrators::{FixedStep, Method, Startup};
 use faultpid::robot::CylindricalRobot;
 use faultpid::synthesis::hessian::{dense_hessian, hessian_vector};
 use faultpid::synthesis::inner::path_dot;
@@ -92,6 +92,7 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
         s.game.kind(0),
         s.game.kind(5),
         StageKind::of(0, FixedStep::Ab4(Startup::Const), tau),
+        StageKind::of(0, FixedStep::Sampled, tau),
     ] {
         for _ in 0..5 {
             let p = random_point(&mut rng);
@@ -124,10 +125,18 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
                 let g_of = |e: &StageDerivatives, q: &Point<3>| -> DVector<f64> {
                     match kind {
                         StageKind::Adams { g, .. } => &e.f * g,
-                        StageKind::Rk4 => {
+                        StageKind::Rk4 { sampled } => {
                             let cl = &s.game.closed_loop;
+                            // The sampled stage holds the PID's signals at the step's start.
+                            let held = cl.signals(&q.x, &q.k, &q.phi);
                             let x1 = faultpid::integrators::rk4::step_with(
-                                |x| cl.rhs(x, &q.k, &q.phi),
+                                |x| {
+                                    if sampled {
+                                        cl.rhs_held(x, &held, &q.phi)
+                                    } else {
+                                        cl.rhs(x, &q.k, &q.phi)
+                                    }
+                                },
                                 &q.x,
                                 tau,
                                 None,
@@ -147,7 +156,7 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
             let grad = |e: &StageDerivatives| -> DVector<f64> {
                 let cf: DVector<f64> = match kind {
                     StageKind::Adams { .. } => w.c_f.clone(),
-                    StageKind::Rk4 => w.c_f.clone(),
+                    StageKind::Rk4 { .. } => w.c_f.clone(),
                 };
                 e.jg.tr_mul(&w.c_g) + e.jf.tr_mul(&cf) + e.jv.tr_mul(&w.omega)
             };
@@ -176,9 +185,15 @@ fn richardson(f: impl Fn(f64) -> f64, h: f64) -> f64 {
 
 #[test]
 fn gradient_and_hessian_vector_products_match_central_differences() {
-    for startup in [Startup::Rk4, Startup::Ramp, Startup::Const] {
+    for (method, startup) in [
+        (Method::Ab4, Startup::Rk4),
+        (Method::Ab4, Startup::Ramp),
+        (Method::Ab4, Startup::Const),
+        (Method::Sampled, Startup::Rk4),
+    ] {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let c = config(startup, 300, 0.3);
+        let mut c = config(startup, 300, 0.3);
+        c.integrator.method = method;
         let s = solver(&c, 2.0);
         let game = &s.game;
         let k = c.gains();
@@ -239,7 +254,7 @@ fn gradient_and_hessian_vector_products_match_central_differences() {
         let exh = path_dot(&hv, &wvec);
         let e_h = (fdh - exh).abs() / exh.abs();
         println!(
-            "start-up {startup}: ∇_φJ·d rel err {e_phi:.2e}, ∇_kJ·d rel err {e_k:.2e}, wᵀHv rel err {e_h:.2e}  (exact {exact:.6e}, {exk:.6e}, {exh:.6e})"
+            "{method} (start-up {startup}): ∇_φJ·d rel err {e_phi:.2e}, ∇_kJ·d rel err {e_k:.2e}, wᵀHv rel err {e_h:.2e}  (exact {exact:.6e}, {exk:.6e}, {exh:.6e})"
         );
         assert!(e_phi <= 1e-6 && e_k <= 1e-6 && e_h <= 1e-6);
     }

@@ -30,7 +30,11 @@ fn short_engineering(steps: usize, tf: f64) -> Config {
 fn inner_newton_converges_quadratically() {
     // Both discretisations, each at a μ where the inner problem is certified (for RK4 the
     // nonlinear problem is still unbounded at 1.05 μ*(K0): its certified threshold sits higher).
-    for (method, factor) in [(Method::Ab4, 1.05), (Method::Rk4, 1.2)] {
+    for (method, factor) in [
+        (Method::Ab4, 1.05),
+        (Method::Rk4, 1.2),
+        (Method::Sampled, 1.2),
+    ] {
         let mut c = short_engineering(500, 0.5);
         c.integrator.method = method;
         let base = solver(&c, 0.0);
@@ -488,41 +492,45 @@ fn synthesised_point_is_a_saddle() {
 fn the_solver_objective_is_the_simulation_objective() {
     // φ sampled on the grid, written as the fmpy input table the synthesis writes, replayed by
     // `simulate`: J must agree to rounding.
-    let mut c = short_engineering(250, 0.25);
-    c.objective.mu = 7.0;
-    let s = solver(&c, 7.0);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let flat: Vec<f64> = (0..s.game.faults_per_stage() * s.game.steps())
-        .map(|_| rng.random_range(-1.0..1.0))
-        .collect();
-    let phi = s.game.unflatten(&flat);
-    let k = c.gains();
-    let j_solver = s.game.rollout(&k, &phi).unwrap().cost.total;
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("phi.csv");
-    let channels: Vec<_> = faultpid::faults::Channel::all(3).collect();
-    let mut times: Vec<f64> = (0..=s.game.steps()).map(|i| s.game.grid.time(i)).collect();
-    times.truncate(s.game.steps() + 1);
-    let mut held = phi.clone();
-    held.push(*phi.last().unwrap());
-    let values = channels
-        .iter()
-        .map(|ch| {
-            held.iter()
-                .map(|p| p[(ch.joint, ch.group.column())])
-                .collect()
-        })
-        .collect();
-    let table = faultpid::faults::FaultTable::new(times, channels, values).unwrap();
-    table
-        .write_csv(std::fs::File::create(&path).unwrap())
-        .unwrap();
-    c.faults = vec![FaultSpec::Table { path }];
-    let case = c.case();
-    let traj = case
-        .simulate(&mut c.fault_process().unwrap(), |_| {})
-        .unwrap();
-    let j_sim = case.cost(&traj).total;
-    println!("J: solver {j_solver:.12}, simulate replaying the table {j_sim:.12}");
-    assert!((j_solver - j_sim).abs() <= 1e-11 * j_sim.abs());
+    // For every discretisation.
+    for method in [Method::Ab4, Method::Rk4, Method::Sampled] {
+        let mut c = short_engineering(250, 0.25);
+        c.integrator.method = method;
+        c.objective.mu = 7.0;
+        let s = solver(&c, 7.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let flat: Vec<f64> = (0..s.game.faults_per_stage() * s.game.steps())
+            .map(|_| rng.random_range(-1.0..1.0))
+            .collect();
+        let phi = s.game.unflatten(&flat);
+        let k = c.gains();
+        let j_solver = s.game.rollout(&k, &phi).unwrap().cost.total;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("phi.csv");
+        let channels: Vec<_> = faultpid::faults::Channel::all(3).collect();
+        let mut times: Vec<f64> = (0..=s.game.steps()).map(|i| s.game.grid.time(i)).collect();
+        times.truncate(s.game.steps() + 1);
+        let mut held = phi.clone();
+        held.push(*phi.last().unwrap());
+        let values = channels
+            .iter()
+            .map(|ch| {
+                held.iter()
+                    .map(|p| p[(ch.joint, ch.group.column())])
+                    .collect()
+            })
+            .collect();
+        let table = faultpid::faults::FaultTable::new(times, channels, values).unwrap();
+        table
+            .write_csv(std::fs::File::create(&path).unwrap())
+            .unwrap();
+        c.faults = vec![FaultSpec::Table { path }];
+        let case = c.case();
+        let traj = case
+            .simulate(&mut c.fault_process().unwrap(), |_| {})
+            .unwrap();
+        let j_sim = case.cost(&traj).total;
+        println!("{method}: J: solver {j_solver:.12}, simulate replaying the table {j_sim:.12}");
+        assert!((j_solver - j_sim).abs() <= 1e-11 * j_sim.abs());
+    }
 }

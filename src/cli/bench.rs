@@ -106,6 +106,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     for (scheme, label, evals) in [
         (FixedStep::Ab4(Startup::Rk4), "AB4 step (rk4 start-up)", 1),
         (FixedStep::Rk4, "RK4 step", 4),
+        (FixedStep::Sampled, "sampled step (RK4, held PID)", 4),
     ] {
         let per_step = median(
             (0..repeat)
@@ -136,6 +137,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     for (method, label) in [
         (Method::Ab4, "simulate, AB4, trajectory kept"),
         (Method::Rk4, "simulate, RK4, trajectory kept"),
+        (Method::Sampled, "simulate, sampled, trajectory kept"),
     ] {
         let mut c = config.clone();
         c.integrator.method = method;

@@ -28,6 +28,7 @@ use super::fmu::{FMUS, cargo_build, default_workspace, zip_entries};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use faultpid::config::{Config, DOF};
+use faultpid::integrators::Method;
 use faultpid::output::write_atomically;
 use serde_json::{Value, json};
 use std::io::{Cursor, Read};
@@ -448,22 +449,49 @@ pub fn plan(out: &Path, from: Option<&Path>) -> Result<FmuPlan> {
     })
 }
 
+/// A parameter value of the SSP parameter set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ParameterValue {
+    Real(f64),
+    Integer(i32),
+}
+
+impl From<f64> for ParameterValue {
+    fn from(v: f64) -> Self {
+        ParameterValue::Real(v)
+    }
+}
+
+/// The plant FMU's `integrator` for a synthesis discretisation: RK4 with held inputs (2) for the
+/// one-step schemes — for `sampled` the co-simulation at step τ is then the synthesis' game to
+/// rounding — and the FMU's default AB4 (1) for `ab4`, whose start-up no co-simulation can
+/// reproduce (README, "The FMUs and the game").
+pub fn plant_integrator(method: Method) -> i32 {
+    match method {
+        Method::Ab4 | Method::Reference => 1,
+        Method::Rk4 | Method::Sampled => 2,
+    }
+}
+
 /// The parameters of the synthesised case as the two FMUs name them (`plant.…`, `pid.…`).
-fn case_parameters(tuning: &Tuning) -> Vec<(String, f64)> {
+fn case_parameters(tuning: &Tuning) -> Vec<(String, ParameterValue)> {
     let c = &tuning.config;
     let r = c.robot.cylindrical;
-    let mut p: Vec<(String, f64)> = Vec::new();
+    let mut p: Vec<(String, ParameterValue)> = Vec::new();
     for (g, (_, name)) in GAIN_KEYS.iter().enumerate() {
         for j in 0..DOF {
-            p.push((format!("pid.{name}[{}]", j + 1), tuning.gains[g][j]));
+            p.push((format!("pid.{name}[{}]", j + 1), tuning.gains[g][j].into()));
         }
     }
     for j in 0..DOF {
-        p.push((format!("pid.q_ref[{}]", j + 1), c.controller.q_ref[j]));
+        p.push((
+            format!("pid.q_ref[{}]", j + 1),
+            c.controller.q_ref[j].into(),
+        ));
     }
-    p.push(("pid.m2".into(), r.m2));
-    p.push(("pid.m3".into(), r.m3));
-    p.push(("pid.g".into(), r.g));
+    p.push(("pid.m2".into(), r.m2.into()));
+    p.push(("pid.m3".into(), r.m3.into()));
+    p.push(("pid.g".into(), r.g.into()));
     for (name, v) in [
         ("L2", r.l2),
         ("L3", r.l3),
@@ -473,7 +501,7 @@ fn case_parameters(tuning: &Tuning) -> Vec<(String, f64)> {
         ("I1", r.i1),
         ("g", r.g),
     ] {
-        p.push((format!("plant.{name}"), v));
+        p.push((format!("plant.{name}"), v.into()));
     }
     for (name, m) in [
         ("Fp", c.channels.fp),
@@ -482,17 +510,24 @@ fn case_parameters(tuning: &Tuning) -> Vec<(String, f64)> {
     ] {
         for (i, row) in m.iter().enumerate() {
             for (j, v) in row.iter().enumerate() {
-                p.push((format!("plant.{name}[{},{}]", i + 1, j + 1), *v));
+                p.push((format!("plant.{name}[{},{}]", i + 1, j + 1), (*v).into()));
             }
         }
     }
     for j in 0..DOF {
-        p.push((format!("plant.q0[{}]", j + 1), c.initial.q0[j]));
+        p.push((format!("plant.q0[{}]", j + 1), c.initial.q0[j].into()));
     }
     for j in 0..DOF {
-        p.push((format!("plant.qdot0[{}]", j + 1), c.initial.qdot0[j]));
+        p.push((format!("plant.qdot0[{}]", j + 1), c.initial.qdot0[j].into()));
     }
-    p.push(("plant.h".into(), c.horizon.tf / c.horizon.steps as f64));
+    p.push((
+        "plant.h".into(),
+        (c.horizon.tf / c.horizon.steps as f64).into(),
+    ));
+    p.push((
+        "plant.integrator".into(),
+        ParameterValue::Integer(plant_integrator(c.integrator.method)),
+    ));
     p
 }
 
@@ -501,7 +536,7 @@ const SSD_NS: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const SSV_NS: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 
 /// The SSP 1.0 parameter set (`.ssv`) of the case with k*.
-fn ssv_xml(tuning: &Tuning, parameters: &[(String, f64)]) -> String {
+fn ssv_xml(tuning: &Tuning, parameters: &[(String, ParameterValue)]) -> String {
     let mut out = format!(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
          <ssv:ParameterSet version=\"1.0\" name=\"kstar\" xmlns:ssv=\"{SSV_NS}\">\n\
@@ -512,8 +547,12 @@ fn ssv_xml(tuning: &Tuning, parameters: &[(String, f64)]) -> String {
         tuning.mu
     );
     for (name, v) in parameters {
+        let value = match v {
+            ParameterValue::Real(v) => format!("<ssv:Real value=\"{v}\"/>"),
+            ParameterValue::Integer(v) => format!("<ssv:Integer value=\"{v}\"/>"),
+        };
         out.push_str(&format!(
-            "    <ssv:Parameter name=\"{}\"><ssv:Real value=\"{v}\"/></ssv:Parameter>\n",
+            "    <ssv:Parameter name=\"{}\">{value}</ssv:Parameter>\n",
             xml_escape(name)
         ));
     }
@@ -591,7 +630,11 @@ fn ssd_xml() -> String {
 }
 
 /// Check that every parameter names a variable of its FMU.
-fn check_parameters(parameters: &[(String, f64)], plant: &[u8], pid: &[u8]) -> Result<()> {
+fn check_parameters(
+    parameters: &[(String, ParameterValue)],
+    plant: &[u8],
+    pid: &[u8],
+) -> Result<()> {
     let xml = |bytes: &[u8], origin: &str| -> Result<String> {
         let entries = read_entries(bytes, origin)?;
         Ok(String::from_utf8_lossy(entry(&entries, "modelDescription.xml", origin)?).into_owned())

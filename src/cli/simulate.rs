@@ -61,6 +61,7 @@ pub struct SimulateArgs {
 enum MethodArg {
     Ab4,
     Rk4,
+    Sampled,
     Reference,
 }
 
@@ -99,6 +100,7 @@ fn effective_config(args: &SimulateArgs) -> Result<Config> {
         config.integrator.method = match m {
             MethodArg::Ab4 => Method::Ab4,
             MethodArg::Rk4 => Method::Rk4,
+            MethodArg::Sampled => Method::Sampled,
             MethodArg::Reference => Method::Reference,
         };
     }

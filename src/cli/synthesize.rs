@@ -54,8 +54,9 @@ pub struct CaseArgs {
     /// Number of steps N (overrides the config; τ = tf/N).
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
-    /// Game discretisation (overrides `integrator.method`): `ab4` (SPEC §3, the paper's) or `rk4`
-    /// (every step RK4 with the fault held: what a co-simulation master applies).
+    /// Game discretisation (overrides `integrator.method`): `ab4` (SPEC §3, the paper's), `rk4`
+    /// (every step RK4 with the fault held) or `sampled` (the PID's command held over each step,
+    /// the plant by RK4: exactly the FMU co-simulation).
     #[arg(long, value_enum)]
     pub method: Option<GameMethodArg>,
 }
@@ -67,6 +68,8 @@ pub enum GameMethodArg {
     Ab4,
     /// RK4 with φ held over each step.
     Rk4,
+    /// The sampled-data loop: the PID's command held over each step, the plant by RK4.
+    Sampled,
 }
 
 impl CaseArgs {
@@ -87,13 +90,14 @@ impl CaseArgs {
             config.integrator.method = match m {
                 GameMethodArg::Ab4 => Method::Ab4,
                 GameMethodArg::Rk4 => Method::Rk4,
+                GameMethodArg::Sampled => Method::Sampled,
             };
         }
         config.validate()?;
         if game_scheme(config.integrator.method, config.integrator.startup).is_none() {
             bail!(
                 "invalid config: `integrator.method`: the synthesis needs a fixed-step \
-                 discretisation (ab4 or rk4), got {}",
+                 discretisation (ab4, rk4 or sampled), got {}",
                 config.integrator.method
             );
         }
@@ -208,6 +212,14 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         Some(dir) => Some(fmu_tune::plan(dir, args.fmu_from.as_deref())?),
         None => None,
     };
+    if fmu_plan.is_some() && config.integrator.method != Method::Sampled {
+        eprintln!(
+            "note: the game is discretised by `{}`, which no FMU co-simulation reproduces (the \
+             PID FMU holds its command over each communication step); the co-simulated J_μ will \
+             differ from J*. `--method sampled` synthesises the loop the FMUs run.",
+            config.integrator.method
+        );
+    }
     let k0 = config.gains();
     let base = solver(&config, 0.0);
     // The stability guard at the initial gains (SPEC §3).

@@ -236,7 +236,8 @@ impl Default for HorizonConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct IntegratorConfig {
-    /// `ab4`, `rk4` or `reference`.
+    /// `ab4`, `rk4`, `sampled` (the PID's command held over each step, the plant by RK4: the FMU
+    /// co-simulation) or `reference`.
     pub method: Method,
     /// AB4 start-up: `rk4`, `ramp` or `const`.
     pub startup: Startup,
@@ -337,7 +338,9 @@ impl Config {
     /// * `Q = diag(2000, 50000, 200000)`, `R = I`: each joint's weight ≈ 5000/(step)² for its step
     ///   |q_d − q0| = (π/2 rad, 0.2 m, 0.1 m), so that a 1 % error on any joint costs about as much
     ///   as 0.7 N·m (N) of effort — fast settling is worth its torque on every joint.
-    /// * `integrator.method = "rk4"`: the game (and `simulate`) discretised by RK4 with φ held.
+    /// * `integrator.method = "sampled"`: the game (and `simulate`) is the sampled-data loop — the
+    ///   PID samples at 1 kHz and holds its command, the plant moves by RK4 — which is what the
+    ///   FMUs compute under co-simulation, so the tuned FMUs reproduce the synthesis' `J`.
     ///
     /// The choice and the resulting design are documented (with measured numbers) in the README.
     pub fn engineering() -> Config {
@@ -353,11 +356,12 @@ impl Config {
         c.channels.fp = diag([0.01, 0.01, 0.01]);
         c.channels.fv = diag([0.1, 0.1, 0.1]);
         c.objective.q = diag([2000.0, 50000.0, 200000.0]);
-        // The game is discretised with RK4 and φ held per step (zero-order hold): AB4's worst
-        // case for these channels is a step-to-step alternating fault that AB4 over-weights by
-        // up to 160/24 and the continuous loop barely feels (README, "What the AB4 worst case
-        // exploits"). RK4's worst case is one the plant FMU under co-simulation feels too.
-        c.integrator.method = Method::Rk4;
+        // The game is the sampled-data loop (PID command held per step, plant by RK4): AB4's
+        // worst case for these channels is a step-to-step alternating fault that AB4
+        // over-weights by up to 160/24 and the continuous loop barely feels (README, "What the
+        // AB4 worst case exploits"), and no co-simulation reproduces AB4's start-up. The sampled
+        // game is the loop the tuned FMUs run.
+        c.integrator.method = Method::Sampled;
         c
     }
 

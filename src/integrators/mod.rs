@@ -2,7 +2,9 @@
 //!
 //! * [`ab4`]: the 4th-order Adams–Bashforth scheme of SPEC §3 with its start-up options — the scheme
 //!   the synthesis differentiates.
-//! * [`rk4`]: classical Runge–Kutta, used for the AB4 start-up and as an alternative fixed-step method.
+//! * [`rk4`]: classical Runge–Kutta, used for the AB4 start-up and as an alternative fixed-step method;
+//!   also the plant integrator of the `sampled` scheme (a digital controller: its command is
+//!   sampled at the grid point and held over the step, as in an FMU co-simulation).
 //! * [`reference`]: an adaptive high-accuracy integrator (Dormand–Prince 8(5,3) from `ode_solvers`)
 //!   used to validate the fixed-step ones.
 //!
@@ -73,6 +75,11 @@ pub enum Method {
     Ab4,
     /// Classical 4th-order Runge–Kutta.
     Rk4,
+    /// The sampled-data loop: the controller samples the readings at each grid point and holds its
+    /// command (and its integrator's rate) over the step; the plant is integrated by RK4 under the
+    /// held command. Exactly what the plant and PID FMUs compute when co-simulated at step τ with
+    /// the plant's `integrator = 2` (RK4).
+    Sampled,
     /// Adaptive Dormand–Prince 8(5,3) with tight tolerances, sampled on the grid.
     Reference,
 }
@@ -82,6 +89,7 @@ impl fmt::Display for Method {
         f.write_str(match self {
             Method::Ab4 => "ab4",
             Method::Rk4 => "rk4",
+            Method::Sampled => "sampled",
             Method::Reference => "reference",
         })
     }
@@ -93,6 +101,19 @@ pub trait StepSystem<const R: usize, const C: usize> {
     type Input: Copy;
     /// The right-hand side `f(x, input)`.
     fn derivative(&self, x: &SMatrix<f64, R, C>, input: &Self::Input) -> SMatrix<f64, R, C>;
+
+    /// The right-hand side at `x` with the system's sampled part (a digital controller's command)
+    /// evaluated at the step's start `sample` and held: what [`FixedStep::Sampled`] integrates.
+    /// Must equal [`derivative`](Self::derivative) at `x = sample`. A system without a sampled
+    /// part keeps this default, for which `Sampled` is plain RK4.
+    fn held_derivative(
+        &self,
+        x: &SMatrix<f64, R, C>,
+        _sample: &SMatrix<f64, R, C>,
+        input: &Self::Input,
+    ) -> SMatrix<f64, R, C> {
+        self.derivative(x, input)
+    }
 }
 
 /// The state stopped being finite: the loop (or the integrator) diverged.
@@ -134,6 +155,16 @@ where
         visit(i, t, &x, &input);
         x = match method {
             FixedStep::Rk4 => rk4::step(sys, &x, &input, tau, None),
+            FixedStep::Sampled => {
+                let sample = x;
+                let f0 = sys.derivative(&x, &input);
+                rk4::step_with(
+                    |y| sys.held_derivative(y, &sample, &input),
+                    &x,
+                    tau,
+                    Some(f0),
+                )
+            }
             FixedStep::Ab4(startup) => ab4.advance(sys, &x, &input, startup),
         };
         if !is_finite(&x) {
@@ -149,11 +180,14 @@ where
     Ok(())
 }
 
-/// A fixed-step scheme: AB4 with its start-up, or RK4.
+/// A fixed-step scheme: AB4 with its start-up, RK4, or the sampled-data loop (RK4 on the plant under
+/// the held controller command).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FixedStep {
     /// Adams–Bashforth 4 with the given start-up.
     Ab4(Startup),
     /// Classical Runge–Kutta 4.
     Rk4,
+    /// RK4 with the system's sampled part held ([`StepSystem::held_derivative`]).
+    Sampled,
 }

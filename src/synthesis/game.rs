@@ -6,14 +6,21 @@
 //! [`CostAccumulator`]: the objective the solver optimises is the `J` that `faultpid simulate`
 //! reports for the same `φ` and the same `[integrator]` settings (checked by a test to rounding).
 //!
-//! Two discretisations (`[integrator] method`):
+//! Three discretisations (`[integrator] method`):
 //! * `ab4` — SPEC §3, the paper's method: AB4 on the extended state with the configured start-up.
-//! * `rk4` — every step a classical RK4 step with φ held (zero-order hold), i.e. the exact
-//!   semantics of a fault that a co-simulation master applies per communication step. This is a
-//!   departure offered because AB4 over-weights a fault that alternates from step to step: its
-//!   weights sum to 160/24 ≈ 6.7 for a sign-alternating sequence instead of 1, so the AB4 game's
-//!   worst case can be a grid-scale oscillation the continuous loop barely feels (README,
-//!   "What the AB4 worst case exploits").
+//! * `rk4` — every step a classical RK4 step with φ held (zero-order hold on the fault only; the
+//!   controller acts continuously inside the step).
+//! * `sampled` — the sampled-data loop: the PID samples the readings at tᵢ and holds its command
+//!   (and its integrator's rate) over the step, the plant moves by RK4 under it. This is exactly
+//!   what the plant and PID FMUs compute when co-simulated at step τ (plant `integrator = 2`), so
+//!   its `J_μ(k, φ)` is the co-simulation's to rounding, and its worst case is one a digital
+//!   controller sampling at 1/τ really meets.
+//!
+//! `rk4` and `sampled` are departures offered because AB4 over-weights a fault that alternates
+//! from step to step: its weights sum to 160/24 ≈ 6.7 for a sign-alternating sequence instead of
+//! 1, so the AB4 game's worst case can be a grid-scale oscillation the continuous loop barely
+//! feels (README, "What the AB4 worst case exploits"). And an AB4 game cannot be reproduced by a
+//! co-simulation: its start-up re-evaluates the controller inside the first steps.
 
 use crate::closed_loop::{ClosedLoop, LoopState};
 use crate::controller::Gains;
@@ -25,11 +32,12 @@ use crate::robot::Manipulator;
 use crate::simulation::{Case, GainedLoop};
 
 /// The game discretisation of an integration method: `Some` for the fixed-step methods `ab4`
-/// (with its start-up) and `rk4`, `None` for `reference` (adaptive, not a discrete game).
+/// (with its start-up), `rk4` and `sampled`, `None` for `reference` (adaptive, not a discrete game).
 pub fn game_scheme(method: Method, startup: Startup) -> Option<FixedStep> {
     match method {
         Method::Ab4 => Some(FixedStep::Ab4(startup)),
         Method::Rk4 => Some(FixedStep::Rk4),
+        Method::Sampled => Some(FixedStep::Sampled),
         Method::Reference => None,
     }
 }
@@ -53,8 +61,12 @@ pub enum StageKind {
         fill: bool,
     },
     /// A classical RK4 step with φ held (`rk4` start-up steps 0–2, and every step of the `rk4`
-    /// discretisation): `G = Φ_RK4(x) − x`, `c = 0`.
-    Rk4,
+    /// and `sampled` discretisations): `G = Φ_RK4(x) − x`, `c = 0`.
+    Rk4 {
+        /// The controller's outputs are also held at their values at the step's start (the
+        /// `sampled` scheme: RK4 of [`ClosedLoop::rhs_held`](crate::closed_loop::ClosedLoop::rhs_held)).
+        sampled: bool,
+    },
 }
 
 impl StageKind {
@@ -62,11 +74,12 @@ impl StageKind {
     /// simulation's integrator).
     pub fn of(step: usize, scheme: FixedStep, tau: f64) -> StageKind {
         let startup = match scheme {
-            FixedStep::Rk4 => return StageKind::Rk4,
+            FixedStep::Rk4 => return StageKind::Rk4 { sampled: false },
+            FixedStep::Sampled => return StageKind::Rk4 { sampled: true },
             FixedStep::Ab4(startup) => startup,
         };
         match adams_weights(step, startup) {
-            None => StageKind::Rk4,
+            None => StageKind::Rk4 { sampled: false },
             Some(w) if step == 0 && startup == Startup::Const => {
                 // History seeded with f₀: x₁ = x₀ + τ(w₀+w₁+w₂+w₃)f₀, h₁ = [f₀, f₀, f₀].
                 StageKind::Adams {
@@ -87,7 +100,7 @@ impl StageKind {
     pub fn history_weights(&self) -> [f64; 3] {
         match self {
             StageKind::Adams { c, .. } => *c,
-            StageKind::Rk4 => [0.0; 3],
+            StageKind::Rk4 { .. } => [0.0; 3],
         }
     }
 

@@ -184,7 +184,7 @@ struct Work {
 fn outputs(kind: StageKind, n: usize) -> usize {
     match kind {
         StageKind::Adams { .. } => n,
-        StageKind::Rk4 => 2 * n,
+        StageKind::Rk4 { .. } => 2 * n,
     }
 }
 
@@ -207,7 +207,7 @@ fn right_e(kind: StageKind, n: usize, m: &DMatrix<f64>, out: &mut DMatrix<f64>) 
                 }
             }
         }
-        StageKind::Rk4 => {
+        StageKind::Rk4 { .. } => {
             for j in 0..2 * n {
                 out.column_mut(j).copy_from(&m.column(j));
             }
@@ -229,7 +229,7 @@ fn e_t_vec(kind: StageKind, n: usize, v: &DVector<f64>, out: &mut DVector<f64>) 
                     };
             }
         }
-        StageKind::Rk4 => {
+        StageKind::Rk4 { .. } => {
             for j in 0..2 * n {
                 out[j] = v[j];
             }
@@ -278,13 +278,13 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
         let kind = st.kind;
         let wk = match kind {
             StageKind::Adams { .. } => &mut work_adams,
-            StageKind::Rk4 => &mut work_rk4,
+            StageKind::Rk4 { .. } => &mut work_rk4,
         };
         let no = outputs(kind, n);
         // Y_y: f's Jacobian (Adams) or [G; f]'s (RK4).
         match kind {
             StageKind::Adams { .. } => wk.yy.copy_from(&st.yy.rows(n, n)),
-            StageKind::Rk4 => wk.yy.copy_from(&st.yy),
+            StageKind::Rk4 { .. } => wk.yy.copy_from(&st.yy),
         }
         // U = P'E', W = E'ᵀP'E', V1 = ΠᵀU.
         right_e(kind, n, &p, &mut wk.u);

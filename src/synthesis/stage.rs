@@ -244,7 +244,13 @@ fn outputs<D: Real, R: Manipulator<N>, const N: usize>(
 ) -> (Option<LoopState<D, N>>, LoopState<D, N>, SVector<D, N>) {
     let (f, v) = cl.rhs_and_effort(x, k, phi);
     let g = match kind {
-        StageKind::Rk4 => Some(rk4::step_with(|x| cl.rhs(x, k, phi), x, tau, Some(f)) - x),
+        StageKind::Rk4 { sampled: false } => {
+            Some(rk4::step_with(|x| cl.rhs(x, k, phi), x, tau, Some(f)) - x)
+        }
+        StageKind::Rk4 { sampled: true } => {
+            let held = cl.signals(x, k, phi);
+            Some(rk4::step_with(|y| cl.rhs_held(y, &held, phi), x, tau, Some(f)) - x)
+        }
         StageKind::Adams { .. } => None,
     };
     (g, f, v)
@@ -362,12 +368,12 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                         out.jg[(r, col)] = gw * out.jf[(r, col)];
                     }
                 }
-                (StageKind::Rk4, Some(g)) => {
+                (StageKind::Rk4 { .. }, Some(g)) => {
                     for (r, d) in g.iter().enumerate() {
                         out.jg[(r, col)] = d.eps;
                     }
                 }
-                (StageKind::Rk4, None) => unreachable!("RK4 stages return G"),
+                (StageKind::Rk4 { .. }, None) => unreachable!("RK4 stages return G"),
             }
         }
         out.hess.fill(0.0);
@@ -375,7 +381,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
             StageKind::Adams { g, .. } => {
                 (0..w.c_f.len()).map(|r| w.c_f[r] + g * w.c_g[r]).collect()
             }
-            StageKind::Rk4 => w.c_f.iter().copied().collect(),
+            StageKind::Rk4 { .. } => w.c_f.iter().copied().collect(),
         };
         let contract = |g: &Option<LoopState<HyperDual64, N>>,
                         f: &LoopState<HyperDual64, N>,
@@ -408,7 +414,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                     fill_pair(a, b);
                 }
             }
-            StageKind::Rk4 => {
+            StageKind::Rk4 { .. } => {
                 // The RK4 composite couples inputs through its stages: every pair is evaluated.
                 for a in 0..inputs.len() {
                     for b in a..inputs.len() {

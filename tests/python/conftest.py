@@ -103,15 +103,17 @@ class Tuned:
 @pytest.fixture(scope="session")
 def tuned(faultpid_bin, fmu_dir, tmp_path_factory):
     """Both built-in cases (paper, engineering) synthesised once per session with
-    `faultpid synthesize --fmu-out DIR --fmu-from <the untuned FMUs>`. Returns
+    `faultpid synthesize --method sampled --fmu-out DIR --fmu-from <the untuned FMUs>`. Returns
     {"cases": {case: Tuned}, "untuned_pid_bytes": the untuned PID FMU's bytes before}."""
     before = (fmu_dir / "faultpid_pid.fmu").read_bytes()
     cases = {}
     for case in ("paper", "engineering"):
         base = tmp_path_factory.mktemp(f"tuned-{case}")
+        # The sampled-data game is the loop the FMUs run (the engineering case's default; the
+        # paper case's SPEC discretisation is AB4, which no co-simulation reproduces).
         subprocess.run(
-            [str(faultpid_bin), "synthesize", "--case", case, "--no-plots", "--out", str(base / "synthesis"),
-             "--fmu-out", str(base / "fmu"), "--fmu-from", str(fmu_dir)],
+            [str(faultpid_bin), "synthesize", "--case", case, "--method", "sampled", "--no-plots",
+             "--out", str(base / "synthesis"), "--fmu-out", str(base / "fmu"), "--fmu-from", str(fmu_dir)],
             check=True, capture_output=True, text=True,
         )
         cases[case] = Tuned(case, base / "synthesis", base / "fmu")

@@ -3,10 +3,11 @@
 J_μ(k*, φ*) to 1e-3 (relative), and no other fault — every scenario of the fault library at
 several energies, random signals, perturbations of φ* — scores above it beyond that tolerance.
 
-The co-simulation is not the synthesis' discretisation: it holds u over each communication step
-(the RK4 start-up stages see the held u) and integrates υ exactly under held readings, where the
-monolithic AB4 loop evaluates the controller inside every stage and integrates υ by AB4. The gap
-is O(H); the figures printed here are the measured ones (README, "Tuned FMUs and the report")."""
+The synthesis runs the `sampled` game: the PID samples the readings at each grid point and holds
+its command (and its integrator's rate) over the step, the plant moves by RK4 under it. That is
+what the FMUs compute when co-simulated at H = τ with the plant's `integrator = 2` (set by the
+bundle's SSP parameter set), so the only differences left are rounding (README, "The FMUs and the
+game")."""
 
 import json
 import subprocess
