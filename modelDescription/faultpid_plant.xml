@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="faultpid robot plant (3-DOF cylindrical manipulator with fault channels)" guid="{3fa70816-5fdd-a878-f405-7f61c1d874fc}" description="3-DOF cylindrical robot (rotary, vertical prismatic, horizontal prismatic) of Milic, Kasac, Lukas (Sensors 2023) with position/velocity sensor and actuator fault channels" version="0.1.0" generationTool="faultpid 0.1.0 (fmi2-layer)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="faultpid robot plant (3-DOF cylindrical manipulator with fault channels)" guid="{7617a96a-afa9-08ae-f51d-923a21a06190}" description="3-DOF cylindrical robot (rotary, vertical prismatic, horizontal prismatic) of Milic, Kasac, Lukas (Sensors 2023) with position/velocity sensor and actuator fault channels" version="0.1.0" generationTool="faultpid 0.1.0 (fmi2-layer)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="faultpid_plant" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="faultpid_plant" canHandleVariableCommunicationStepSize="true" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -224,172 +224,176 @@
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 42 -->
-    <ScalarVariable name="h" valueReference="41" description="Internal AB4 step of co-simulation (RK4 start-up); any communication step works" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="h" valueReference="41" description="Internal co-simulation step of the integrator selected by the parameter integrator; any communication step works" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="0.001"/>
     </ScalarVariable>
     <!-- index 43 -->
-    <ScalarVariable name="u[1]" valueReference="42" description="Commanded generalised force on joint 1 (torque for the rotary joint)" causality="input" variability="continuous">
-      <Real unit="N.m" start="0"/>
+    <ScalarVariable name="integrator" valueReference="42" description="Co-simulation integrator: 1 = AB4 with RK4 start-up (default), 2 = classical RK4 with the inputs held over each step (one-step: exactly the sampled-data loop a co-simulation master forms)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1" min="1" max="2"/>
     </ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="u[2]" valueReference="43" description="Commanded generalised force on joint 2 (torque for the rotary joint)" causality="input" variability="continuous">
-      <Real unit="N" start="0"/>
+    <ScalarVariable name="u[1]" valueReference="43" description="Commanded generalised force on joint 1 (torque for the rotary joint)" causality="input" variability="continuous">
+      <Real unit="N.m" start="0"/>
     </ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="u[3]" valueReference="44" description="Commanded generalised force on joint 3 (torque for the rotary joint)" causality="input" variability="continuous">
+    <ScalarVariable name="u[2]" valueReference="44" description="Commanded generalised force on joint 2 (torque for the rotary joint)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
     <!-- index 46 -->
-    <ScalarVariable name="phi_p[1]" valueReference="45" description="Fault signal 1 of the position sensor channel" causality="input" variability="continuous">
-      <Real unit="rad" start="0"/>
+    <ScalarVariable name="u[3]" valueReference="45" description="Commanded generalised force on joint 3 (torque for the rotary joint)" causality="input" variability="continuous">
+      <Real unit="N" start="0"/>
     </ScalarVariable>
     <!-- index 47 -->
-    <ScalarVariable name="phi_p[2]" valueReference="46" description="Fault signal 2 of the position sensor channel" causality="input" variability="continuous">
-      <Real unit="m" start="0"/>
+    <ScalarVariable name="phi_p[1]" valueReference="46" description="Fault signal 1 of the position sensor channel" causality="input" variability="continuous">
+      <Real unit="rad" start="0"/>
     </ScalarVariable>
     <!-- index 48 -->
-    <ScalarVariable name="phi_p[3]" valueReference="47" description="Fault signal 3 of the position sensor channel" causality="input" variability="continuous">
+    <ScalarVariable name="phi_p[2]" valueReference="47" description="Fault signal 2 of the position sensor channel" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 49 -->
-    <ScalarVariable name="phi_v[1]" valueReference="48" description="Fault signal 1 of the velocity sensor channel" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0"/>
+    <ScalarVariable name="phi_p[3]" valueReference="48" description="Fault signal 3 of the position sensor channel" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 50 -->
-    <ScalarVariable name="phi_v[2]" valueReference="49" description="Fault signal 2 of the velocity sensor channel" causality="input" variability="continuous">
-      <Real unit="m/s" start="0"/>
+    <ScalarVariable name="phi_v[1]" valueReference="49" description="Fault signal 1 of the velocity sensor channel" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0"/>
     </ScalarVariable>
     <!-- index 51 -->
-    <ScalarVariable name="phi_v[3]" valueReference="50" description="Fault signal 3 of the velocity sensor channel" causality="input" variability="continuous">
+    <ScalarVariable name="phi_v[2]" valueReference="50" description="Fault signal 2 of the velocity sensor channel" causality="input" variability="continuous">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 52 -->
-    <ScalarVariable name="phi_a[1]" valueReference="51" description="Fault signal 1 of the actuator channel" causality="input" variability="continuous">
-      <Real unit="N.m" start="0"/>
+    <ScalarVariable name="phi_v[3]" valueReference="51" description="Fault signal 3 of the velocity sensor channel" causality="input" variability="continuous">
+      <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 53 -->
-    <ScalarVariable name="phi_a[2]" valueReference="52" description="Fault signal 2 of the actuator channel" causality="input" variability="continuous">
-      <Real unit="N" start="0"/>
+    <ScalarVariable name="phi_a[1]" valueReference="52" description="Fault signal 1 of the actuator channel" causality="input" variability="continuous">
+      <Real unit="N.m" start="0"/>
     </ScalarVariable>
     <!-- index 54 -->
-    <ScalarVariable name="phi_a[3]" valueReference="53" description="Fault signal 3 of the actuator channel" causality="input" variability="continuous">
+    <ScalarVariable name="phi_a[2]" valueReference="53" description="Fault signal 2 of the actuator channel" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
     <!-- index 55 -->
-    <ScalarVariable name="q[1]" valueReference="54" description="True position of joint 1 (state; starts at q0)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad"/>
+    <ScalarVariable name="phi_a[3]" valueReference="54" description="Fault signal 3 of the actuator channel" causality="input" variability="continuous">
+      <Real unit="N" start="0"/>
     </ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="q[2]" valueReference="55" description="True position of joint 2 (state; starts at q0)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="q[1]" valueReference="55" description="True position of joint 1 (state; starts at q0)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
     </ScalarVariable>
     <!-- index 57 -->
-    <ScalarVariable name="q[3]" valueReference="56" description="True position of joint 3 (state; starts at q0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[2]" valueReference="56" description="True position of joint 2 (state; starts at q0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 58 -->
-    <ScalarVariable name="qdot[1]" valueReference="57" description="True velocity of joint 1 (state; starts at qdot0)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="q[3]" valueReference="57" description="True position of joint 3 (state; starts at q0)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 59 -->
-    <ScalarVariable name="qdot[2]" valueReference="58" description="True velocity of joint 2 (state; starts at qdot0)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="qdot[1]" valueReference="58" description="True velocity of joint 1 (state; starts at qdot0)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 60 -->
-    <ScalarVariable name="qdot[3]" valueReference="59" description="True velocity of joint 3 (state; starts at qdot0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="qdot[2]" valueReference="59" description="True velocity of joint 2 (state; starts at qdot0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 61 -->
-    <ScalarVariable name="q_meas[1]" valueReference="60" description="Position sensor reading of joint 1: q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad"/>
+    <ScalarVariable name="qdot[3]" valueReference="60" description="True velocity of joint 3 (state; starts at qdot0)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 62 -->
-    <ScalarVariable name="q_meas[2]" valueReference="61" description="Position sensor reading of joint 2: q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="q_meas[1]" valueReference="61" description="Position sensor reading of joint 1: q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
     </ScalarVariable>
     <!-- index 63 -->
-    <ScalarVariable name="q_meas[3]" valueReference="62" description="Position sensor reading of joint 3: q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_meas[2]" valueReference="62" description="Position sensor reading of joint 2: q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="qdot_meas[1]" valueReference="63" description="Velocity sensor reading of joint 1: qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="q_meas[3]" valueReference="63" description="Position sensor reading of joint 3: q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
     </ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="qdot_meas[2]" valueReference="64" description="Velocity sensor reading of joint 2: qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="qdot_meas[1]" valueReference="64" description="Velocity sensor reading of joint 1: qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="qdot_meas[3]" valueReference="65" description="Velocity sensor reading of joint 3: qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="qdot_meas[2]" valueReference="65" description="Velocity sensor reading of joint 2: qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="der(q[1])" valueReference="66" description="Derivative of q[1]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s" derivative="55"/>
+    <ScalarVariable name="qdot_meas[3]" valueReference="66" description="Velocity sensor reading of joint 3: qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="der(q[2])" valueReference="67" description="Derivative of q[2]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s" derivative="56"/>
+    <ScalarVariable name="der(q[1])" valueReference="67" description="Derivative of q[1]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="56"/>
     </ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="der(q[3])" valueReference="68" description="Derivative of q[3]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(q[2])" valueReference="68" description="Derivative of q[2]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s" derivative="57"/>
     </ScalarVariable>
     <!-- index 70 -->
-    <ScalarVariable name="der(qdot[1])" valueReference="69" description="Acceleration of joint 1" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s2" derivative="58"/>
+    <ScalarVariable name="der(q[3])" valueReference="69" description="Derivative of q[3]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="58"/>
     </ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="der(qdot[2])" valueReference="70" description="Acceleration of joint 2" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s2" derivative="59"/>
+    <ScalarVariable name="der(qdot[1])" valueReference="70" description="Acceleration of joint 1" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="59"/>
     </ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="der(qdot[3])" valueReference="71" description="Acceleration of joint 3" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(qdot[2])" valueReference="71" description="Acceleration of joint 2" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s2" derivative="60"/>
+    </ScalarVariable>
+    <!-- index 73 -->
+    <ScalarVariable name="der(qdot[3])" valueReference="72" description="Acceleration of joint 3" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="61"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="55" dependencies="55"/>
       <Unknown index="56" dependencies="56"/>
       <Unknown index="57" dependencies="57"/>
       <Unknown index="58" dependencies="58"/>
       <Unknown index="59" dependencies="59"/>
       <Unknown index="60" dependencies="60"/>
-      <Unknown index="61" dependencies="46 47 48 55"/>
-      <Unknown index="62" dependencies="46 47 48 56"/>
-      <Unknown index="63" dependencies="46 47 48 57"/>
-      <Unknown index="64" dependencies="49 50 51 58"/>
-      <Unknown index="65" dependencies="49 50 51 59"/>
-      <Unknown index="66" dependencies="49 50 51 60"/>
+      <Unknown index="61" dependencies="61"/>
+      <Unknown index="62" dependencies="47 48 49 56"/>
+      <Unknown index="63" dependencies="47 48 49 57"/>
+      <Unknown index="64" dependencies="47 48 49 58"/>
+      <Unknown index="65" dependencies="50 51 52 59"/>
+      <Unknown index="66" dependencies="50 51 52 60"/>
+      <Unknown index="67" dependencies="50 51 52 61"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="67" dependencies="58"/>
       <Unknown index="68" dependencies="59"/>
       <Unknown index="69" dependencies="60"/>
-      <Unknown index="70" dependencies="43 52 53 54 57 58 60"/>
-      <Unknown index="71" dependencies="44 52 53 54"/>
-      <Unknown index="72" dependencies="45 52 53 54 57 58"/>
+      <Unknown index="70" dependencies="61"/>
+      <Unknown index="71" dependencies="44 53 54 55 58 59 61"/>
+      <Unknown index="72" dependencies="45 53 54 55"/>
+      <Unknown index="73" dependencies="46 53 54 55 58 59"/>
     </Derivatives>
     <InitialUnknowns>
-      <Unknown index="55" dependencies="36"/>
-      <Unknown index="56" dependencies="37"/>
-      <Unknown index="57" dependencies="38"/>
-      <Unknown index="58" dependencies="39"/>
-      <Unknown index="59" dependencies="40"/>
-      <Unknown index="60" dependencies="41"/>
-      <Unknown index="61" dependencies="9 10 11 36 46 47 48"/>
-      <Unknown index="62" dependencies="12 13 14 37 46 47 48"/>
-      <Unknown index="63" dependencies="15 16 17 38 46 47 48"/>
-      <Unknown index="64" dependencies="18 19 20 39 49 50 51"/>
-      <Unknown index="65" dependencies="21 22 23 40 49 50 51"/>
-      <Unknown index="66" dependencies="24 25 26 41 49 50 51"/>
-      <Unknown index="67" dependencies="39"/>
-      <Unknown index="68" dependencies="40"/>
-      <Unknown index="69" dependencies="41"/>
-      <Unknown index="70" dependencies="2 3 4 5 6 7 27 28 29 38 39 41 43 52 53 54"/>
-      <Unknown index="71" dependencies="5 6 8 30 31 32 44 52 53 54"/>
-      <Unknown index="72" dependencies="2 3 6 33 34 35 38 39 45 52 53 54"/>
+      <Unknown index="56" dependencies="36"/>
+      <Unknown index="57" dependencies="37"/>
+      <Unknown index="58" dependencies="38"/>
+      <Unknown index="59" dependencies="39"/>
+      <Unknown index="60" dependencies="40"/>
+      <Unknown index="61" dependencies="41"/>
+      <Unknown index="62" dependencies="9 10 11 36 47 48 49"/>
+      <Unknown index="63" dependencies="12 13 14 37 47 48 49"/>
+      <Unknown index="64" dependencies="15 16 17 38 47 48 49"/>
+      <Unknown index="65" dependencies="18 19 20 39 50 51 52"/>
+      <Unknown index="66" dependencies="21 22 23 40 50 51 52"/>
+      <Unknown index="67" dependencies="24 25 26 41 50 51 52"/>
+      <Unknown index="68" dependencies="39"/>
+      <Unknown index="69" dependencies="40"/>
+      <Unknown index="70" dependencies="41"/>
+      <Unknown index="71" dependencies="2 3 4 5 6 7 27 28 29 38 39 41 44 53 54 55"/>
+      <Unknown index="72" dependencies="5 6 8 30 31 32 45 53 54 55"/>
+      <Unknown index="73" dependencies="2 3 6 33 34 35 38 39 46 53 54 55"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

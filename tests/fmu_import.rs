@@ -7,6 +7,7 @@
 //! directory (`target/fmu-build`), so a plain `cargo test` works too.
 
 use faultpid::integrators::reference::{ContinuousSystem, Tolerances, integrate_between};
+use faultpid::integrators::{StepSystem, rk4};
 use faultpid::robot::{CylindricalRobot, Manipulator};
 use fmi_rs::fmi2::builder::FMU2Builder;
 use fmi_rs::fmi2::types::fmi2Status;
@@ -85,6 +86,79 @@ fn plant_cosimulation_through_fmi_rs() {
     ok!(fmu.getReal(&[vr(md, "q[2]"), vr(md, "qdot[2]")], &mut q));
     assert!((q[0] - 1.0 / 7.0).abs() < 1e-13, "{q:?}");
     assert!((q[1] - 1.0 / 3.5).abs() < 1e-13, "{q:?}");
+    ok!(fmu.terminate());
+}
+
+struct HeldForce {
+    robot: CylindricalRobot,
+}
+
+impl StepSystem<3, 2> for HeldForce {
+    type Input = Vector3<f64>;
+    fn derivative(&self, x: &SMatrix<f64, 3, 2>, u: &Vector3<f64>) -> SMatrix<f64, 3, 2> {
+        let q = x.column(0).into_owned();
+        let qdot = x.column(1).into_owned();
+        let qddot = self.robot.forward_dynamics(&q, &qdot, u);
+        SMatrix::<f64, 3, 2>::from_columns(&[qdot, qddot])
+    }
+}
+
+/// The Integer parameter `integrator` through fmi-rs: declared as an `<Integer>` with bounds,
+/// `fmi2SetInteger(2)` before initialization selects RK4 with held inputs, which then equals the
+/// core's `rk4::step` (two steps of h per communication step of 2h); out of bounds is an error.
+#[test]
+fn plant_rk4_integrator_through_fmi_rs_set_integer() {
+    use fmi_rs::model_description::fmi2::VariableType;
+    let b = builder("faultpid_plant");
+    let md = &b.model_description;
+    let variable = md.variable_by_name("integrator").expect("integrator");
+    match &variable.variableType {
+        VariableType::Integer {
+            min, max, start, ..
+        } => assert_eq!(
+            (start.as_deref(), min.as_deref(), max.as_deref()),
+            (Some("1"), Some("1"), Some("2"))
+        ),
+        other => panic!("integrator is {}", other.name()),
+    }
+    let integrator = variable.valueReference;
+    let fmu = b.instantiate_cs("plant").expect("instantiate CS");
+    ok!(fmu.setupExperiment(None, 0.0, Some(1.0)));
+    assert_eq!(fmu.setInteger(&[integrator], &[3]), fmi2Status::Error);
+    let fmu = b.instantiate_cs("plant").expect("instantiate CS");
+    ok!(fmu.setupExperiment(None, 0.0, Some(1.0)));
+    ok!(fmu.setInteger(&[integrator], &[2]));
+    ok!(fmu.enterInitializationMode());
+    ok!(fmu.exitInitializationMode());
+    let mut value = [0];
+    ok!(fmu.getInteger(&[integrator], &mut value));
+    assert_eq!(value, [2]);
+    let core = HeldForce {
+        robot: CylindricalRobot::default(),
+    };
+    let mut x = SMatrix::<f64, 3, 2>::zeros();
+    let inputs = ["u[1]", "u[2]", "u[3]"].map(|n| vr(md, n));
+    for k in 0..250 {
+        let t = k as f64 * 2e-3;
+        let u = Vector3::new(2.0 * (5.0 * t).sin(), 9.81 * 3.5 + 1.0, 1.5 - t);
+        ok!(fmu.setReal(&inputs, u.as_slice()));
+        ok!(fmu.doStep(t, 2e-3, 1));
+        for _ in 0..2 {
+            x = rk4::step(&core, &x, &u, 1e-3, None);
+        }
+    }
+    let mut state = [0.0; 6];
+    let names = ["q[1]", "q[2]", "q[3]", "qdot[1]", "qdot[2]", "qdot[3]"].map(|n| vr(md, n));
+    ok!(fmu.getReal(&names, &mut state));
+    let err = x
+        .as_slice()
+        .iter()
+        .zip(&state)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!("CS integrator = 2 through fmi-rs (H = 2h) vs core rk4::step: max |diff| = {err:.3e}");
+    assert!(err <= 1e-13, "{err}");
+    assert!(state[0].abs() > 0.01, "{state:?}");
     ok!(fmu.terminate());
 }
 

@@ -6,6 +6,10 @@
 //!
 //! * `plant-ab4` — the plant alone under co-simulation: inputs sampled at each communication
 //!   point `t_k = k·H` and held; the core's AB4 (RK4 start-up) with `H/n` steps, `H = n·h`.
+//! * `plant-rk4` — the same with the plant FMU's `integrator = 2`: every internal step is one
+//!   classical RK4 step of the core (`integrators::rk4::step`) with the inputs held; `H = n·h`
+//!   takes `n` steps of `H/n`, any other `H` takes `⌊H/h⌋` steps of `h` and one of the remainder
+//!   (the plant FMU's step rule, so here `H` need not be a multiple of `h`).
 //! * `plant-exact` — the plant alone, inputs held between communication points, integrated by
 //!   the core's adaptive reference (DOP853, rtol = atol = 1e-12): what model exchange under a
 //!   tight-tolerance solver converges to.
@@ -13,6 +17,8 @@
 //!   faults, read the plant's readings, feed them to the PID, read `u` (direct feedthrough),
 //!   feed it to the plant, then step both by `H` with inputs held (plant: AB4; PID: the exact
 //!   integral `ups += H·(q_meas − q_ref)`).
+//! * `cosim-rk4` — the same loop with the plant's `integrator = 2` (RK4 with held inputs, as in
+//!   `plant-rk4`): the sampled-data loop.
 
 use super::args::load_config;
 use anyhow::{Context, Result, anyhow, bail};
@@ -24,7 +30,7 @@ use faultpid::faults::table::interpolate;
 use faultpid::faults::{FaultChannels, FaultVector};
 use faultpid::integrators::ab4::Ab4;
 use faultpid::integrators::reference::{ContinuousSystem, Tolerances, integrate_between};
-use faultpid::integrators::{Startup, StepSystem};
+use faultpid::integrators::{Startup, StepSystem, rk4};
 use faultpid::output::{format_f64, write_atomically_with};
 use faultpid::robot::{CylindricalRobot, Manipulator};
 use nalgebra::{SMatrix, SVector};
@@ -49,7 +55,7 @@ pub struct ReferenceArgs {
     /// Communication step H [s].
     #[arg(long, default_value_t = 1e-3)]
     step: f64,
-    /// Internal AB4 step h [s] of the plant (default: the FMU's default, 1e-3).
+    /// Internal step h [s] of the plant (AB4 or RK4; default: the FMU's default, 1e-3).
     #[arg(long)]
     h: Option<f64>,
     /// Output CSV.
@@ -60,8 +66,17 @@ pub struct ReferenceArgs {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Scheme {
     PlantAb4,
+    PlantRk4,
     PlantExact,
     Cosim,
+    CosimRk4,
+}
+
+/// The plant FMU's co-simulation integrator (its parameter `integrator`: 1 = AB4, 2 = RK4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PlantIntegrator {
+    Ab4,
+    Rk4,
 }
 
 /// Input signals by name, interpolated like fmpy's `Input`.
@@ -200,8 +215,15 @@ pub fn run(args: ReferenceArgs) -> Result<()> {
         );
     }
     let h = args.h.unwrap_or(config.case().grid.tau());
+    if !(h.is_finite() && h > 0.0 && args.step / h <= 1e9) {
+        bail!(
+            "--h must be > 0 and --step at most 1e9 internal steps (H = {}, h = {h})",
+            args.step
+        );
+    }
+    let cosim_scheme = matches!(args.scheme, Scheme::Cosim | Scheme::CosimRk4);
     let allowed = match args.scheme {
-        Scheme::Cosim => names(&["phi_p", "phi_v", "phi_a"]),
+        Scheme::Cosim | Scheme::CosimRk4 => names(&["phi_p", "phi_v", "phi_a"]),
         _ => names(&["u", "phi_p", "phi_v", "phi_a"]),
     };
     let table = match &args.input {
@@ -210,12 +232,28 @@ pub fn run(args: ReferenceArgs) -> Result<()> {
     };
     let rows = match args.scheme {
         Scheme::PlantAb4 => plant_ab4(&config, &table, args.step, h, steps as usize)?,
+        Scheme::PlantRk4 => plant_rk4(&config, &table, args.step, h, steps as usize)?,
         Scheme::PlantExact => plant_exact(&config, &table, args.step, steps as usize)?,
-        Scheme::Cosim => cosim(&config, &table, args.step, h, steps as usize)?,
+        Scheme::Cosim => cosim(
+            &config,
+            &table,
+            args.step,
+            h,
+            steps as usize,
+            PlantIntegrator::Ab4,
+        )?,
+        Scheme::CosimRk4 => cosim(
+            &config,
+            &table,
+            args.step,
+            h,
+            steps as usize,
+            PlantIntegrator::Rk4,
+        )?,
     };
     let mut header = vec!["time".to_string()];
     header.extend(names(&["q", "qdot", "q_meas", "qdot_meas"]));
-    if args.scheme == Scheme::Cosim {
+    if cosim_scheme {
         header.extend(names(&["u", "ups"]));
     }
     write_atomically_with(&args.out, |w| {
@@ -292,6 +330,55 @@ fn plant_ab4(
     Ok(rows)
 }
 
+/// One communication step `step` of the plant with the inputs held, RK4 at the internal step `h`
+/// by the plant FMU's rule: `n` steps of `step/n` if `step = n·h` (to 1e-6·h), else `⌊step/h⌋`
+/// steps of `h` and one of the remainder.
+fn rk4_advance(
+    sys: &PlantSystem,
+    mut x: SMatrix<f64, 3, 2>,
+    input: &Input,
+    step: f64,
+    h: f64,
+) -> SMatrix<f64, 3, 2> {
+    let n = (step / h).round();
+    if n >= 1.0 && (step - n * h).abs() <= 1e-6 * h {
+        let tau = step / n;
+        for _ in 0..n as u64 {
+            x = rk4::step(sys, &x, input, tau, None);
+        }
+    } else {
+        let full = (step / h).floor();
+        for _ in 0..full as u64 {
+            x = rk4::step(sys, &x, input, h, None);
+        }
+        let rest = step - full * h;
+        if rest > 0.0 {
+            x = rk4::step(sys, &x, input, rest, None);
+        }
+    }
+    x
+}
+
+fn plant_rk4(
+    config: &Config,
+    table: &InputTable,
+    step: f64,
+    h: f64,
+    steps: usize,
+) -> Result<Vec<Vec<f64>>> {
+    let sys = plant(config);
+    let mut x = initial(config);
+    let phi0 = table.faults(0.0);
+    let mut rows = vec![row(0.0, &x, &sys.channels, &phi0)];
+    for k in 0..steps {
+        let t = k as f64 * step;
+        let input = (table.vec3("u", t), table.faults(t));
+        x = rk4_advance(&sys, x, &input, step, h);
+        rows.push(row((k + 1) as f64 * step, &x, &sys.channels, &input.1));
+    }
+    Ok(rows)
+}
+
 fn plant_exact(
     config: &Config,
     table: &InputTable,
@@ -319,6 +406,7 @@ fn cosim(
     step: f64,
     h: f64,
     steps: usize,
+    integrator: PlantIntegrator,
 ) -> Result<Vec<Vec<f64>>> {
     let sys = plant(config);
     let case = config.case();
@@ -329,7 +417,11 @@ fn cosim(
         gains: case.gains,
         q_ref,
     };
-    let n = internal_steps(step, h)?;
+    // RK4 follows the plant's rule for any H; AB4 needs H = n·h.
+    let n = match integrator {
+        PlantIntegrator::Ab4 => internal_steps(step, h)?,
+        PlantIntegrator::Rk4 => 1,
+    };
     let mut ab4 = Ab4::new(step / n as f64);
     let mut x = initial(config);
     let mut ups = SVector::<f64, 3>::zeros();
@@ -350,8 +442,13 @@ fn cosim(
             break;
         }
         let input = (u, phi);
-        for _ in 0..n {
-            x = ab4.advance(&sys, &x, &input, Startup::Rk4);
+        match integrator {
+            PlantIntegrator::Ab4 => {
+                for _ in 0..n {
+                    x = ab4.advance(&sys, &x, &input, Startup::Rk4);
+                }
+            }
+            PlantIntegrator::Rk4 => x = rk4_advance(&sys, x, &input, step, h),
         }
         ups += pid.integrator_rate(&q_meas) * step;
         if !x.iter().all(|v| v.is_finite()) {

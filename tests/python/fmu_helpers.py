@@ -32,6 +32,7 @@ class Instance:
         self.md = read_model_description(filename)
         self.dir = extract(filename)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.types = {v.name: v.type for v in self.md.modelVariables}
         cls = FMU2Slave if kind == "CoSimulation" else FMU2Model
         interface = self.md.coSimulation if kind == "CoSimulation" else self.md.modelExchange
         self.fmu = cls(guid=self.md.guid, unzipDirectory=self.dir,
@@ -67,7 +68,17 @@ class Instance:
         return self.fmu.getReal(self.refs(variable_names))
 
     def set(self, values):
-        self.fmu.setReal(self.refs(list(values)), list(values.values()))
+        """Set values by name, each with its type's setter (fmi2SetInteger for Integer variables,
+        fmi2SetReal otherwise)."""
+        integers = {n: v for n, v in values.items() if self.types[n] == "Integer"}
+        reals = {n: v for n, v in values.items() if n not in integers}
+        if integers:
+            self.fmu.setInteger(self.refs(list(integers)), [int(v) for v in integers.values()])
+        if reals:
+            self.fmu.setReal(self.refs(list(reals)), list(reals.values()))
+
+    def get_int(self, variable_names):
+        return self.fmu.getInteger(self.refs(variable_names))
 
     def last_message(self):
         assert self.messages, "nothing was logged"

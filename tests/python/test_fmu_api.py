@@ -239,3 +239,96 @@ def test_wrong_guid_and_bad_fmu_type_fail_instantiation_with_a_message(plant_fmu
     component = raw.fmu.fmi2Instantiate(b"x", 5, raw.md.guid.encode(), None, _byref(raw.callbacks), 0, 0)
     assert component is None
     assert "fmuType 5" in raw.last_message()[2]
+
+
+# ---- the Integer parameter `integrator` ---------------------------------------------------
+
+def test_integrator_set_get_integer_round_trip_and_errors(plant_fmu, open_instances):
+    inst = open_instances(plant_fmu)
+    variable = next(v for v in inst.md.modelVariables if v.name == "integrator")
+    assert (variable.type, variable.causality, variable.variability, variable.initial) == \
+        ("Integer", "parameter", "fixed", "exact")
+    assert (variable.start, variable.min, variable.max, variable.unit) == ("1", "1", "2", None)
+    vr = inst.refs(["integrator"])
+    # Round trip before and during initialization, and after it (read-only).
+    inst.fmu.setupExperiment(startTime=0.0)
+    inst.fmu.setInteger(vr, [2])
+    inst.fmu.enterInitializationMode()
+    assert inst.fmu.getInteger(vr) == [2]
+    inst.fmu.setInteger(vr, [1])
+    assert inst.fmu.getInteger(vr) == [1]
+    inst.fmu.setInteger(vr, [2])
+    inst.fmu.exitInitializationMode()
+    assert inst.fmu.getInteger(vr) == [2]
+    # Fixed: not settable after initialization.
+    expect_error(inst, fmi2Error, "can only be set before fmi2ExitInitializationMode", inst.fmu.setInteger, vr, [1])
+    # Outside min/max: refused at set time, naming the variable.
+    for bad in (0, 3):
+        inst.fmu.reset()
+        expect_error(inst, fmi2Error, "`integrator` must be in [1, 2]", inst.fmu.setInteger, vr, [bad])
+    # The wrong type's accessor, both ways, names the variable and its vr.
+    inst.fmu.reset()
+    expect_error(inst, fmi2Error, f"`integrator` (vr {vr[0]}) is an Integer variable", inst.fmu.setReal, vr, [2.0])
+    inst.fmu.reset()
+    inst.init()
+    expect_error(inst, fmi2Error, f"`integrator` (vr {vr[0]}) is an Integer variable", inst.fmu.getReal, vr)
+    inst.fmu.reset()
+    inst.init()
+    expect_error(inst, fmi2Error, "`m2`", inst.fmu.getInteger, inst.refs(["m2"]))
+    assert "is a Real variable" in inst.last_message()[2]
+    inst.fmu.reset()
+    expect_error(inst, fmi2Error, "is a Real variable", inst.fmu.setInteger, inst.refs(["h"]), [1])
+    # Boolean and String stay refused with a clear message.
+    inst.fmu.reset()
+    inst.init()
+    expect_error(inst, fmi2Error, "no Boolean or String variables", inst.fmu.getBoolean, vr)
+    inst.fmu.reset()
+    expect_error(inst, fmi2Error, "no Boolean or String variables", inst.fmu.setBoolean, vr, [True])
+
+
+def test_integrator_3_through_fmpy_start_values_fails_with_a_message(plant_fmu, tmp_path):
+    bad = subprocess.run(FMPY + ["simulate", str(plant_fmu), "--start-values", "integrator", "3",
+                                 "--output-file", str(tmp_path / "r.csv")], capture_output=True, text=True)
+    assert bad.returncode != 0
+    assert "fmi2SetInteger: `integrator` must be in [1, 2]" in bad.stdout + bad.stderr, bad.stdout + bad.stderr
+    for value in (0, 3):
+        messages = []
+        with pytest.raises(FMICallException, match="fmi2SetInteger"):
+            simulate_fmu(str(plant_fmu), start_values={"integrator": value},
+                         logger=lambda *args: messages.append(args))
+        logged = [m[4].decode() for m in messages if m[2] == fmi2Error]
+        assert any(f"`integrator` must be in [1, 2] (its min/max), got {value}" in m for m in logged), messages
+    good = subprocess.run(FMPY + ["simulate", str(plant_fmu), "--validate", "--start-values", "integrator", "2",
+                                  "--output-file", str(tmp_path / "r.csv")], capture_output=True, text=True)
+    assert good.returncode == 0, good.stdout + good.stderr
+
+
+def test_validate_fmu_reports_no_problems_with_the_integer(plant_fmu):
+    from fmpy.validation import validate_fmu
+
+    problems = validate_fmu(str(plant_fmu))
+    print(f"fmpy validate_fmu(faultpid_plant.fmu): {len(problems)} problems")
+    assert problems == []
+
+
+def test_rk4_mode_state_serialization_round_trips_bit_exactly(plant_fmu, open_instances):
+    inst = open_instances(plant_fmu).init(start={"integrator": 2})
+    steps(inst, 0, 3)
+    state = inst.fmu.getFMUState()
+    blob = inst.fmu.serializeFMUState(state)
+    ahead = steps(inst, 3, 400)
+    inst.fmu.setFMUState(state)
+    assert np.array_equal(steps(inst, 3, 400).view(np.uint64), ahead.view(np.uint64))
+    inst.fmu.freeFMUState(state)
+    # A fresh instance (default integrator = 1) restored from the bytes continues in RK4 mode.
+    other = open_instances(plant_fmu)
+    restored = other.fmu.deSerializeFMUstate(blob)
+    other.fmu.setFMUState(restored)
+    assert other.get_int(["integrator"]) == [2]
+    assert other.fmu.serializeFMUState(restored) == blob
+    assert np.array_equal(steps(other, 3, 400).view(np.uint64), ahead.view(np.uint64))
+    other.fmu.freeFMUState(restored)
+    # And it is not what AB4 does.
+    ab4 = open_instances(plant_fmu).init()
+    steps(ab4, 0, 3)
+    assert not np.array_equal(steps(ab4, 3, 400), ahead)

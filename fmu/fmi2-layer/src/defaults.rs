@@ -66,6 +66,7 @@ pub fn apply(info: &mut ModelInfo, text: &str, origin: &str) -> Result<(), Strin
         if !v.is_finite() {
             return Err(err(format!("`{name}` must be finite, got {value}")));
         }
+        info.variables[vr].check_value(v).map_err(err)?;
         info.variables[vr].start = Some(v);
     }
     Ok(())

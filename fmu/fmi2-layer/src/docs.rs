@@ -1,10 +1,24 @@
 //! `documentation/index.html`: variables, equations, units and usage, generated from the table.
 
 use crate::defaults::format_value;
-use crate::model::ModelInfo;
+use crate::model::{ModelInfo, VariableType};
 
 fn esc(s: &str) -> String {
     quick_xml::escape::escape(s).into_owned()
+}
+
+/// `Real`, or `Integer` with its bounds (`Integer 1..2`).
+fn type_cell(t: VariableType) -> String {
+    match t {
+        VariableType::Real => "Real".into(),
+        VariableType::Integer { min, max } => {
+            let b = |x: Option<i32>| x.map(|x| x.to_string()).unwrap_or_default();
+            match (min, max) {
+                (None, None) => "Integer".into(),
+                _ => format!("Integer {}..{}", b(min), b(max)),
+            }
+        }
+    }
 }
 
 /// The documentation page of a model (self-contained HTML, no external resources).
@@ -12,8 +26,9 @@ pub fn index_html(info: &ModelInfo, guid: &str) -> String {
     let mut rows = String::new();
     for (vr, v) in info.variables.iter().enumerate() {
         rows.push_str(&format!(
-            "<tr><td><code>{}</code></td><td>{vr}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            "<tr><td><code>{}</code></td><td>{vr}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             esc(&v.name),
+            type_cell(v.value_type),
             v.causality.as_str(),
             v.variability.as_str(),
             v.unit.as_deref().map(esc).unwrap_or_default(),
@@ -40,7 +55,7 @@ mismatch instead of silently running other values.</p>\n\
 <li>providesDirectionalDerivative (exact, dual numbers)</li><li>canHandleVariableCommunicationStepSize</li>\
 <li>canNotUseMemoryManagementFunctions (the callbacks are never used)</li>\
 <li>not supported: input interpolation, output derivatives, asynchronous steps, events</li></ul>\n\
-<h2>Variables</h2>\n<table>\n<tr><th>name</th><th>vr</th><th>causality</th><th>variability</th><th>unit</th>\
+<h2>Variables</h2>\n<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>variability</th><th>unit</th>\
 <th>start</th><th>description</th></tr>\n{rows}</table>\n</body>\n</html>\n",
         name = esc(&info.model_name),
         description = esc(&info.description),

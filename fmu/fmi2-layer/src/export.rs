@@ -127,7 +127,7 @@ macro_rules! export_fmi2 {
                 nvr: usize,
                 value: *mut fmi2Integer,
             ) -> fmi2Status {
-                unsafe { ffi::non_real::<M, _>(c, "fmi2GetInteger", false, vr, nvr, value as *const fmi2Integer) }
+                unsafe { ffi::get_integer::<M>(c, vr, nvr, value) }
             }
             check!(fmi2GetInteger: fmi2GetIntegerTYPE);
 
@@ -138,7 +138,7 @@ macro_rules! export_fmi2 {
                 nvr: usize,
                 value: *mut fmi2Boolean,
             ) -> fmi2Status {
-                unsafe { ffi::non_real::<M, _>(c, "fmi2GetBoolean", false, vr, nvr, value as *const fmi2Boolean) }
+                unsafe { ffi::unsupported_type::<M, _>(c, "fmi2GetBoolean", false, vr, nvr, value as *const fmi2Boolean) }
             }
             check!(fmi2GetBoolean: fmi2GetBooleanTYPE);
 
@@ -149,7 +149,7 @@ macro_rules! export_fmi2 {
                 nvr: usize,
                 value: *mut fmi2String,
             ) -> fmi2Status {
-                unsafe { ffi::non_real::<M, _>(c, "fmi2GetString", false, vr, nvr, value as *const fmi2String) }
+                unsafe { ffi::unsupported_type::<M, _>(c, "fmi2GetString", false, vr, nvr, value as *const fmi2String) }
             }
             check!(fmi2GetString: fmi2GetStringTYPE);
 
@@ -171,7 +171,7 @@ macro_rules! export_fmi2 {
                 nvr: usize,
                 value: *const fmi2Integer,
             ) -> fmi2Status {
-                unsafe { ffi::non_real::<M, _>(c, "fmi2SetInteger", true, vr, nvr, value) }
+                unsafe { ffi::set_integer::<M>(c, vr, nvr, value) }
             }
             check!(fmi2SetInteger: fmi2SetIntegerTYPE);
 
@@ -182,7 +182,7 @@ macro_rules! export_fmi2 {
                 nvr: usize,
                 value: *const fmi2Boolean,
             ) -> fmi2Status {
-                unsafe { ffi::non_real::<M, _>(c, "fmi2SetBoolean", true, vr, nvr, value) }
+                unsafe { ffi::unsupported_type::<M, _>(c, "fmi2SetBoolean", true, vr, nvr, value) }
             }
             check!(fmi2SetBoolean: fmi2SetBooleanTYPE);
 
@@ -193,7 +193,7 @@ macro_rules! export_fmi2 {
                 nvr: usize,
                 value: *const fmi2String,
             ) -> fmi2Status {
-                unsafe { ffi::non_real::<M, _>(c, "fmi2SetString", true, vr, nvr, value) }
+                unsafe { ffi::unsupported_type::<M, _>(c, "fmi2SetString", true, vr, nvr, value) }
             }
             check!(fmi2SetString: fmi2SetStringTYPE);
 

@@ -386,11 +386,49 @@ pub unsafe fn set_real<M: Model>(
     }
 }
 
-/// `fmi2GetInteger`, `fmi2GetBoolean`, `fmi2GetString` and their setters: no such variables.
+/// `fmi2GetInteger`.
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-pub unsafe fn non_real<M: Model, T>(
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        with_instance::<M>(c, "fmi2GetInteger", |inst| {
+            let vrs = slice_in(vr, nvr, "fmi2GetInteger: vr")?;
+            let out = slice_out(value, nvr, "fmi2GetInteger: value")?;
+            inst.get_integer(vrs, out)
+        })
+    }
+}
+
+/// `fmi2SetInteger`.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        with_instance::<M>(c, "fmi2SetInteger", |inst| {
+            let vrs = slice_in(vr, nvr, "fmi2SetInteger: vr")?;
+            let values = slice_in(value, nvr, "fmi2SetInteger: value")?;
+            inst.set_integer(vrs, values)
+        })
+    }
+}
+
+/// `fmi2GetBoolean`, `fmi2GetString` and their setters: the layer has no such variables.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+pub unsafe fn unsupported_type<M: Model, T>(
     c: fmi2Component,
     function: &'static str,
     setter: bool,
@@ -402,7 +440,7 @@ pub unsafe fn non_real<M: Model, T>(
         with_instance::<M>(c, function, |inst| {
             let vrs = slice_in(vr, nvr, &format!("{function}: vr"))?;
             slice_in(value, nvr, &format!("{function}: value"))?;
-            inst.non_real(function, if setter { mode::SET } else { mode::GET }, vrs)
+            inst.unsupported_type(function, if setter { mode::SET } else { mode::GET }, vrs)
         })
     }
 }

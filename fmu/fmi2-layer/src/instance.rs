@@ -3,7 +3,7 @@
 
 use crate::logger::Logger;
 use crate::mode::{self, Mode};
-use crate::model::{Causality, Initial, Model, ModelInfo, Variability};
+use crate::model::{Causality, Initial, Model, ModelInfo, Variability, VariableType};
 use crate::state::Snapshot;
 use crate::types::*;
 use num_dual::Dual64;
@@ -174,12 +174,39 @@ impl<M: Model> Instance<M> {
         Ok(i)
     }
 
+    /// The index of `vr`, which must be a variable of the type that `function` accesses
+    /// (`integer`: fmi2Get/SetInteger, else fmi2Get/SetReal).
+    fn typed_index(
+        &self,
+        function: &str,
+        vr: fmi2ValueReference,
+        integer: bool,
+    ) -> FmiResult<usize> {
+        let i = self.var_index(function, vr)?;
+        let v = &self.info.variables[i];
+        if v.is_integer() != integer {
+            let (is, use_) = if v.is_integer() {
+                ("an Integer", "fmi2GetInteger/fmi2SetInteger")
+            } else {
+                ("a Real", "fmi2GetReal/fmi2SetReal")
+            };
+            return Err(Failure::error(format!(
+                "{function}: `{}` (vr {vr}) is {is} variable; use {use_}",
+                v.name
+            )));
+        }
+        Ok(i)
+    }
+
     /// Recompute the calculated variables if anything they depend on changed.
     fn update(&mut self) -> FmiResult {
         if !self.dirty {
             return Ok(());
         }
         if !self.mode.initialized() {
+            self.info
+                .check_integer_values(&self.values)
+                .map_err(|e| Failure::error(format!("invalid parameter: {e}")))?;
             let model = M::configure(&self.values).map_err(Failure::error)?;
             model.initialize(&mut self.values);
             self.model = Some(model);
@@ -282,15 +309,32 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2GetReal`.
+    /// `fmi2GetReal` (Real variables only).
     pub fn get_real(&mut self, vrs: &[fmi2ValueReference], out: &mut [f64]) -> FmiResult {
         self.require("fmi2GetReal", mode::GET)?;
         for &vr in vrs {
-            self.var_index("fmi2GetReal", vr)?;
+            self.typed_index("fmi2GetReal", vr, false)?;
         }
         self.update()?;
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = self.values[vr as usize];
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetInteger` (Integer variables only; stored exactly as `f64`).
+    pub fn get_integer(
+        &mut self,
+        vrs: &[fmi2ValueReference],
+        out: &mut [fmi2Integer],
+    ) -> FmiResult {
+        self.require("fmi2GetInteger", mode::GET)?;
+        for &vr in vrs {
+            self.typed_index("fmi2GetInteger", vr, true)?;
+        }
+        self.update()?;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.values[vr as usize] as fmi2Integer;
         }
         Ok(())
     }
@@ -310,38 +354,38 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// `fmi2SetReal`: every value is checked (known, settable now, finite) before any is stored.
+    /// Check that variable `i` may be set now and that `x` is a legal value of it.
+    fn check_set(&self, function: &str, vr: fmi2ValueReference, i: usize, x: f64) -> FmiResult {
+        let v = &self.info.variables[i];
+        if !self.settable(i) {
+            let why = match (v.causality, v.variability) {
+                (Causality::Output | Causality::Local, _) if v.initial != Some(Initial::Exact) => {
+                    "it is calculated by the model".to_string()
+                }
+                (Causality::Independent, _) => {
+                    "time is set by fmi2SetupExperiment/fmi2SetTime/fmi2DoStep".to_string()
+                }
+                (_, Variability::Fixed) | (Causality::Local, _) => {
+                    "it can only be set before fmi2ExitInitializationMode".to_string()
+                }
+                _ => format!("not in mode {:?}", self.mode),
+            };
+            return Err(Failure::error(format!(
+                "{function}: `{}` (vr {vr}) cannot be set now: {why}",
+                v.name
+            )));
+        }
+        v.check_value(x)
+            .map_err(|e| Failure::error(format!("{function}: {e} (vr {vr})")))
+    }
+
+    /// `fmi2SetReal`: every value is checked (known, Real, settable now, finite) before any is
+    /// stored.
     pub fn set_real(&mut self, vrs: &[fmi2ValueReference], values: &[f64]) -> FmiResult {
         self.require("fmi2SetReal", mode::SET)?;
         for (&vr, &x) in vrs.iter().zip(values) {
-            let i = self.var_index("fmi2SetReal", vr)?;
-            let v = &self.info.variables[i];
-            if !self.settable(i) {
-                let why = match (v.causality, v.variability) {
-                    (Causality::Output | Causality::Local, _)
-                        if v.initial != Some(Initial::Exact) =>
-                    {
-                        "it is calculated by the model".to_string()
-                    }
-                    (Causality::Independent, _) => {
-                        "time is set by fmi2SetupExperiment/fmi2SetTime/fmi2DoStep".to_string()
-                    }
-                    (_, Variability::Fixed) | (Causality::Local, _) => {
-                        "it can only be set before fmi2ExitInitializationMode".to_string()
-                    }
-                    _ => format!("not in mode {:?}", self.mode),
-                };
-                return Err(Failure::error(format!(
-                    "fmi2SetReal: `{}` (vr {vr}) cannot be set now: {why}",
-                    v.name
-                )));
-            }
-            if !x.is_finite() {
-                return Err(Failure::error(format!(
-                    "fmi2SetReal: `{}` (vr {vr}) must be finite, got {x}",
-                    v.name
-                )));
-            }
+            let i = self.typed_index("fmi2SetReal", vr, false)?;
+            self.check_set("fmi2SetReal", vr, i, x)?;
         }
         for (&vr, &x) in vrs.iter().zip(values) {
             self.values[vr as usize] = x;
@@ -350,16 +394,46 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2GetInteger`/`fmi2GetBoolean`/`fmi2GetString`/the setters: this FMU has only Real
-    /// variables, so any value reference is an error; an empty request succeeds.
-    pub fn non_real(&mut self, function: &str, mask: u16, vrs: &[fmi2ValueReference]) -> FmiResult {
-        self.require(function, mask)?;
-        match vrs.first() {
-            None => Ok(()),
-            Some(vr) => Err(Failure::error(format!(
-                "{function}: value reference {vr} is not a variable of this type (the FMU has only Real variables)"
-            ))),
+    /// `fmi2SetInteger`: every value is checked (known, Integer, settable now, within the
+    /// variable's min/max) before any is stored; stored as `f64` (exact).
+    pub fn set_integer(&mut self, vrs: &[fmi2ValueReference], values: &[fmi2Integer]) -> FmiResult {
+        self.require("fmi2SetInteger", mode::SET)?;
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let i = self.typed_index("fmi2SetInteger", vr, true)?;
+            self.check_set("fmi2SetInteger", vr, i, x as f64)?;
         }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            self.values[vr as usize] = x as f64;
+        }
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// `fmi2GetBoolean`/`fmi2GetString`/their setters: the layer has no Boolean or String
+    /// variables, so any value reference is an error; an empty request succeeds.
+    pub fn unsupported_type(
+        &mut self,
+        function: &str,
+        mask: u16,
+        vrs: &[fmi2ValueReference],
+    ) -> FmiResult {
+        self.require(function, mask)?;
+        let Some(&vr) = vrs.first() else {
+            return Ok(());
+        };
+        let i = self.var_index(function, vr)?;
+        let v = &self.info.variables[i];
+        let types = if self.info.variables.iter().any(|v| v.is_integer()) {
+            "Real and Integer"
+        } else {
+            "Real"
+        };
+        Err(Failure::error(format!(
+            "{function}: `{}` (vr {vr}) is {} {} variable; this FMU has no Boolean or String variables (only {types})",
+            v.name,
+            if v.is_integer() { "an" } else { "a" },
+            v.value_type.as_str(),
+        )))
     }
 
     // ---- FMU state -------------------------------------------------------------------------
@@ -410,6 +484,9 @@ impl<M: Model> Instance<M> {
     }
 
     fn restore(&mut self, s: &Snapshot) -> FmiResult {
+        self.info
+            .check_integer_values(&s.values)
+            .map_err(|e| Failure::error(format!("the saved state has invalid parameters: {e}")))?;
         let model = if s.mode.initialized() {
             Some(M::configure(&s.values).map_err(|e| {
                 Failure::error(format!("the saved state has invalid parameters: {e}"))
@@ -482,6 +559,9 @@ impl<M: Model> Instance<M> {
             self.memory.len(),
         )
         .map_err(|e| Failure::error(format!("fmi2DeSerializeFMUstate: {e}")))?;
+        self.info.check_integer_values(&s.values).map_err(|e| {
+            Failure::error(format!("fmi2DeSerializeFMUstate: invalid parameters: {e}"))
+        })?;
         if s.mode.initialized() {
             M::configure(&s.values).map_err(|e| {
                 Failure::error(format!("fmi2DeSerializeFMUstate: invalid parameters: {e}"))
@@ -503,8 +583,19 @@ impl<M: Model> Instance<M> {
     ) -> FmiResult {
         const F: &str = "fmi2GetDirectionalDerivative";
         self.require(F, mode::DIRECTIONAL)?;
+        let real = |inst: &Self, vr: fmi2ValueReference, role: &str| -> FmiResult<usize> {
+            let i = inst.var_index(F, vr)?;
+            let v = &inst.info.variables[i];
+            if let VariableType::Integer { .. } = v.value_type {
+                return Err(Failure::error(format!(
+                    "{F}: {role} `{}` (vr {vr}) is an Integer variable (directional derivatives are defined for Real variables only)",
+                    v.name
+                )));
+            }
+            Ok(i)
+        };
         for &vr in knowns {
-            let i = self.var_index(F, vr)?;
+            let i = real(self, vr, "known")?;
             let v = &self.info.variables[i];
             if !(v.causality == Causality::Input || self.info.states.contains(&vr)) {
                 return Err(Failure::error(format!(
@@ -514,7 +605,7 @@ impl<M: Model> Instance<M> {
             }
         }
         for &vr in unknowns {
-            self.var_index(F, vr)?;
+            real(self, vr, "unknown")?;
         }
         if let Some(x) = dv_known.iter().find(|x| !x.is_finite()) {
             return Err(Failure::error(format!(

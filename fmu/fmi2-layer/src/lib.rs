@@ -8,6 +8,13 @@
 //! shipped start values ([`defaults`]) and documentation ([`docs`], [`describe`]). A model core
 //! only implements [`model::Model`]: its variable table and its equations, from which both model
 //! exchange and co-simulation are served. No global state: everything hangs off the instance.
+//!
+//! Variables are Real or Integer ([`model::VariableType`]; Integers are `fixed` parameters, e.g.
+//! a structural choice): both live in the instance's one `f64` value array, so FMU state and its
+//! serialization need nothing type-specific. `fmi2Get/SetReal` and `fmi2Get/SetInteger` accept
+//! only their own type (an error names the variable otherwise); Integers are checked against
+//! their min/max at set time, take no part in directional derivatives or the continuous-time
+//! structure, and are written as `<Integer>` elements. Boolean and String are not supported.
 
 // The FMI names (fmi2OK, componentEnvironment, ...) are kept exactly as the standard spells them.
 #![allow(non_upper_case_globals, non_snake_case)]
@@ -29,4 +36,5 @@ pub mod xml;
 
 pub use model::{
     Causality, DefaultExperiment, Initial, Model, ModelInfo, Scalar, Unit, Variability, Variable,
+    VariableType,
 };

@@ -75,7 +75,41 @@ impl Initial {
     }
 }
 
-/// One (Real) model variable. Its value reference is its position in the table.
+/// The FMI 2.0 type of a variable. Every value lives in the instance's one `f64` value array
+/// (indexed by value reference): an Integer is stored as the `f64` of its `i32`, which is exact,
+/// so FMU state snapshots and their serialization hold Integers unchanged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum VariableType {
+    /// `<Real>`: continuous or fixed real numbers (units, derivatives, directional derivatives).
+    #[default]
+    Real,
+    /// `<Integer>`: an `fmi2Integer` (i32) with optional bounds. The layer accepts Integer
+    /// variables of variability `fixed` only (structural parameters); they have no unit, are never
+    /// states, derivatives, inputs or outputs, and take no part in directional derivatives.
+    Integer {
+        /// Smallest allowed value (`min` attribute).
+        min: Option<i32>,
+        /// Largest allowed value (`max` attribute).
+        max: Option<i32>,
+    },
+}
+
+impl VariableType {
+    /// The XML element name (`Real`, `Integer`), also used in messages.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            VariableType::Real => "Real",
+            VariableType::Integer { .. } => "Integer",
+        }
+    }
+
+    /// Whether this is [`VariableType::Integer`].
+    pub fn is_integer(self) -> bool {
+        matches!(self, VariableType::Integer { .. })
+    }
+}
+
+/// One model variable. Its value reference is its position in the table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
     /// Structured name, e.g. `q[1]`, `Fp[1,2]`, `der(qdot[3])`.
@@ -88,7 +122,9 @@ pub struct Variable {
     pub variability: Variability,
     /// `initial` (None for the independent variable and for inputs).
     pub initial: Option<Initial>,
-    /// Unit name (must be in the model's unit list), if any.
+    /// FMI type (Real or Integer).
+    pub value_type: VariableType,
+    /// Unit name (must be in the model's unit list), if any; Real variables only.
     pub unit: Option<String>,
     /// Default start value (required for parameters, inputs and `exact` variables).
     pub start: Option<f64>,
@@ -100,6 +136,39 @@ impl Variable {
     /// Whether importers may give it a start value (parameters, inputs, exact states).
     pub fn has_start(&self) -> bool {
         self.start.is_some()
+    }
+
+    /// Whether it is an Integer variable.
+    pub fn is_integer(&self) -> bool {
+        self.value_type.is_integer()
+    }
+
+    /// Check that `x` is a legal value of this variable: finite, and for an Integer an integral
+    /// `i32` within `min..=max`. The error names the variable.
+    pub fn check_value(&self, x: f64) -> Result<(), String> {
+        if !x.is_finite() {
+            return Err(format!("`{}` must be finite, got {x}", self.name));
+        }
+        if let VariableType::Integer { min, max } = self.value_type {
+            if x.fract() != 0.0 || x < i32::MIN as f64 || x > i32::MAX as f64 {
+                return Err(format!(
+                    "`{}` is an Integer variable, got {x} (not an integer in the i32 range)",
+                    self.name
+                ));
+            }
+            let below = min.is_some_and(|m| x < m as f64);
+            let above = max.is_some_and(|m| x > m as f64);
+            if below || above {
+                let bound = |b: Option<i32>| b.map_or("-".to_string(), |b| b.to_string());
+                return Err(format!(
+                    "`{}` must be in [{}, {}] (its min/max), got {x}",
+                    self.name,
+                    bound(min),
+                    bound(max)
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -171,6 +240,55 @@ impl ModelInfo {
             .collect()
     }
 
+    /// Check the values of all Integer variables (`values` indexed by value reference), e.g.
+    /// before the model is configured from them. The error names the first offending variable.
+    pub fn check_integer_values(&self, values: &[f64]) -> Result<(), String> {
+        for (v, &x) in self.variables.iter().zip(values) {
+            if v.is_integer() {
+                v.check_value(x)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Check the type rules the layer relies on: Integer variables are `fixed` parameters or
+    /// locals without unit (never states, derivatives, inputs, outputs or time), with a start
+    /// value inside their bounds; states and derivatives are Real. Describes the first violation.
+    pub fn check_types(&self) -> Result<(), String> {
+        for (vr, v) in self.variables.iter().enumerate() {
+            if !v.is_integer() {
+                continue;
+            }
+            let vr = vr as u32;
+            if v.variability != Variability::Fixed
+                || !matches!(v.causality, Causality::Parameter | Causality::Local)
+            {
+                return Err(format!(
+                    "Integer variable `{}` must be a fixed parameter (or local)",
+                    v.name
+                ));
+            }
+            if v.unit.is_some() || v.derivative_of.is_some() || self.states.contains(&vr) {
+                return Err(format!(
+                    "Integer variable `{}` cannot have a unit, be a state or a derivative",
+                    v.name
+                ));
+            }
+            if let Some(s) = v.start {
+                v.check_value(s)?;
+            }
+        }
+        for vr in self.states.iter().chain(&self.derivatives()) {
+            if self.variables[*vr as usize].is_integer() {
+                return Err(format!(
+                    "state/derivative `{}` must be Real",
+                    self.variables[*vr as usize].name
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The start values of all variables (NaN where there is none).
     pub fn start_values(&self) -> Vec<f64> {
         self.variables
@@ -184,6 +302,8 @@ impl ModelInfo {
 ///
 /// All values live in one array indexed by value reference; the model reads parameters, inputs
 /// and states from it and writes the calculated variables (outputs, derivatives) into it.
+/// Integer variables ([`VariableType::Integer`]) are in the same array as exact `f64`s; the
+/// layer has checked them against their min/max before [`Model::configure`] sees them.
 pub trait Model: Sized + Send + 'static {
     /// The variable table and metadata (called once per instantiation and by the XML generator).
     fn info() -> ModelInfo;

@@ -1,7 +1,8 @@
 //! FMU state snapshots and their byte format.
 //!
 //! A snapshot holds values, never pointers: the mode, the times, every variable value and the
-//! co-simulation solver memory. Its serialized form is self-describing and versioned:
+//! co-simulation solver memory (Integer variables are in the value array as exact `f64`s, so the
+//! format is type-agnostic). Its serialized form is self-describing and versioned:
 //!
 //! ```text
 //! magic "FPIDFMUS" | u32 format version (1) | u32 len + GUID bytes | u8 fmuType | u8 mode

@@ -8,7 +8,7 @@
 //! exact cancellation at the probe point (a test compares the result with dual-number
 //! derivatives at other points).
 
-use crate::model::{Causality, Initial, Model, ModelInfo, Variability};
+use crate::model::{Causality, Initial, Model, ModelInfo, Variability, Variable, VariableType};
 
 /// Dependencies of the three `ModelStructure` lists, as (unknown vr, known vrs), vrs ascending.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,20 +31,34 @@ fn changed(a: &[f64], b: &[f64], vr: u32) -> bool {
     a[vr as usize].to_bits() != b[vr as usize].to_bits()
 }
 
-/// The probe point: generic start values for everything that has one, states included.
+/// The probe point: generic start values for every Real variable that has one, states
+/// included. Integer variables (structural parameters, discrete by nature) keep their start value.
 pub fn probe_point(info: &ModelInfo) -> Vec<f64> {
     info.variables
         .iter()
         .enumerate()
-        .map(|(i, v)| probe_value(v.start.unwrap_or(0.0), i))
+        .map(|(i, v)| match v.value_type {
+            VariableType::Real => probe_value(v.start.unwrap_or(0.0), i),
+            VariableType::Integer { .. } => v.start.unwrap_or(0.0),
+        })
         .collect()
+}
+
+/// Another legal value of an Integer variable near `x` (`x + 1`, else `x − 1`), if it has one.
+fn other_integer(v: &Variable, x: f64) -> Option<f64> {
+    [x + 1.0, x - 1.0]
+        .into_iter()
+        .find(|&y| v.check_value(y).is_ok())
 }
 
 /// Compute the structure of model `M` with variable table `info`.
 pub fn detect<M: Model>(info: &ModelInfo) -> Structure {
     let base = probe_point(info);
     let states = &info.states;
-    let is_input = |vr: u32| info.variables[vr as usize].causality == Causality::Input;
+    let is_input = |vr: u32| {
+        let v = &info.variables[vr as usize];
+        v.causality == Causality::Input && !v.is_integer()
+    };
 
     // Continuous time: knowns are the states and the inputs; parameters fixed at the probe.
     let model = M::configure(&base).expect("the probe point is a valid parameter set");
@@ -73,7 +87,9 @@ pub fn detect<M: Model>(info: &ModelInfo) -> Structure {
             .collect()
     };
 
-    // Initialization: knowns are inputs, parameters and exact non-parameter variables.
+    // Initialization: knowns are inputs, parameters and exact non-parameter variables. A Real
+    // known is moved to another generic value; an Integer to a neighbouring legal value (none:
+    // it cannot change, so nothing depends on it).
     let init_eval = |values: &[f64]| {
         let mut v = values.to_vec();
         let m = M::configure(&v).expect("the probe point is a valid parameter set");
@@ -95,10 +111,14 @@ pub fn detect<M: Model>(info: &ModelInfo) -> Structure {
     let init_base = init_eval(&base);
     let init_perturbed: Vec<(u32, Vec<f64>)> = init_knowns
         .iter()
-        .map(|&k| {
+        .filter_map(|&k| {
             let mut v = base.clone();
-            v[k as usize] = probe_value(v[k as usize], k as usize + 104_729);
-            (k, init_eval(&v))
+            let var = &info.variables[k as usize];
+            v[k as usize] = match var.value_type {
+                VariableType::Real => probe_value(v[k as usize], k as usize + 104_729),
+                VariableType::Integer { .. } => other_integer(var, v[k as usize])?,
+            };
+            Some((k, init_eval(&v)))
         })
         .collect();
 
@@ -168,7 +188,8 @@ pub fn verify_with_duals<M: Model>(
     let lists: Vec<&(u32, Vec<u32>)> = s.outputs.iter().chain(&s.derivatives).collect();
     let knowns: Vec<u32> = (0..info.variables.len() as u32)
         .filter(|&vr| {
-            info.variables[vr as usize].causality == Causality::Input || info.states.contains(&vr)
+            let v = &info.variables[vr as usize];
+            (v.causality == Causality::Input && !v.is_integer()) || info.states.contains(&vr)
         })
         .collect();
     let mut seen_nonzero = vec![vec![false; knowns.len()]; lists.len()];
@@ -176,7 +197,9 @@ pub fn verify_with_duals<M: Model>(
         let mut point = base.clone();
         for (i, x) in point.iter_mut().enumerate() {
             let v = &info.variables[i];
-            if v.causality == Causality::Input || info.states.contains(&(i as u32)) {
+            if (v.causality == Causality::Input && !v.is_integer())
+                || info.states.contains(&(i as u32))
+            {
                 *x += scale * k as f64 * (((i * 7 + k * 13) % 11) as f64 / 11.0 - 0.4);
             }
         }

@@ -8,7 +8,7 @@
 
 use crate::defaults::format_value;
 use crate::logger::CATEGORIES;
-use crate::model::{BASE_UNITS, Causality, Model, ModelInfo};
+use crate::model::{BASE_UNITS, Causality, Model, ModelInfo, VariableType};
 use crate::structure::{self, Structure};
 use std::fmt::Write;
 
@@ -118,15 +118,31 @@ fn render(info: &ModelInfo, structure: &Structure, guid: &str) -> String {
         if let Some(initial) = v.initial {
             let _ = write!(x, " initial=\"{}\"", initial.as_str());
         }
-        let _ = write!(x, ">\n      <Real");
-        if let Some(unit) = &v.unit {
-            let _ = write!(x, " unit=\"{}\"", esc(unit));
-        }
-        if let Some(start) = v.start {
-            let _ = write!(x, " start=\"{}\"", format_value(start));
-        }
-        if let Some(state) = v.derivative_of {
-            let _ = write!(x, " derivative=\"{}\"", state + 1);
+        let _ = write!(x, ">\n      <{}", v.value_type.as_str());
+        match v.value_type {
+            VariableType::Real => {
+                if let Some(unit) = &v.unit {
+                    let _ = write!(x, " unit=\"{}\"", esc(unit));
+                }
+                if let Some(start) = v.start {
+                    let _ = write!(x, " start=\"{}\"", format_value(start));
+                }
+                if let Some(state) = v.derivative_of {
+                    let _ = write!(x, " derivative=\"{}\"", state + 1);
+                }
+            }
+            VariableType::Integer { min, max } => {
+                // Start values of Integers are integral (checked by ModelInfo::check_types).
+                if let Some(start) = v.start {
+                    let _ = write!(x, " start=\"{}\"", start as i32);
+                }
+                if let Some(min) = min {
+                    let _ = write!(x, " min=\"{min}\"");
+                }
+                if let Some(max) = max {
+                    let _ = write!(x, " max=\"{max}\"");
+                }
+            }
         }
         let _ = writeln!(x, "/>\n    </ScalarVariable>");
     }
@@ -156,6 +172,9 @@ fn render(info: &ModelInfo, structure: &Structure, guid: &str) -> String {
 /// The model description of `M` with the start values in `info`, and its GUID.
 pub fn model_description<M: Model>(info: &ModelInfo) -> (String, String) {
     debug_assert!(info.variables[0].causality == Causality::Independent);
+    if let Err(e) = info.check_types() {
+        panic!("model {}: {e}", info.model_identifier);
+    }
     let structure = structure::detect::<M>(info);
     let blank = render(info, &structure, GUID_PLACEHOLDER);
     let guid = guid_string(fnv1a_128(blank.as_bytes()));

@@ -3,7 +3,9 @@
 
 use fmi2_layer::model::{Causality, Initial, Variability};
 use fmi2_layer::types::*;
-use fmi2_layer::{DefaultExperiment, Model, ModelInfo, Scalar, Variable, ffi, units, xml};
+use fmi2_layer::{
+    DefaultExperiment, Model, ModelInfo, Scalar, Variable, VariableType, ffi, units, xml,
+};
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::sync::Mutex;
 
@@ -17,6 +19,7 @@ fn var(name: &str, c: Causality, i: Option<Initial>, start: Option<f64>) -> Vari
         causality: c,
         variability: Variability::Continuous,
         initial: i,
+        value_type: VariableType::Real,
         unit: Some("1".into()),
         start,
         derivative_of: None,

@@ -6,7 +6,7 @@
 use faultpid::config::Config;
 use faultpid::robot::{CylindricalRobot, Manipulator};
 use fmi2_layer::model::{Causality as C, Initial as I, Variability as V};
-use fmi2_layer::{DefaultExperiment, ModelInfo, Variable, units};
+use fmi2_layer::{DefaultExperiment, ModelInfo, Variable, VariableType, units};
 
 /// `KP[1]`.
 pub const KP: usize = 1;
@@ -50,6 +50,7 @@ fn var(
         causality: c,
         variability: v,
         initial: i,
+        value_type: VariableType::Real,
         unit: Some(unit.to_string()),
         start,
         derivative_of: None,
@@ -84,6 +85,7 @@ pub fn info() -> ModelInfo {
         causality: C::Independent,
         variability: V::Continuous,
         initial: None,
+        value_type: VariableType::Real,
         unit: Some("s".into()),
         start: None,
         derivative_of: None,

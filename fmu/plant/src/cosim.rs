@@ -1,21 +1,30 @@
-//! Co-simulation of the plant: the core's AB4 with RK4 start-up at the internal step `h`, inputs
-//! held over each communication step.
+//! Co-simulation of the plant: inputs held over each communication step, integrated at the
+//! internal step `h` by the integrator that the Integer parameter `integrator` selects
+//! ([`Integrator`]):
 //!
-//! **Step rule.** The integrator's memory (the number of steps since the last (re)start and the
-//! derivative history `f₋₁, f₋₂, f₋₃`) persists across `fmi2DoStep` calls and is part of the FMU
-//! state. A communication step `H`:
+//! * `1` (default) — the core's AB4 with RK4 start-up, a multistep method whose memory persists
+//!   across communication steps;
+//! * `2` — classical RK4 per internal step (the core's [`rk4::step`], the same arithmetic as the
+//!   core's RK4 and as the AB4 start-up): one-step, no memory, so a co-simulation with it is
+//!   exactly the sampled-data loop a master forms (inputs sampled at the communication point and
+//!   held).
 //!
-//! * that is a multiple of `h` (`H = n·h` to within `1e-6·h`) takes `n` steps of `H/n`: steps 0–2
-//!   after a (re)start are classical RK4, every later step is AB4 on the stored history — exactly
-//!   the core's `integrators::ab4` with the `rk4` start-up, and bit for bit the Rust AB4 when
-//!   `H/n == h`;
+//! **Step rule.** A communication step `H`:
+//!
+//! * that is a multiple of `h` (`H = n·h` to within `1e-6·h`) takes `n` steps of `H/n`. With AB4,
+//!   steps 0–2 after a (re)start are classical RK4 and every later step is AB4 on the stored
+//!   history — exactly the core's `integrators::ab4` with the `rk4` start-up, and bit for bit the
+//!   Rust AB4 when `H/n == h`; with RK4, each is one RK4 step, bit for bit the core's RK4;
 //! * that is not takes `⌊H/h⌋` such steps and then one RK4 step for the remainder, which ends
-//!   exactly at the communication point; the history is then unequally spaced, so the integrator
-//!   restarts (three RK4 steps) from there. Every communication step size works, and the method
-//!   stays 4th order; the price of an off-grid point is three RK4 steps.
+//!   exactly at the communication point. With AB4 the history is then unequally spaced, so the
+//!   integrator restarts (three RK4 steps) from there; every communication step size works, and
+//!   the method stays 4th order; the price of an off-grid point is three RK4 steps. With RK4
+//!   nothing restarts.
 //!
-//! The derivatives in the history were evaluated with the inputs of their own step (as in the
-//! core's fixed-step simulation, where φ is sampled per grid point and held).
+//! **Solver memory** (part of the FMU state, [`MEMORY_LEN`] slots): the AB4 step count since the
+//! last (re)start and the derivative history `f₋₁, f₋₂, f₋₃`, evaluated with the inputs of their
+//! own step (as in the core's fixed-step simulation, where φ is sampled per grid point and held).
+//! With RK4 it is unused and stays zero (it is still saved and restored with the state).
 
 use crate::Plant;
 use faultpid::faults::FaultVector;
@@ -27,6 +36,38 @@ pub const MEMORY_LEN: usize = 1 + 3 * 6;
 
 /// Relative tolerance for "the communication step is a multiple of `h`".
 pub const MULTIPLE_TOLERANCE: f64 = 1e-6;
+
+/// The co-simulation integrator: the value of the Integer parameter `integrator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(i32)]
+pub enum Integrator {
+    /// `1`: AB4 with RK4 start-up (the core's `integrators::ab4`, `Startup::Rk4`).
+    #[default]
+    Ab4 = 1,
+    /// `2`: classical RK4 per internal step with the inputs held (the core's `rk4::step`).
+    Rk4 = 2,
+}
+
+impl Integrator {
+    /// Smallest value of the parameter.
+    pub const MIN: Integrator = Integrator::Ab4;
+    /// Largest value of the parameter.
+    pub const MAX: Integrator = Integrator::Rk4;
+    /// The parameter's description (model description, documentation).
+    pub const DESCRIPTION: &'static str = "Co-simulation integrator: 1 = AB4 with RK4 start-up (default), 2 = classical RK4 with the inputs held over each step (one-step: exactly the sampled-data loop a co-simulation master forms)";
+
+    /// The integrator of a parameter value (read from the `f64` value array); the error names
+    /// the parameter.
+    pub fn from_value(v: f64) -> Result<Self, String> {
+        match v {
+            1.0 => Ok(Integrator::Ab4),
+            2.0 => Ok(Integrator::Rk4),
+            _ => Err(format!(
+                "invalid parameter: `integrator` must be 1 (AB4 with RK4 start-up) or 2 (RK4 with held inputs), got {v}"
+            )),
+        }
+    }
+}
 
 /// The plant state `[q, q']` as a 3×2 matrix.
 pub type PlantState = SMatrix<f64, 3, 2>;
@@ -55,8 +96,8 @@ fn history(memory: &[f64], k: usize) -> PlantState {
     PlantState::from_column_slice(&memory[1 + 6 * k..1 + 6 * (k + 1)])
 }
 
-/// One step of length `tau` (RK4 for the first three after a restart, then AB4).
-fn one_step(
+/// One AB4 step of length `tau` (RK4 for the first three after a restart, then AB4).
+fn ab4_step(
     plant: &Plant,
     memory: &mut [f64],
     x: PlantState,
@@ -78,6 +119,20 @@ fn one_step(
     memory[1..7].copy_from_slice(f.as_slice());
     memory[0] = (count + 1).min(3) as f64;
     next
+}
+
+/// One internal step of length `tau` with the plant's integrator.
+fn one_step(
+    plant: &Plant,
+    memory: &mut [f64],
+    x: PlantState,
+    input: &HeldInput,
+    tau: f64,
+) -> PlantState {
+    match plant.integrator {
+        Integrator::Ab4 => ab4_step(plant, memory, x, input, tau),
+        Integrator::Rk4 => rk4::step(plant, &x, input, tau, None),
+    }
 }
 
 /// Advance `x` over a communication step `step` with the inputs held, per the step rule above.
@@ -114,7 +169,9 @@ pub fn advance(
         if rest > 0.0 {
             x = rk4::step(plant, &x, input, rest, None);
         }
-        memory.fill(0.0);
+        if plant.integrator == Integrator::Ab4 {
+            memory.fill(0.0);
+        }
     }
     Ok(x)
 }

@@ -6,8 +6,13 @@
 //! the dynamics exist once in the project. States `q`, `q'`; inputs the commanded force `u` and
 //! the fault signals `φp, φv, φa`; outputs the true state and the sensor readings.
 //!
-//! Co-simulation integrates with the core's AB4 (RK4 start-up) at the internal step `h`; see
-//! [`cosim`] for the rule on communication steps that are not multiples of `h`.
+//! Co-simulation integrates at the internal step `h` with the integrator that the Integer
+//! parameter `integrator` selects: `1` (default) the core's AB4 (RK4 start-up), `2` the core's
+//! classical RK4 with the inputs held over each step (one-step, so the co-simulation is exactly
+//! the sampled-data loop of the master). See [`cosim`] for both and for the rule on communication
+//! steps that are not multiples of `h`. `integrator` is the layer's first Integer variable: it is
+//! stored in the same value array as the Reals (as an exact `f64`), set with
+//! `fmi2SetInteger` before initialization ends, and validated here in [`Model::configure`].
 
 pub mod cosim;
 mod table;
@@ -25,8 +30,10 @@ pub struct Plant {
     pub robot: CylindricalRobot,
     /// Fault channels Fp, Fv, Fa.
     pub channels: FaultChannels<3>,
-    /// Internal AB4 step of co-simulation [s].
+    /// Internal step of co-simulation [s].
     pub h: f64,
+    /// Co-simulation integrator (parameter `integrator`).
+    pub integrator: cosim::Integrator,
 }
 
 fn vec3<D: Scalar>(v: &[D], at: usize) -> SVector<D, 3> {
@@ -91,10 +98,12 @@ impl Model for Plant {
                 v[H]
             ));
         }
+        let integrator = cosim::Integrator::from_value(v[INTEGRATOR])?;
         Ok(Plant {
             robot: config.robot(),
             channels: config.fault_channels(),
             h: v[H],
+            integrator,
         })
     }
 

@@ -6,10 +6,11 @@
 
 // Loops run over joint numbers and index several per-joint arrays (units, defaults) at once.
 #![allow(clippy::needless_range_loop)]
+use crate::cosim::Integrator;
 use faultpid::config::Config;
 use faultpid::robot::{CylindricalRobot, JointKind, Manipulator};
 use fmi2_layer::model::{Causality as C, Initial as I, Variability as V};
-use fmi2_layer::{DefaultExperiment, ModelInfo, Variable, units};
+use fmi2_layer::{DefaultExperiment, ModelInfo, Variable, VariableType, units};
 
 /// `L2` [m].
 pub const L2: usize = 1;
@@ -37,28 +38,30 @@ pub const Q0: usize = 35;
 pub const QDOT0: usize = 38;
 /// `h`: internal co-simulation step [s].
 pub const H: usize = 41;
+/// `integrator`: the co-simulation integrator (Integer parameter, see [`crate::cosim::Integrator`]).
+pub const INTEGRATOR: usize = 42;
 /// `u[1]` (input).
-pub const U: usize = 42;
+pub const U: usize = 43;
 /// `phi_p[1]` (input).
-pub const PHI_P: usize = 45;
+pub const PHI_P: usize = 46;
 /// `phi_v[1]` (input).
-pub const PHI_V: usize = 48;
+pub const PHI_V: usize = 49;
 /// `phi_a[1]` (input).
-pub const PHI_A: usize = 51;
+pub const PHI_A: usize = 52;
 /// `q[1]` (state, output).
-pub const Q: usize = 54;
+pub const Q: usize = 55;
 /// `qdot[1]` (state, output).
-pub const QDOT: usize = 57;
+pub const QDOT: usize = 58;
 /// `q_meas[1]` (output).
-pub const Q_MEAS: usize = 60;
+pub const Q_MEAS: usize = 61;
 /// `qdot_meas[1]` (output).
-pub const QDOT_MEAS: usize = 63;
+pub const QDOT_MEAS: usize = 64;
 /// `der(q[1])`.
-pub const DER_Q: usize = 66;
+pub const DER_Q: usize = 67;
 /// `der(qdot[1])`.
-pub const DER_QDOT: usize = 69;
+pub const DER_QDOT: usize = 70;
 /// Number of variables.
-pub const N_VARIABLES: usize = 72;
+pub const N_VARIABLES: usize = 73;
 
 fn var(
     name: String,
@@ -75,6 +78,7 @@ fn var(
         causality: c,
         variability: v,
         initial: i,
+        value_type: VariableType::Real,
         unit: Some(unit.to_string()),
         start,
         derivative_of: None,
@@ -113,6 +117,7 @@ pub fn info() -> ModelInfo {
         causality: C::Independent,
         variability: V::Continuous,
         initial: None,
+        value_type: VariableType::Real,
         unit: Some("s".into()),
         start: None,
         derivative_of: None,
@@ -183,10 +188,24 @@ pub fn info() -> ModelInfo {
     }
     vars.push(parameter(
         "h",
-        "Internal AB4 step of co-simulation (RK4 start-up); any communication step works",
+        "Internal co-simulation step of the integrator selected by the parameter integrator; any communication step works",
         "s",
         case.grid.tau(),
     ));
+    vars.push(Variable {
+        name: "integrator".into(),
+        description: Integrator::DESCRIPTION.into(),
+        causality: C::Parameter,
+        variability: V::Fixed,
+        initial: Some(I::Exact),
+        value_type: VariableType::Integer {
+            min: Some(Integrator::MIN as i32),
+            max: Some(Integrator::MAX as i32),
+        },
+        unit: None,
+        start: Some(Integrator::default() as i32 as f64),
+        derivative_of: None,
+    });
     let input = |name: String, description: String, unit: &str| {
         var(
             name,
@@ -327,11 +346,15 @@ the ratio of the joint units they connect (1 on the diagonal).</p>";
 
 const USAGE: &str = "<p>Inputs u, phi_p, phi_v, phi_a default to 0. Connect u to a controller's output and
 the controller's inputs to q_meas and qdot_meas (the PID FMU faultpid_pid uses exactly these names).</p>
-<p><b>Co-simulation</b>: an internal fixed-step AB4 integrator (RK4 start-up) with step h (default 1e-3 s);
-inputs are held over a communication step. A communication step that is a multiple of h takes that many
-AB4 steps and keeps the AB4 history across fmi2DoStep calls (the history is part of the FMU state); any
-other step takes the full internal steps, then one RK4 step to the communication point, and restarts the
-start-up from there. <b>Model exchange</b>: states q[1..3], qdot[1..3] with der(q[i]) and der(qdot[i]);
-no events. fmpy: <code>fmpy simulate faultpid_plant.fmu --interface-type ModelExchange --solver CVode
+<p><b>Co-simulation</b>: an internal fixed-step integrator with step h (default 1e-3 s), chosen by the
+Integer parameter <code>integrator</code> (set it with fmi2SetInteger, or as a start value, before
+initialization ends); inputs are held over a communication step. <code>integrator = 1</code> (default):
+AB4 with RK4 start-up. A communication step that is a multiple of h takes that many AB4 steps and keeps the
+AB4 history across fmi2DoStep calls (the history is part of the FMU state); any other step takes the full
+internal steps, then one RK4 step to the communication point, and restarts the start-up from there.
+<code>integrator = 2</code>: classical RK4 with the inputs held, one RK4 step per internal step (the same
+rule for communication steps that are not multiples of h, nothing to restart): a one-step method, so a
+co-simulation with it is exactly the sampled-data loop the master forms. <b>Model exchange</b>: states
+q[1..3], qdot[1..3] with der(q[i]) and der(qdot[i]); no events; h and integrator do not apply. fmpy: <code>fmpy simulate faultpid_plant.fmu --interface-type ModelExchange --solver CVode
 --relative-tolerance 1e-9</code>, or co-simulation with <code>--input-file</code> (columns time, u[1], ...,
-phi_p[1], ...).</p>";
+phi_p[1], ...) and e.g. <code>--start-values integrator 2</code>.</p>";

@@ -331,7 +331,12 @@ fn unknown_references_null_arrays_and_wrong_counts() {
         fmu.init(None);
         let mut i = 0;
         assert_eq!(fmi2GetInteger(fmu.c, [0u32].as_ptr(), 1, &mut i), fmi2Error);
-        fmu.logged(fmi2Error, "only Real variables");
+        fmu.logged(fmi2Error, "`time` (vr 0) is a Real variable");
+        fmu.reset();
+        fmu.init(None);
+        let mut b = 0;
+        assert_eq!(fmi2GetBoolean(fmu.c, [0u32].as_ptr(), 1, &mut b), fmi2Error);
+        fmu.logged(fmi2Error, "no Boolean or String variables");
         fmu.reset();
         fmu.init(None);
         let mut r = 0.0;
@@ -702,4 +707,116 @@ fn directional_derivatives_match_central_differences_of_the_fmu() {
     };
     assert_eq!(st, fmi2Error);
     me.logged(fmi2Error, "parameters are not provided");
+}
+
+impl Fmu {
+    fn set_int(&self, vr: usize, v: i32) -> fmi2Status {
+        unsafe { fmi2SetInteger(self.c, &(vr as u32), 1, &v) }
+    }
+    fn get_int(&self, vr: usize) -> (fmi2Status, i32) {
+        let mut v = -7;
+        let st = unsafe { fmi2GetInteger(self.c, &(vr as u32), 1, &mut v) };
+        (st, v)
+    }
+}
+
+#[test]
+fn integer_parameter_set_get_types_bounds_and_call_sequence() {
+    let fmu = Fmu::cs();
+    // Before/during initialization; the value reads back.
+    assert_eq!(fmu.set_int(INTEGRATOR, 2), fmi2OK);
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(fmu.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(fmu.c), fmi2OK);
+    }
+    assert_eq!(fmu.get_int(INTEGRATOR), (fmi2OK, 2));
+    assert_eq!(fmu.set_int(INTEGRATOR, 1), fmi2OK);
+    assert_eq!(fmu.get_int(INTEGRATOR), (fmi2OK, 1));
+    unsafe { assert_eq!(fmi2ExitInitializationMode(fmu.c), fmi2OK) };
+    assert_eq!(fmu.get_int(INTEGRATOR), (fmi2OK, 1));
+    // Fixed: not after initialization.
+    assert_eq!(fmu.set_int(INTEGRATOR, 2), fmi2Error);
+    fmu.logged(fmi2Error, "before fmi2ExitInitializationMode");
+    // Out of bounds: refused at set time, naming the variable.
+    for bad in [0, 3, -1, i32::MAX] {
+        fmu.reset();
+        assert_eq!(fmu.set_int(INTEGRATOR, bad), fmi2Error);
+        fmu.logged(fmi2Error, "`integrator` must be in [1, 2]");
+    }
+    // Wrong type in either direction.
+    fmu.reset();
+    assert_eq!(fmu.set(INTEGRATOR, 2.0), fmi2Error);
+    fmu.logged(fmi2Error, "`integrator` (vr 42) is an Integer variable");
+    fmu.reset();
+    fmu.init(None);
+    let mut x = 0.0;
+    assert_eq!(
+        unsafe { fmi2GetReal(fmu.c, &(INTEGRATOR as u32), 1, &mut x) },
+        fmi2Error
+    );
+    fmu.logged(fmi2Error, "use fmi2GetInteger/fmi2SetInteger");
+    fmu.reset();
+    assert_eq!(fmu.set_int(M2, 3), fmi2Error);
+    fmu.logged(fmi2Error, "`m2` (vr 4) is a Real variable");
+    fmu.reset();
+    fmu.init(None);
+    assert_eq!(fmu.get_int(Q).0, fmi2Error);
+    fmu.logged(fmi2Error, "is a Real variable");
+    // A mixed request is refused as a whole (nothing stored).
+    fmu.reset();
+    let vrs = [INTEGRATOR as u32, INTEGRATOR as u32];
+    assert_eq!(
+        unsafe { fmi2SetInteger(fmu.c, vrs.as_ptr(), 2, [2, 5].as_ptr()) },
+        fmi2Error
+    );
+    fmu.reset();
+    fmu.init(None);
+    assert_eq!(fmu.get_int(INTEGRATOR), (fmi2OK, 1));
+    // Directional derivatives do not involve Integers.
+    let mut d = 0.0;
+    let st = unsafe {
+        fmi2GetDirectionalDerivative(fmu.c, &(INTEGRATOR as u32), 1, &(U as u32), 1, &1.0, &mut d)
+    };
+    assert_eq!(st, fmi2Error);
+    fmu.logged(fmi2Error, "is an Integer variable");
+}
+
+#[test]
+fn rk4_mode_state_round_trips_bit_exactly_and_differs_from_ab4() {
+    let fmu = Fmu::cs();
+    assert_eq!(fmu.set_int(INTEGRATOR, 2), fmi2OK);
+    fmu.init(None);
+    run(&fmu, 0, 5, 5.0);
+    let bytes = save(&fmu);
+    let continued = run(&fmu, 5, 300, 5.0);
+    load(&fmu, &bytes);
+    assert_eq!(run(&fmu, 5, 300, 5.0), continued);
+    // A fresh instance (default integrator = 1) restored from the bytes runs RK4 too.
+    let other = Fmu::cs();
+    load(&other, &bytes);
+    assert_eq!(other.get_int(INTEGRATOR), (fmi2OK, 2));
+    assert_eq!(run(&other, 5, 300, 5.0), continued);
+    // The AB4 default gives other numbers.
+    let ab4 = Fmu::cs();
+    ab4.init(None);
+    run(&ab4, 0, 5, 5.0);
+    assert_ne!(run(&ab4, 5, 300, 5.0), continued);
+    // A serialized state whose integer slot is out of range is refused.
+    let mut bad = bytes.clone();
+    let guid_len = u32::from_le_bytes(bad[12..16].try_into().unwrap()) as usize;
+    let values_at = 16 + guid_len + 2 + 8 + 8 + 1 + 8 + 4;
+    let slot = values_at + 8 * INTEGRATOR;
+    assert_eq!(
+        f64::from_le_bytes(bad[slot..slot + 8].try_into().unwrap()),
+        2.0
+    );
+    bad[slot..slot + 8].copy_from_slice(&3.0f64.to_le_bytes());
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(
+        unsafe {
+            fmi2DeSerializeFMUstate(other.c, bad.as_ptr() as *const fmi2Byte, bad.len(), &mut s)
+        },
+        fmi2Error
+    );
+    other.logged(fmi2Error, "`integrator`");
 }
