@@ -12,9 +12,24 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
+from fmpy.fmi1 import printLogMessage
 from fmpy.logging import addLoggerProxy
 
 JOINTS = (1, 2, 3)
+
+# fmpy's native logger proxy (which formats the variadic message) forwards to ONE process-wide
+# Python logger: the one of the last addLoggerProxy call, shared with fmpy's defaultCallbacks. An
+# Instance below installs its own; once that callback is freed, any FMU instantiated with fmpy's
+# default callbacks (simulate_fmu, scripts/fmu_cosim.py) that logs would call freed memory. So
+# every callback ever installed is kept alive, and close() hands the proxy back to fmpy's printer.
+_INSTALLED = []
+_PRINTER = fmi2CallbackLoggerTYPE(printLogMessage)
+
+
+def _restore_default_logger():
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _PRINTER
+    addLoggerProxy(byref(callbacks))
 
 
 def names(prefix):
@@ -43,6 +58,7 @@ class Instance:
             self.messages.append((status, category.decode(), message.decode()))
 
         self._log = fmi2CallbackLoggerTYPE(log)
+        _INSTALLED.append(self._log)
         self.callbacks = fmi2CallbackFunctions()
         self.callbacks.logger = self._log
         self.callbacks.allocateMemory = defaultCallbacks.allocateMemory
@@ -88,6 +104,7 @@ class Instance:
         try:
             self.fmu.freeInstance()
         finally:
+            _restore_default_logger()
             shutil.rmtree(self.dir, ignore_errors=True)
 
 
