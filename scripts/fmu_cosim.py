@@ -60,6 +60,7 @@ class Component:
         self.md = read_model_description(filename)
         self.dir = extract(filename)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.type = {v.name: v.type for v in self.md.modelVariables}
         self.fmu = FMU2Slave(
             guid=self.md.guid,
             unzipDirectory=self.dir,
@@ -78,10 +79,24 @@ class Component:
         return self.fmu.getReal(self.refs(variable_names))
 
     def set(self, variable_names, values):
-        self.fmu.setReal(self.refs(variable_names), list(values))
+        """Set Real variables by setReal and Integer ones (e.g. the plant's `integrator`) by setInteger."""
+        pairs = list(zip(variable_names, values))
+        self.refs([n for n, _ in pairs])  # unknown names first, all at once
+        reals = [(n, v) for n, v in pairs if self.type[n] != "Integer"]
+        integers = [(n, v) for n, v in pairs if self.type[n] == "Integer"]
+        if reals:
+            self.fmu.setReal(self.refs([n for n, _ in reals]), [float(v) for _, v in reals])
+        if integers:
+            if any(int(v) != v for _, v in integers):
+                raise ValueError(f"{self.md.modelName}: non-integer value for {[n for n, _ in integers]}")
+            self.fmu.setInteger(self.refs([n for n, _ in integers]), [int(v) for _, v in integers])
 
     def close(self):
-        self.fmu.terminate()
+        """Terminate (when the instance still allows it) and free the instance."""
+        try:
+            self.fmu.terminate()
+        except Exception:  # noqa: BLE001 — after an fmi2Error only freeing is allowed; the error is already raised
+            pass
         self.fmu.freeInstance()
         shutil.rmtree(self.dir, ignore_errors=True)
 

@@ -15,7 +15,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cargo build --locked --release --quiet
-faultpid=target/release/faultpid
+faultpid=${CARGO_TARGET_DIR:-target}/release/faultpid
 out=${1:-out/main}
 
 run() {

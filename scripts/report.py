@@ -182,6 +182,7 @@ class Case:
             "J_star": self.result["J_star"],
             "J_star_fmu": j_fmu,
             "J_star_relative_gap": (j_fmu - self.result["J_star"]) / abs(self.result["J_star"]),
+            "method": self.result["integrator"]["method"],
             "tuned_fmu": {"path": str(self.tuned / "faultpid_pid.fmu"), "guid": tuning["guid"],
                           "untuned_guid": tuning["untuned_guid"]},
             "ssp": self.ssp_check(),
@@ -215,8 +216,8 @@ def case_markdown(c, out):
               f"Tuned PID FMU `{c['tuned_fmu']['path']}`: GUID `{c['tuned_fmu']['guid']}` "
               f"(untuned `{c['tuned_fmu']['untuned_guid']}`).", "",
               f"J_μ(k*, φ*) at μ = {c['mu']:.6g}: synthesis {c['J_star']:.6f}, FMU co-simulation {c['J_star_fmu']:.6f} "
-              f"(relative {c['J_star_relative_gap']:+.2e}; the co-simulation holds u over each 1 ms step and "
-              f"integrates υ exactly under held readings, the synthesis' loop does not).", "",
+              f"(relative {c['J_star_relative_gap']:+.2e}; game discretisation `{c['method']}`"
+              + ("" if c["method"] == "sampled" else ", which the co-simulation does not reproduce") + ").", "",
               f"SSP (`faultpid_loop.ssp` in `fmpy.ssp.simulate_ssp`, φ* injected): max |Δq| against the master with "
               f"the same one-step-delay coupling {c['ssp']['max_abs_q_vs_master_jacobi']:.1e}, against the "
               f"feedthrough master {c['ssp']['max_abs_q_vs_master_feedthrough']:.1e}.", ""]
@@ -279,7 +280,29 @@ def markdown(report, out):
     ]
     for c in report["cases"]:
         lines.append(case_markdown(c, out))
+    lines += spec_ab4_markdown(out)
     return "\n".join(lines) + "\n"
+
+
+def spec_ab4_markdown(out):
+    """The paper case as SPEC §3 discretises it (AB4), when the main job solved it: for the record,
+    without FMUs (no co-simulation reproduces an AB4 game: its start-up evaluates the controller
+    inside the first steps)."""
+    path = out / "synthesis-paper-ab4" / "result.json"
+    if not path.exists():
+        return []
+    r = json.loads(path.read_text())
+    g = r["gains"]
+    mu_min = "none (bound not attained)" if r["mu_min"] is None else f"{r['mu_min']:.6f}"
+    return ["## The paper case under SPEC §3's AB4 (for the record, no FMUs)", "",
+            f"`synthesis-paper-ab4/`: status `{r['status']}`, μ_min {mu_min}, reported μ = {r['mu']:.6g}, "
+            f"J_μ(k*, φ*) = {r['J_star']:.6f}, μ*(k*) = {r['mu_star']:.6g}; k*: KP {fmt_list(g['kp'])}, "
+            f"KD {fmt_list(g['kd'])}, KI {fmt_list(g['ki'])}. The FMUs above are tuned with the sampled-data game "
+            "instead, whose J the co-simulation reproduces.", ""]
+
+
+def fmt_list(v):
+    return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
 
 
 def main(argv=None):

@@ -73,7 +73,7 @@ def test_archive_layout_and_committed_xml(model):
     assert shipped == starts
     for v in md.modelVariables:
         assert f"<code>{v.name}</code>" in html
-        assert v.unit is not None, v.name
+        assert (v.unit is None) == (v.type == "Integer"), v.name
 
 
 def test_units_are_defined_with_base_units(model):
@@ -81,7 +81,8 @@ def test_units_are_defined_with_base_units(model):
     md = read_model_description(str(path))
     defined = {u.name: u for u in md.unitDefinitions}
     for v in md.modelVariables:
-        assert v.unit in defined
+        if v.type != "Integer":
+            assert v.unit in defined, v.name
     assert defined["N.m"].baseUnit.kg == 1 and defined["N.m"].baseUnit.m == 2 and defined["N.m"].baseUnit.s == -2
     assert md.defaultExperiment.startTime == "0" and md.defaultExperiment.stopTime == "2"
     assert float(md.defaultExperiment.stepSize) == 1e-3

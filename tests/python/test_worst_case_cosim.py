@@ -90,6 +90,8 @@ def test_cosimulated_worst_case_reproduces_the_synthesis_j(tuned, case, tmp_path
     print(f"{case}: J_mu(k*, phi*) co-simulated through the FMUs (H = tau) = {j:.9f}, synthesis {j_star:.9f}, "
           f"relative {rel:+.3e}")
     assert abs(rel) <= TOL
+    # The sampled game is the co-simulation, step for step: what is left is rounding.
+    assert abs(rel) <= 1e-12
     # The scorer (faultpid fmu score) against an independent numpy evaluation of the same columns.
     cfg = t.result["config"]
     q = np.column_stack([run[f"q[{j}]"] for j in (1, 2, 3)])
