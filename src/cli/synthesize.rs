@@ -436,6 +436,19 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         .eigenvalues;
     let mut eigenvalues: Vec<f64> = eig.iter().copied().collect();
     eigenvalues.sort_by(f64::total_cmp);
+    // On the free gains only (the bound-active ones are fixed by the box): positive definite at a
+    // strict local minimum in the box.
+    let flat = k_star.to_flat();
+    let hits = bounds_hit(&flat, &base.settings.k_min, &base.settings.k_max);
+    let names = faultpid::synthesis::report::gain_names();
+    let free: Vec<usize> = (0..flat.len())
+        .filter(|&j| !hits.iter().any(|h| h.gain == names[j]))
+        .collect();
+    let h = &solution.reduced_hessian;
+    let sub = nalgebra::DMatrix::from_fn(free.len(), free.len(), |a, b| h[(free[a], free[b])]);
+    let mut free_eigenvalues: Vec<f64> =
+        sub.symmetric_eigen().eigenvalues.iter().copied().collect();
+    free_eigenvalues.sort_by(f64::total_cmp);
     let inner = &solution.inner;
     let result = SynthesisResult {
         status,
@@ -470,6 +483,7 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
             projected_gradient: solution.projected_gradient,
             gradient: solution.gradient.clone(),
             reduced_hessian_eigenvalues: eigenvalues,
+            reduced_hessian_free_eigenvalues: free_eigenvalues,
             history: solution.history.clone(),
             inner_iterations: solution.inner_iterations,
             stopped_on: solution.stopped_on,

@@ -49,6 +49,9 @@ pub struct OuterInfo {
     /// Eigenvalues of the reduced Hessian at k* (on the free gains it is positive definite at a
     /// strict local minimum).
     pub reduced_hessian_eigenvalues: Vec<f64>,
+    /// Eigenvalues of the reduced Hessian restricted to the gains not on a bound (positive at a
+    /// strict local minimum in the box).
+    pub reduced_hessian_free_eigenvalues: Vec<f64>,
     /// Iteration history.
     pub history: Vec<OuterIteration>,
     /// Inner Newton iterations spent by this outer solve.
