@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """A small fmpy co-simulation master: the robot plant FMU and the fault-aware PID FMU in a loop,
-optionally with fault signals from an fmpy input CSV (columns time, phi_p[1], ..., phi_a[3]).
+optionally with fault signals from an fmpy input CSV (columns time, phi_p[1], ..., phi_a[3]) —
+e.g. the worst-case faults phi_star.csv of `faultpid synthesize`.
 
-Coupling scheme, at every communication point t_k = k*H (k = 0..K):
+Coupling scheme `feedthrough` (the default), at every communication point t_k = k*H (k = 0..K):
   1. apply the fault signals phi(t_k) to the plant (fmpy's Input, value after a step);
   2. read the plant's sensor readings q_meas, qdot_meas and set them as the PID's inputs;
   3. read the PID's u (direct feedthrough: it already reflects those inputs) and set it as the
@@ -10,15 +11,33 @@ Coupling scheme, at every communication point t_k = k*H (k = 0..K):
   4. fmi2DoStep both FMUs from t_k by H (inputs held over the step).
 `faultpid fmu reference --scheme cosim` computes the same scheme with the core library.
 
+Coupling scheme `jacobi`: what `fmpy.ssp.simulate_ssp` does with an SSP of the same FMUs — every
+connector starts at 0; each step first sets every FMU's inputs from the connector values, steps all
+FMUs, then copies outputs to the connected inputs and the system inputs (faults, sampled at t_k) to
+the plant. Every signal therefore arrives one step late (u = 0 and phi = 0 on the first step). The
+rows are the values at t_k, as here; fmpy.ssp records them at t_{k-1}.
+
 Usage (command line):
   scripts/fmu_cosim.py --plant faultpid_plant.fmu --pid faultpid_pid.fmu \
-      [--faults phi.csv] [--step 1e-3] [--stop 2] [--set NAME=VALUE ...] [--out result.csv]
-`--set plant.m3=1.2` or `--set pid.KP[1]=150` sets a start value (before initialization).
-From Python: `cosimulate(plant, pid, step=..., stop=..., faults=..., plant_start=..., pid_start=...)`.
+      [--parameters faultpid_loop.ssv] [--faults phi_star.csv] [--step 1e-3] [--stop 2] \
+      [--set NAME=VALUE ...] [--coupling feedthrough|jacobi] [--out result.csv]
+`--score result.json` scores the run with `faultpid fmu score` (J_mu, final error, settling, peak
+torque, the one implementation of the objective the synthesis uses) against the case of that result.
+`--parameters` applies an SSP parameter set (`plant.NAME`, `pid.NAME`, as `faultpid synthesize
+--fmu-out` writes it); `--set plant.m3=1.2` or `--set pid.KP[1]=150` sets single start values
+(applied after it). All are set before initialization.
+From Python: `cosimulate(plant, pid, step=..., stop=..., faults=..., plant_start=..., pid_start=...,
+coupling=...)`, `read_parameters(ssv)`, `write_csv(result, path)`, `score(csv, result_json, faults)`.
 """
 
 import argparse
+import contextlib
+import io
+import json
+import os
+import pathlib
 import shutil
+import subprocess
 import sys
 
 import numpy as np
@@ -41,6 +60,7 @@ class Component:
         self.md = read_model_description(filename)
         self.dir = extract(filename)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.type = {v.name: v.type for v in self.md.modelVariables}
         self.fmu = FMU2Slave(
             guid=self.md.guid,
             unzipDirectory=self.dir,
@@ -59,10 +79,24 @@ class Component:
         return self.fmu.getReal(self.refs(variable_names))
 
     def set(self, variable_names, values):
-        self.fmu.setReal(self.refs(variable_names), list(values))
+        """Set Real variables by setReal and Integer ones (e.g. the plant's `integrator`) by setInteger."""
+        pairs = list(zip(variable_names, values))
+        self.refs([n for n, _ in pairs])  # unknown names first, all at once
+        reals = [(n, v) for n, v in pairs if self.type[n] != "Integer"]
+        integers = [(n, v) for n, v in pairs if self.type[n] == "Integer"]
+        if reals:
+            self.fmu.setReal(self.refs([n for n, _ in reals]), [float(v) for _, v in reals])
+        if integers:
+            if any(int(v) != v for _, v in integers):
+                raise ValueError(f"{self.md.modelName}: non-integer value for {[n for n, _ in integers]}")
+            self.fmu.setInteger(self.refs([n for n, _ in integers]), [int(v) for _, v in integers])
 
     def close(self):
-        self.fmu.terminate()
+        """Terminate (when the instance still allows it) and free the instance."""
+        try:
+            self.fmu.terminate()
+        except Exception:  # noqa: BLE001 — after an fmi2Error only freeing is allowed; the error is already raised
+            pass
         self.fmu.freeInstance()
         shutil.rmtree(self.dir, ignore_errors=True)
 
@@ -70,8 +104,32 @@ class Component:
 COLUMNS = ["time"] + names("q") + names("qdot") + names("q_meas") + names("qdot_meas") + names("u") + names("ups")
 
 
-def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start=None, pid_start=None):
+COUPLINGS = ("feedthrough", "jacobi")
+
+
+def read_parameters(ssv, skip=()):
+    """Start values of an SSP parameter set (.ssv) as (plant_start, pid_start) dicts; parameters
+    whose name (without the component prefix) is in `skip` are left out."""
+    from fmpy.ssp.ssd import read_ssv
+
+    plant, pid = {}, {}
+    for p in read_ssv(str(ssv)).parameters:
+        component, _, name = p.name.partition(".")
+        if component not in ("plant", "pid"):
+            raise ValueError(f"{ssv}: parameter {p.name} is for neither plant nor pid")
+        if p.type not in ("Real", "Integer"):
+            raise ValueError(f"{ssv}: parameter {p.name} is {p.type}, expected Real or Integer")
+        if name not in skip:
+            value = float(p.value) if p.type == "Real" else int(p.value)
+            (plant if component == "plant" else pid)[name] = value
+    return plant, pid
+
+
+def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start=None, pid_start=None,
+               coupling="feedthrough"):
     """Run the coupled simulation; returns a numpy structured array with COLUMNS."""
+    if coupling not in COUPLINGS:
+        raise ValueError(f"coupling {coupling!r}: expected one of {COUPLINGS}")
     steps = int(round(stop / step))
     if steps < 1 or abs(steps * step - stop) > 1e-9 * stop:
         raise ValueError(f"stop time {stop} is not a multiple of the step {step}")
@@ -85,7 +143,15 @@ def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start
             c.fmu.enterInitializationMode()
             c.fmu.exitInitializationMode()
         signals = read_csv(faults) if faults else None
-        fault_input = Input(plant.fmu, plant.md, signals)
+        # fmpy warns about every plant input the file lacks; u comes from the PID, so only the
+        # other warnings are passed on.
+        with contextlib.redirect_stdout(io.StringIO()) as said:
+            fault_input = Input(plant.fmu, plant.md, signals)
+        for line in said.getvalue().splitlines():
+            if not line.startswith('Warning: missing input for variable "u['):
+                print(line)
+        if coupling == "jacobi":
+            return _jacobi(plant, pid, step, steps, fault_input)
         rows = []
         for k in range(steps + 1):
             t = k * step
@@ -106,6 +172,63 @@ def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start
     return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in COLUMNS])
 
 
+def _jacobi(plant, pid, step, steps, fault_input):
+    """fmpy.ssp's scheme (see the module docs): inputs from the previous exchange, then step all."""
+    readings = names("q_meas") + names("qdot_meas")
+    faults = [n for g in ("phi_p", "phi_v", "phi_a") for n in names(g)]
+    u, pid_in = [0.0] * 3, [0.0] * 6
+    plant_faults = [0.0] * 9
+    plant.set(names("u"), u)
+    plant.set(faults, plant_faults)
+    rows = [[0.0] + plant.get(names("q") + names("qdot")) + plant.get(readings) + pid.get(names("u"))
+            + pid.get(names("ups"))]
+    for k in range(steps):
+        t = k * step
+        plant.set(names("u"), u)
+        plant.set(faults, plant_faults)
+        pid.set(readings, pid_in)
+        h = (k + 1) * step - t
+        plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        pid.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        pid_in = plant.get(readings)
+        u = pid.get(names("u"))
+        # The system inputs sampled at t_k reach the plant's connectors after the step.
+        fault_input.apply(t, continuous=True, discrete=True, after_event=True)
+        plant_faults = plant.get(faults)
+        rows.append([(k + 1) * step] + plant.get(names("q") + names("qdot")) + pid_in + u + pid.get(names("ups")))
+    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in COLUMNS])
+
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def faultpid_binary():
+    """The faultpid command: $FAULTPID_BIN, else the workspace's release build."""
+    return os.environ.get("FAULTPID_BIN", str(ROOT / "target" / "release" / "faultpid"))
+
+
+def write_csv(result, path):
+    """Write a co-simulation result (structured array) as CSV, exactly (17 significant digits)."""
+    header = ",".join(f'"{c}"' for c in result.dtype.names)
+    np.savetxt(path, np.array(result.tolist()), delimiter=",", header=header, comments="", fmt="%.17g")
+
+
+def score(csv, result_json, faults=None, mu=None, label="run", plots=None, compare=None, compare_label=None):
+    """`faultpid fmu score` of a run CSV against the case of a synthesis result: a dict with
+    `cost` (J and its terms) and `performance` (final error, settling, peak torque)."""
+    cmd = [faultpid_binary(), "fmu", "score", "--result", str(result_json), "--csv", str(csv), "--label", label]
+    if faults is not None:
+        cmd += ["--faults", str(faults)]
+    if mu is not None:
+        cmd += ["--mu", repr(float(mu))]
+    if plots is not None:
+        cmd += ["--plots", str(plots)]
+        if compare is not None:
+            cmd += ["--compare", str(compare), "--compare-label", compare_label or "compare"]
+    done = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    return json.loads(done.stdout)
+
+
 def parse_start(items):
     plant, pid = {}, {}
     for item in items:
@@ -122,16 +245,22 @@ def main(argv=None):
     parser.add_argument("--plant", required=True)
     parser.add_argument("--pid", required=True)
     parser.add_argument("--faults", help="fmpy input CSV with phi_* columns")
+    parser.add_argument("--parameters", help="SSP parameter set (.ssv) with plant.NAME / pid.NAME start values")
+    parser.add_argument("--coupling", choices=COUPLINGS, default="feedthrough")
     parser.add_argument("--step", type=float, default=1e-3)
     parser.add_argument("--stop", type=float, default=2.0)
     parser.add_argument("--set", action="append", default=[], metavar="FMU.NAME=VALUE")
     parser.add_argument("--out", help="result CSV (default: print the final row)")
+    parser.add_argument("--score", metavar="RESULT.json", help="score the run against this synthesis result")
     args = parser.parse_args(argv)
-    plant_start, pid_start = parse_start(args.set)
-    result = cosimulate(args.plant, args.pid, args.step, args.stop, args.faults, plant_start, pid_start)
+    plant_start, pid_start = read_parameters(args.parameters) if args.parameters else ({}, {})
+    extra_plant, extra_pid = parse_start(args.set)
+    plant_start.update(extra_plant)
+    pid_start.update(extra_pid)
+    result = cosimulate(args.plant, args.pid, args.step, args.stop, args.faults, plant_start, pid_start,
+                        coupling=args.coupling)
     if args.out:
-        header = ",".join(f'"{c}"' for c in COLUMNS)
-        np.savetxt(args.out, np.array(result.tolist()), delimiter=",", header=header, comments="", fmt="%.17g")
+        write_csv(result, args.out)
         print(f"wrote {args.out} ({len(result)} rows)")
     last = result[-1]
     print("t = %g: q = [%s], u = [%s]" % (
@@ -139,6 +268,18 @@ def main(argv=None):
         ", ".join(f"{last[n]:.6f}" for n in names("q")),
         ", ".join(f"{last[n]:.4f}" for n in names("u")),
     ))
+    if args.score:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            csv = args.out or os.path.join(tmp, "run.csv")
+            if not args.out:
+                write_csv(result, csv)
+            s = score(csv, args.score, faults=args.faults)
+        c, p = s["cost"], s["performance"]
+        print(f"J_mu = {c['J']:.9g} (mu {c['mu']:g}: state {c['state']:.6g}, control {c['control']:.6g}, "
+              f"fault energy {c['fault_energy']:.6g}); final error {p['final_error']}, "
+              f"settling 2 % {p['settling_time_2pct']}, peak torque {p['peak_torque']}")
     return 0
 
 

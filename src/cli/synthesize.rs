@@ -4,15 +4,22 @@
 //! Everything is computed first; files are written only after success, each atomically, and
 //! `result.json` last. A failure (no feasible μ, non-convergence, the stability guard) exits
 //! non-zero, writes `failure.json` without gains, and no other file.
+//!
+//! `--fmu-out DIR` then writes k* into the PID FMU, with the SSP and φ* (see [`super::fmu_tune`]);
+//! the untuned FMUs and the describe binary are located (or built) before the solve, and nothing
+//! is written to DIR unless the synthesis succeeded.
 
 use super::args::load_config;
+use super::fmu_tune::{self, Tuning};
 use super::synthesis_out::{write_evaluation, write_json, write_phi_csv};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use faultpid::config::{BuiltInCase, Config};
+use faultpid::integrators::Method;
 use faultpid::output::write_atomically;
 use faultpid::report::IntegratorInfo;
 use faultpid::synthesis::bisection::{BisectionOutcome, BisectionStep, Progress};
+use faultpid::synthesis::game::game_scheme;
 use faultpid::synthesis::outer::{OuterSolution, Stop};
 use faultpid::synthesis::report::{
     bounds_hit, comparison_table, evaluate, gains_info, paper_gains, proposition_report, solver,
@@ -47,6 +54,22 @@ pub struct CaseArgs {
     /// Number of steps N (overrides the config; τ = tf/N).
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
+    /// Game discretisation (overrides `integrator.method`): `ab4` (SPEC §3, the paper's), `rk4`
+    /// (every step RK4 with the fault held) or `sampled` (the PID's command held over each step,
+    /// the plant by RK4: exactly the FMU co-simulation).
+    #[arg(long, value_enum)]
+    pub method: Option<GameMethodArg>,
+}
+
+/// The discretisations a game can use.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum GameMethodArg {
+    /// AB4 with the configured start-up.
+    Ab4,
+    /// RK4 with φ held over each step.
+    Rk4,
+    /// The sampled-data loop: the PID's command held over each step, the plant by RK4.
+    Sampled,
 }
 
 impl CaseArgs {
@@ -63,7 +86,21 @@ impl CaseArgs {
         if let Some(n) = self.steps {
             config.horizon.steps = n;
         }
+        if let Some(m) = self.method {
+            config.integrator.method = match m {
+                GameMethodArg::Ab4 => Method::Ab4,
+                GameMethodArg::Rk4 => Method::Rk4,
+                GameMethodArg::Sampled => Method::Sampled,
+            };
+        }
         config.validate()?;
+        if game_scheme(config.integrator.method, config.integrator.startup).is_none() {
+            bail!(
+                "invalid config: `integrator.method`: the synthesis needs a fixed-step \
+                 discretisation (ab4, rk4 or sampled), got {}",
+                config.integrator.method
+            );
+        }
         Ok((config, name))
     }
 }
@@ -85,6 +122,13 @@ pub struct SynthesizeArgs {
     /// Skip the PNG/SVG plots.
     #[arg(long)]
     no_plots: bool,
+    /// After a successful synthesis, write the tuned PID FMU (k* as start values, binary defaults
+    /// and a new GUID), the plant FMU, the SSP with its parameter set and φ* into DIR.
+    #[arg(long, value_name = "DIR")]
+    fmu_out: Option<PathBuf>,
+    /// The untuned FMUs to start from (default: those already in --fmu-out, else built).
+    #[arg(long, value_name = "DIR", requires = "fmu_out")]
+    fmu_from: Option<PathBuf>,
 }
 
 /// A progress display on stderr (hidden when stderr is not a terminal).
@@ -162,6 +206,19 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         && !(mu.is_finite() && mu > 0.0)
     {
         bail!("--mu: must be a finite number > 0, got {mu}");
+    }
+    // Locate (or build) the FMUs to tune before solving, so a bad set-up fails fast.
+    let fmu_plan = match &args.fmu_out {
+        Some(dir) => Some(fmu_tune::plan(dir, args.fmu_from.as_deref())?),
+        None => None,
+    };
+    if fmu_plan.is_some() && config.integrator.method != Method::Sampled {
+        eprintln!(
+            "note: the game is discretised by `{}`, which no FMU co-simulation reproduces (the \
+             PID FMU holds its command over each communication step); the co-simulated J_μ will \
+             differ from J*. `--method sampled` synthesises the loop the FMUs run.",
+            config.integrator.method
+        );
     }
     let k0 = config.gains();
     let base = solver(&config, 0.0);
@@ -379,6 +436,19 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         .eigenvalues;
     let mut eigenvalues: Vec<f64> = eig.iter().copied().collect();
     eigenvalues.sort_by(f64::total_cmp);
+    // On the free gains only (the bound-active ones are fixed by the box): positive definite at a
+    // strict local minimum in the box.
+    let flat = k_star.to_flat();
+    let hits = bounds_hit(&flat, &base.settings.k_min, &base.settings.k_max);
+    let names = faultpid::synthesis::report::gain_names();
+    let free: Vec<usize> = (0..flat.len())
+        .filter(|&j| !hits.iter().any(|h| h.gain == names[j]))
+        .collect();
+    let h = &solution.reduced_hessian;
+    let sub = nalgebra::DMatrix::from_fn(free.len(), free.len(), |a, b| h[(free[a], free[b])]);
+    let mut free_eigenvalues: Vec<f64> =
+        sub.symmetric_eigen().eigenvalues.iter().copied().collect();
+    free_eigenvalues.sort_by(f64::total_cmp);
     let inner = &solution.inner;
     let result = SynthesisResult {
         status,
@@ -413,6 +483,7 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
             projected_gradient: solution.projected_gradient,
             gradient: solution.gradient.clone(),
             reduced_hessian_eigenvalues: eigenvalues,
+            reduced_hessian_free_eigenvalues: free_eigenvalues,
             history: solution.history.clone(),
             inner_iterations: solution.inner_iterations,
             stopped_on: solution.stopped_on,
@@ -424,7 +495,7 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
             k_star: proposition_report(&config, &k_star, mu),
         },
         integrator: IntegratorInfo {
-            method: "ab4".into(),
+            method: config.integrator.method.to_string(),
             startup: config.integrator.startup.to_string(),
             tau: base.game.tau(),
             steps: base.game.steps(),
@@ -448,6 +519,17 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
     if stale.exists() {
         std::fs::remove_file(stale)?;
     }
+    let fmu_files = match &fmu_plan {
+        Some(plan) => {
+            let tuning = Tuning::from_json(
+                &serde_json::to_value(&result)?,
+                &dir.join("result.json").display().to_string(),
+            )?;
+            let phi = std::fs::read(dir.join("phi_star.csv"))?;
+            fmu_tune::write_bundle(plan, &tuning, &phi)?
+        }
+        None => Vec::new(),
+    };
 
     if status == "bound_not_attained" {
         eprintln!("warning: {message}");
@@ -486,5 +568,8 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         result.files.len(),
         dir.display()
     );
+    for f in fmu_files {
+        println!("wrote {}", f.display());
+    }
     Ok(())
 }

@@ -12,9 +12,24 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
+from fmpy.fmi1 import printLogMessage
 from fmpy.logging import addLoggerProxy
 
 JOINTS = (1, 2, 3)
+
+# fmpy's native logger proxy (which formats the variadic message) forwards to ONE process-wide
+# Python logger: the one of the last addLoggerProxy call, shared with fmpy's defaultCallbacks. An
+# Instance below installs its own; once that callback is freed, any FMU instantiated with fmpy's
+# default callbacks (simulate_fmu, scripts/fmu_cosim.py) that logs would call freed memory. So
+# every callback ever installed is kept alive, and close() hands the proxy back to fmpy's printer.
+_INSTALLED = []
+_PRINTER = fmi2CallbackLoggerTYPE(printLogMessage)
+
+
+def _restore_default_logger():
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _PRINTER
+    addLoggerProxy(byref(callbacks))
 
 
 def names(prefix):
@@ -32,6 +47,7 @@ class Instance:
         self.md = read_model_description(filename)
         self.dir = extract(filename)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.types = {v.name: v.type for v in self.md.modelVariables}
         cls = FMU2Slave if kind == "CoSimulation" else FMU2Model
         interface = self.md.coSimulation if kind == "CoSimulation" else self.md.modelExchange
         self.fmu = cls(guid=self.md.guid, unzipDirectory=self.dir,
@@ -42,6 +58,7 @@ class Instance:
             self.messages.append((status, category.decode(), message.decode()))
 
         self._log = fmi2CallbackLoggerTYPE(log)
+        _INSTALLED.append(self._log)
         self.callbacks = fmi2CallbackFunctions()
         self.callbacks.logger = self._log
         self.callbacks.allocateMemory = defaultCallbacks.allocateMemory
@@ -67,7 +84,17 @@ class Instance:
         return self.fmu.getReal(self.refs(variable_names))
 
     def set(self, values):
-        self.fmu.setReal(self.refs(list(values)), list(values.values()))
+        """Set values by name, each with its type's setter (fmi2SetInteger for Integer variables,
+        fmi2SetReal otherwise)."""
+        integers = {n: v for n, v in values.items() if self.types[n] == "Integer"}
+        reals = {n: v for n, v in values.items() if n not in integers}
+        if integers:
+            self.fmu.setInteger(self.refs(list(integers)), [int(v) for v in integers.values()])
+        if reals:
+            self.fmu.setReal(self.refs(list(reals)), list(reals.values()))
+
+    def get_int(self, variable_names):
+        return self.fmu.getInteger(self.refs(variable_names))
 
     def last_message(self):
         assert self.messages, "nothing was logged"
@@ -77,4 +104,17 @@ class Instance:
         try:
             self.fmu.freeInstance()
         finally:
+            _restore_default_logger()
             shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def load_master():
+    """scripts/fmu_cosim.py as a module (the co-simulation master and its scoring helper)."""
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "scripts" / "fmu_cosim.py"
+    spec = importlib.util.spec_from_file_location("fmu_cosim", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
