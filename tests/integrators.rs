@@ -277,3 +277,24 @@ fn the_extended_state_map_reproduces_the_integrator() {
         Some([55.0 / 24.0, -59.0 / 24.0, 37.0 / 24.0, -9.0 / 24.0])
     );
 }
+
+#[test]
+fn a_communication_step_splits_by_the_plant_fmus_rule() {
+    use faultpid::integrators::StepSplit;
+    let h = 1e-3;
+    // A multiple of h (also within the tolerance): n equal steps of H/n, no remainder.
+    let s = StepSplit::of(2e-3, h);
+    assert_eq!((s.steps, s.length, s.remainder), (2, 1e-3, 0.0));
+    assert!(s.is_aligned());
+    let s = StepSplit::of(3e-3 * (1.0 + 1e-9), h);
+    assert_eq!(s.steps, 3);
+    assert!(s.is_aligned());
+    assert_eq!(s.length * 3.0, 3e-3 * (1.0 + 1e-9));
+    // Not a multiple: ⌊H/h⌋ steps of h, then the remainder to the communication point.
+    let s = StepSplit::of(2.5e-3, h);
+    assert_eq!((s.steps, s.length), (2, h));
+    assert!((s.remainder - 0.5e-3).abs() < 1e-18 && !s.is_aligned());
+    let s = StepSplit::of(3e-4, h);
+    assert_eq!((s.steps, s.remainder), (0, 3e-4));
+    assert!(!s.is_aligned());
+}

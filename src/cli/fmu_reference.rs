@@ -30,7 +30,7 @@ use faultpid::faults::table::interpolate;
 use faultpid::faults::{FaultChannels, FaultVector};
 use faultpid::integrators::ab4::Ab4;
 use faultpid::integrators::reference::{ContinuousSystem, Tolerances, integrate_between};
-use faultpid::integrators::{Startup, StepSystem, rk4};
+use faultpid::integrators::{Startup, StepSplit, StepSystem, rk4};
 use faultpid::output::{format_f64, write_atomically_with};
 use faultpid::robot::{CylindricalRobot, Manipulator};
 use nalgebra::{SMatrix, SVector};
@@ -293,13 +293,13 @@ fn row(
 }
 
 fn internal_steps(step: f64, h: f64) -> Result<usize> {
-    let n = (step / h).round();
-    if n < 1.0 || (step - n * h).abs() > 1e-6 * h {
+    let split = StepSplit::of(step, h);
+    if !split.is_aligned() || split.steps == 0 {
         bail!(
             "the reference supports communication steps that are multiples of h only (H = {step}, h = {h})"
         );
     }
-    Ok(n as usize)
+    Ok(split.steps as usize)
 }
 
 fn initial(config: &Config) -> SMatrix<f64, 3, 2> {
@@ -331,8 +331,7 @@ fn plant_ab4(
 }
 
 /// One communication step `step` of the plant with the inputs held, RK4 at the internal step `h`
-/// by the plant FMU's rule: `n` steps of `step/n` if `step = n·h` (to 1e-6·h), else `⌊step/h⌋`
-/// steps of `h` and one of the remainder.
+/// by the plant FMU's rule ([`StepSplit`]).
 fn rk4_advance(
     sys: &PlantSystem,
     mut x: SMatrix<f64, 3, 2>,
@@ -340,21 +339,12 @@ fn rk4_advance(
     step: f64,
     h: f64,
 ) -> SMatrix<f64, 3, 2> {
-    let n = (step / h).round();
-    if n >= 1.0 && (step - n * h).abs() <= 1e-6 * h {
-        let tau = step / n;
-        for _ in 0..n as u64 {
-            x = rk4::step(sys, &x, input, tau, None);
-        }
-    } else {
-        let full = (step / h).floor();
-        for _ in 0..full as u64 {
-            x = rk4::step(sys, &x, input, h, None);
-        }
-        let rest = step - full * h;
-        if rest > 0.0 {
-            x = rk4::step(sys, &x, input, rest, None);
-        }
+    let split = StepSplit::of(step, h);
+    for _ in 0..split.steps {
+        x = rk4::step(sys, &x, input, split.length, None);
+    }
+    if !split.is_aligned() {
+        x = rk4::step(sys, &x, input, split.remainder, None);
     }
     x
 }

@@ -180,6 +180,50 @@ where
     Ok(())
 }
 
+/// How a communication step `H` splits into internal steps of nominal length `h` — the plant
+/// FMU's co-simulation rule, shared with `faultpid fmu reference` so the two cannot drift apart.
+///
+/// `H = n·h` (to within [`StepSplit::TOLERANCE`]`·h`): `n` steps of `H/n`, no remainder.
+/// Otherwise `⌊H/h⌋` steps of `h` and a `remainder` that ends exactly at the communication point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepSplit {
+    /// Number of internal steps of length `length` (saturating: callers bound it).
+    pub steps: u64,
+    /// Their length (`H/n` when aligned, else `h`).
+    pub length: f64,
+    /// The last, shorter step (0 when `H` is a multiple of `h`).
+    pub remainder: f64,
+}
+
+impl StepSplit {
+    /// Relative tolerance (in units of `h`) within which `H` counts as a multiple of `h`.
+    pub const TOLERANCE: f64 = 1e-6;
+
+    /// The split of `step` by `h` (both > 0).
+    pub fn of(step: f64, h: f64) -> StepSplit {
+        let n = (step / h).round();
+        if n >= 1.0 && (step - n * h).abs() <= Self::TOLERANCE * h {
+            StepSplit {
+                steps: n as u64,
+                length: step / n,
+                remainder: 0.0,
+            }
+        } else {
+            let full = (step / h).floor();
+            StepSplit {
+                steps: full as u64,
+                length: h,
+                remainder: step - full * h,
+            }
+        }
+    }
+
+    /// Whether `H` is a multiple of `h` (the internal steps are then equal).
+    pub fn is_aligned(&self) -> bool {
+        self.remainder == 0.0
+    }
+}
+
 /// A fixed-step scheme: AB4 with its start-up, RK4, or the sampled-data loop (RK4 on the plant under
 /// the held controller command).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -28,14 +28,11 @@
 
 use crate::Plant;
 use faultpid::faults::FaultVector;
-use faultpid::integrators::{Startup, StepSystem, ab4::adams_weights, rk4};
+use faultpid::integrators::{Startup, StepSplit, StepSystem, ab4::adams_weights, rk4};
 use nalgebra::{SMatrix, SVector};
 
 /// Slots of the solver memory: the step count since the last restart, then `f₋₁, f₋₂, f₋₃`.
 pub const MEMORY_LEN: usize = 1 + 3 * 6;
-
-/// Relative tolerance for "the communication step is a multiple of `h`".
-pub const MULTIPLE_TOLERANCE: f64 = 1e-6;
 
 /// The co-simulation integrator: the value of the Integer parameter `integrator`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -135,7 +132,8 @@ fn one_step(
     }
 }
 
-/// Advance `x` over a communication step `step` with the inputs held, per the step rule above.
+/// Advance `x` over a communication step `step` with the inputs held, per the step rule above
+/// ([`StepSplit`], shared with the core).
 pub fn advance(
     plant: &Plant,
     memory: &mut [f64],
@@ -144,31 +142,17 @@ pub fn advance(
     step: f64,
 ) -> Result<PlantState, String> {
     let h = plant.h;
-    let n = (step / h).round();
-    if n >= 1.0 && (step - n * h).abs() <= MULTIPLE_TOLERANCE * h {
-        if n > 1e9 {
-            return Err(format!(
-                "communication step {step} s is more than 1e9 internal steps of h = {h} s"
-            ));
-        }
-        let tau = step / n;
-        for _ in 0..n as u64 {
-            x = one_step(plant, memory, x, input, tau);
-        }
-    } else {
-        let full = (step / h).floor();
-        if full > 1e9 {
-            return Err(format!(
-                "communication step {step} s is more than 1e9 internal steps of h = {h} s"
-            ));
-        }
-        for _ in 0..full as u64 {
-            x = one_step(plant, memory, x, input, h);
-        }
-        let rest = step - full * h;
-        if rest > 0.0 {
-            x = rk4::step(plant, &x, input, rest, None);
-        }
+    let split = StepSplit::of(step, h);
+    if split.steps > 1_000_000_000 {
+        return Err(format!(
+            "communication step {step} s is more than 1e9 internal steps of h = {h} s"
+        ));
+    }
+    for _ in 0..split.steps {
+        x = one_step(plant, memory, x, input, split.length);
+    }
+    if !split.is_aligned() {
+        x = rk4::step(plant, &x, input, split.remainder, None);
         if plant.integrator == Integrator::Ab4 {
             memory.fill(0.0);
         }
