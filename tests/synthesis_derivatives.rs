@@ -9,7 +9,7 @@ use faultpid::integrators::{FixedStep, Method, Startup};
 use faultpid::robot::CylindricalRobot;
 use faultpid::synthesis::hessian::{dense_hessian, hessian_vector};
 use faultpid::synthesis::inner::path_dot;
-use faultpid::synthesis::model::build;
+use faultpid::synthesis::model::{build, build_on};
 use faultpid::synthesis::riccati::{backward, forward};
 use faultpid::synthesis::stage::{Contraction, Layout, Point, StageDerivatives};
 use faultpid::synthesis::{Game, Settings, Solver, StageKind};
@@ -345,4 +345,31 @@ fn reduced_hessian_matches_differences_of_the_danskin_gradient() {
     let e = rel_err(&hr, &fd);
     println!("reduced Hessian vs differences of the Danskin gradient: relative error {e:.2e}");
     assert!(e <= 1e-5, "{e:e}\n{hr}\n{fd}");
+}
+
+#[test]
+fn the_model_is_the_same_on_any_number_of_threads() {
+    // The stages are evaluated in parallel chunks; the result must not depend on how many.
+    for method in [Method::Ab4, Method::Sampled] {
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let mut c = config(Startup::Rk4, 301, 0.301);
+        c.integrator.method = method;
+        let s = solver(&c, 2.0);
+        let k = c.gains();
+        let phi = random_faults(&s.game, &mut rng, 0.2);
+        let roll = s.game.rollout(&k, &phi).unwrap();
+        let one = build_on(&s.game, &s.outer_engine, &k, &phi, &roll.states, 1);
+        for threads in [2, 3, 7] {
+            let many = build_on(&s.game, &s.outer_engine, &k, &phi, &roll.states, threads);
+            assert_eq!(one.stages.len(), many.stages.len());
+            for (a, b) in one.stages.iter().zip(&many.stages) {
+                assert_eq!(a.kind, b.kind);
+                assert_eq!(a.yy, b.yy, "{method}, {threads} threads");
+                assert_eq!(a.lyy, b.lyy, "{method}, {threads} threads");
+                assert_eq!(a.ly, b.ly, "{method}, {threads} threads");
+            }
+            assert_eq!(one.grad_phi, many.grad_phi);
+            assert_eq!(one.lambda0, many.lambda0);
+        }
+    }
 }

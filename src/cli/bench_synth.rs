@@ -14,6 +14,43 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// Medians over 7 runs of one exact Newton iteration's parts [ms]: model, Riccati, step,
+/// rollout, total — for `config` at fault penalty `mu`, φ = 0, the initial gains.
+fn newton_iteration(config: &Config, mu: f64) -> Result<Vec<f64>> {
+    let s = solver(config, mu);
+    let k = config.gains();
+    let phi = s.game.zero_faults();
+    let roll = s.game.rollout(&k, &phi)?;
+    let mut parts = vec![Vec::new(); 5];
+    for _ in 0..7 {
+        let t0 = Instant::now();
+        let model = build(&s.game, &s.inner_engine, &k, &phi, &roll.states);
+        let t1 = Instant::now();
+        let ric =
+            backward(&model, 0.0).map_err(|e| anyhow!("not certified at stage {}", e.stage))?;
+        let t2 = Instant::now();
+        let dir = forward(&model, &ric, None);
+        let t3 = Instant::now();
+        let trial = s.step_faults(&phi, &dir, 1.0);
+        std::hint::black_box(s.game.rollout(&k, &trial)?);
+        let t4 = Instant::now();
+        for (slot, (a, b)) in [(t0, t1), (t1, t2), (t2, t3), (t3, t4), (t0, t4)]
+            .into_iter()
+            .enumerate()
+        {
+            parts[slot].push((b - a).as_secs_f64() * 1e3);
+        }
+    }
+    Ok(parts.into_iter().map(median).collect())
+}
+
+fn print_row(label: &str, tf: f64, m: &[f64]) {
+    println!(
+        "{label:>6} {tf:>10.1} {:>12.2} {:>12.2} {:>12.2} {:>12.2} {:>12.2}",
+        m[0], m[1], m[2], m[3], m[4]
+    );
+}
+
 /// Run the synthesis benchmark.
 pub fn run() -> Result<()> {
     println!(
@@ -29,36 +66,9 @@ pub fn run() -> Result<()> {
         config.horizon.steps = steps;
         config.horizon.tf = steps as f64 * 1e-3;
         config.validate()?;
-        let s = solver(&config, 3e5);
-        let k = config.gains();
-        let phi = s.game.zero_faults();
-        let roll = s.game.rollout(&k, &phi)?;
-        let mut parts = vec![Vec::new(); 5];
-        for _ in 0..7 {
-            let t0 = Instant::now();
-            let model = build(&s.game, &s.inner_engine, &k, &phi, &roll.states);
-            let t1 = Instant::now();
-            let ric =
-                backward(&model, 0.0).map_err(|e| anyhow!("not certified at stage {}", e.stage))?;
-            let t2 = Instant::now();
-            let dir = forward(&model, &ric, None);
-            let t3 = Instant::now();
-            let trial = s.step_faults(&phi, &dir, 1.0);
-            std::hint::black_box(s.game.rollout(&k, &trial)?);
-            let t4 = Instant::now();
-            for (slot, (a, b)) in [(t0, t1), (t1, t2), (t2, t3), (t3, t4), (t0, t4)]
-                .into_iter()
-                .enumerate()
-            {
-                parts[slot].push((b - a).as_secs_f64() * 1e3);
-            }
-        }
-        let m: Vec<f64> = parts.into_iter().map(median).collect();
+        let m = newton_iteration(&config, 3e5)?;
         per_stage.push(m[4] / steps as f64 * 1e3);
-        println!(
-            "{steps:>6} {:>10.1} {:>12.2} {:>12.2} {:>12.2} {:>12.2} {:>12.2}",
-            config.horizon.tf, m[0], m[1], m[2], m[3], m[4]
-        );
+        print_row(&steps.to_string(), config.horizon.tf, &m);
     }
     println!(
         "µs per stage: {}",
@@ -67,6 +77,17 @@ pub fn run() -> Result<()> {
             .map(|x| format!("{x:.2}"))
             .collect::<Vec<_>>()
             .join(", ")
+    );
+
+    println!(
+        "\nthe same for the engineering case's game (sampled: RK4 stages, actuator faults; K0, μ = 3e5)"
+    );
+    let engineering = Config::engineering();
+    let m = newton_iteration(&engineering, 3e5)?;
+    print_row(
+        &engineering.horizon.steps.to_string(),
+        engineering.horizon.tf,
+        &m,
     );
 
     println!(

@@ -48,7 +48,9 @@ impl JointKind {
 ///
 /// Every quantity is generic over the scalar [`Real`] so derivatives come from dual numbers.
 /// Implementations must satisfy Property 1 (`Ṁ − 2C` skew-symmetric) for the `C` they return.
-pub trait Manipulator<const N: usize> {
+/// A robot is plain parameter data, shared by the threads that evaluate the synthesis' stages
+/// (`Send + Sync`).
+pub trait Manipulator<const N: usize>: Send + Sync {
     /// Kind of every joint, in joint order.
     fn joint_kinds(&self) -> [JointKind; N];
 

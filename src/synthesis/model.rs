@@ -131,12 +131,39 @@ pub fn e_add(kind: StageKind, layout: &Layout, w: &DVector<f64>, out: &mut DVect
 }
 
 /// Build the model of `J_μ` at gains `k` and faults `φ` along the rollout `states`.
+///
+/// Three passes, the same arithmetic as one sweep: (1) every stage's values and Jacobians, in
+/// parallel (they do not depend on the adjoint); (2) the backward adjoint sweep, which gives each
+/// stage its contraction weights `λᵢ₊₁` and `∇ℓᵢ`; (3) every stage's contracted Hessian and
+/// Lagrangian Hessian, in parallel. Stages are independent in (1) and (3), so the result does not
+/// depend on the number of threads ([`default_threads`]; [`build_on`] takes it explicitly).
 pub fn build<R: Manipulator<N> + Clone, const N: usize>(
     game: &Game<R, N>,
     engine: &StageEngine<R, N>,
     k: &Gains<f64, N>,
     phi: &[FaultVector<f64, N>],
     states: &[LoopState<f64, N>],
+) -> Model {
+    build_on(game, engine, k, phi, states, default_threads())
+}
+
+/// The threads [`build`] uses: `FAULTPID_THREADS` if set to a positive integer, else one per core.
+pub fn default_threads() -> usize {
+    std::env::var("FAULTPID_THREADS")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// [`build`] on `threads` threads (the result is the same, bit for bit, for any number).
+pub fn build_on<R: Manipulator<N> + Clone, const N: usize>(
+    game: &Game<R, N>,
+    engine: &StageEngine<R, N>,
+    k: &Gains<f64, N>,
+    phi: &[FaultVector<f64, N>],
+    states: &[LoopState<f64, N>],
+    threads: usize,
 ) -> Model {
     let layout = engine.layout().clone();
     let (n, ny, nzeta) = (layout.n(), layout.ny(), layout.nzeta());
@@ -145,6 +172,11 @@ pub fn build<R: Manipulator<N> + Clone, const N: usize>(
     let w = &game.weights;
     let mu = w.mu;
     let phi_start = layout.phi_start();
+    let point = |i: usize| Point {
+        x: states[i],
+        k: *k,
+        phi: phi[i],
+    };
 
     // Terminal cost q̂ᵀ Qf q̂.
     let mut terminal_hess = DMatrix::zeros(n, n);
@@ -156,50 +188,46 @@ pub fn build<R: Manipulator<N> + Clone, const N: usize>(
             terminal_grad[a] += 2.0 * w.qf[(a, b)] * q_hat_n[b];
         }
     }
+
+    // (1) Values and Jacobians of every stage.
+    let derivatives: Vec<StageDerivatives> = parallel_map(threads, (0..steps).collect(), |i, _| {
+        let mut d = StageDerivatives::new(&layout);
+        engine.first_order(game.kind(i), &point(i), &mut d);
+        d
+    });
+
+    // (2) The adjoint sweep: contraction weights, ∇ℓ, Y_y and ∂J/∂φ per stage.
     let mut lambda = DVector::zeros(nzeta);
     lambda.rows_mut(0, n).copy_from(&terminal_grad);
-
-    let mut d = StageDerivatives::new(&layout);
-    let mut stages = Vec::with_capacity(steps);
+    // Per stage, in reverse order: (contraction weights, Y_y, ∇ℓ).
+    let mut adjoint_parts: Vec<(Contraction, DMatrix<f64>, DVector<f64>)> =
+        Vec::with_capacity(steps);
     let mut grad_phi = vec![DVector::zeros(layout.m()); steps];
     let mut et = DVector::zeros(2 * n);
     let mut t = DVector::zeros(ny);
     let mut next = DVector::zeros(nzeta);
     for i in (0..steps).rev() {
         let kind = game.kind(i);
-        let p = Point {
-            x: states[i],
-            k: *k,
-            phi: phi[i],
+        let p = point(i);
+        let d = &derivatives[i];
+        let omega = DVector::from_fn(N, |a, _| {
+            (0..N).map(|b| 2.0 * tau * w.r[(a, b)] * d.v[b]).sum()
+        });
+        let hsum = |r: usize| {
+            if kind.fills() {
+                lambda[n + r] + lambda[2 * n + r] + lambda[3 * n + r]
+            } else {
+                lambda[n + r]
+            }
         };
-        let lam = &lambda;
-        engine.evaluate(
-            kind,
-            &p,
-            |v| {
-                let omega = DVector::from_fn(N, |a, _| {
-                    (0..N).map(|b| 2.0 * tau * w.r[(a, b)] * v[b]).sum()
-                });
-                let hsum = |r: usize| {
-                    if kind.fills() {
-                        lam[n + r] + lam[2 * n + r] + lam[3 * n + r]
-                    } else {
-                        lam[n + r]
-                    }
-                };
-                Contraction {
-                    c_g: DVector::from_fn(n, |r, _| lam[r]),
-                    c_f: DVector::from_fn(n, |r, _| hsum(r)),
-                    omega,
-                }
-            },
-            &mut d,
-        );
-        // ℓ = τ(q̂ᵀQq̂ + vᵀRv − μφᵀφ): gradient and Hessian over y.
+        let contraction = Contraction {
+            c_g: DVector::from_fn(n, |r, _| lambda[r]),
+            c_f: DVector::from_fn(n, |r, _| hsum(r)),
+            omega,
+        };
+        // ℓ = τ(q̂ᵀQq̂ + vᵀRv − μφᵀφ): gradient over y.
         let mut ly = DVector::zeros(ny);
-        let mut lyy = d.hess.clone();
         let rv = DVector::from_fn(N, |a, _| (0..N).map(|b| w.r[(a, b)] * d.v[b]).sum::<f64>());
-        // J_vᵀ R v and J_vᵀ R J_v.
         for a in 0..ny {
             let mut s = 0.0;
             for r in 0..N {
@@ -207,22 +235,16 @@ pub fn build<R: Manipulator<N> + Clone, const N: usize>(
             }
             ly[a] += 2.0 * tau * s;
         }
-        let rjv = DMatrix::from_fn(N, ny, |a, c| {
-            (0..N).map(|b| w.r[(a, b)] * d.jv[(b, c)]).sum()
-        });
-        lyy.gemm_tr(2.0 * tau, &d.jv, &rjv, 1.0);
         for a in 0..N {
             for b in 0..N {
                 let qab = w.q[(a, b)];
                 if qab != 0.0 {
                     ly[a] += 2.0 * tau * qab * p.x[(b, 0)];
-                    lyy[(a, b)] += 2.0 * tau * qab;
                 }
             }
         }
         for (slot, &j) in layout.faults.iter().enumerate() {
             ly[phi_start + slot] -= 2.0 * tau * mu * p.phi.as_slice()[j];
-            lyy[(phi_start + slot, phi_start + slot)] -= 2.0 * tau * mu;
         }
         let mut yy = DMatrix::zeros(2 * n, ny);
         yy.rows_mut(0, n).copy_from(&d.jg);
@@ -238,9 +260,33 @@ pub fn build<R: Manipulator<N> + Clone, const N: usize>(
         }
         grad_phi[i].copy_from(&t.rows(phi_start, layout.m()));
         std::mem::swap(&mut lambda, &mut next);
-        stages.push(StageModel { kind, yy, lyy, ly });
+        adjoint_parts.push((contraction, yy, ly));
     }
-    stages.reverse();
+    adjoint_parts.reverse();
+
+    // (3) Contracted Hessians and the Lagrangian Hessians.
+    let work: Vec<_> = derivatives.into_iter().zip(adjoint_parts).collect();
+    let stages: Vec<StageModel> = parallel_map(threads, work, |i, (mut d, (c, yy, ly))| {
+        let kind = game.kind(i);
+        engine.second_order(kind, &point(i), &c, &mut d);
+        let mut lyy = d.hess.clone();
+        let rjv = DMatrix::from_fn(N, ny, |a, col| {
+            (0..N).map(|b| w.r[(a, b)] * d.jv[(b, col)]).sum()
+        });
+        lyy.gemm_tr(2.0 * tau, &d.jv, &rjv, 1.0);
+        for a in 0..N {
+            for b in 0..N {
+                let qab = w.q[(a, b)];
+                if qab != 0.0 {
+                    lyy[(a, b)] += 2.0 * tau * qab;
+                }
+            }
+        }
+        for slot in 0..layout.faults.len() {
+            lyy[(phi_start + slot, phi_start + slot)] -= 2.0 * tau * mu;
+        }
+        StageModel { kind, yy, lyy, ly }
+    });
     Model {
         layout,
         stages,
@@ -249,4 +295,55 @@ pub fn build<R: Manipulator<N> + Clone, const N: usize>(
         lambda0: lambda,
         grad_phi,
     }
+}
+
+/// `items.into_iter().enumerate().map(f)` on up to `threads` threads, in contiguous chunks on
+/// scoped threads: nothing outlives the call and nothing spins afterwards (the Riccati sweep that
+/// follows runs on the same cores; a thread pool's idle spinning measurably slowed it). The result
+/// is in the order of the items, whatever the number of threads.
+fn parallel_map<T: Send, U: Send>(
+    threads: usize,
+    mut items: Vec<T>,
+    f: impl Fn(usize, T) -> U + Sync,
+) -> Vec<U> {
+    let threads = threads.max(1);
+    let len = items.len();
+    let chunk = len.div_ceil(threads).max(64);
+    if len <= chunk {
+        return items
+            .into_iter()
+            .enumerate()
+            .map(|(i, t)| f(i, t))
+            .collect();
+    }
+    let mut chunks = Vec::new();
+    while items.len() > chunk {
+        let start = (items.len() - 1) / chunk * chunk;
+        chunks.push((start, items.split_off(start)));
+    }
+    let f = &f;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = chunks
+            .into_iter()
+            .rev()
+            .map(|(start, part)| {
+                scope.spawn(move || {
+                    part.into_iter()
+                        .enumerate()
+                        .map(|(j, t)| f(start + j, t))
+                        .collect::<Vec<U>>()
+                })
+            })
+            .collect();
+        let mut out: Vec<U> = items
+            .into_iter()
+            .enumerate()
+            .map(|(i, t)| f(i, t))
+            .collect();
+        out.reserve(len - out.len());
+        for h in handles {
+            out.extend(h.join().expect("a stage evaluation panicked"));
+        }
+        out
+    })
 }

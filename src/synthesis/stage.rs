@@ -338,7 +338,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
     }
 
     /// Fill `out` at point `p` of a stage of `kind`; `weights(v)` gives the contraction once the
-    /// effort `v` is known (ω depends on it).
+    /// effort `v` is known (ω depends on it). [`first_order`](Self::first_order) then
+    /// [`second_order`](Self::second_order).
     pub fn evaluate(
         &self,
         kind: StageKind,
@@ -346,12 +347,19 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
         weights: impl FnOnce(&DVector<f64>) -> Contraction,
         out: &mut StageDerivatives,
     ) {
+        self.first_order(kind, p, out);
+        let w = weights(&out.v);
+        self.second_order(kind, p, &w, out);
+    }
+
+    /// Fill the values `f`, `v` and the Jacobians `jf`, `jv`, `jg` of `out` (one `Dual64` pass
+    /// per input). Independent of the adjoint, so the stages can be evaluated in any order.
+    pub fn first_order(&self, kind: StageKind, p: &Point<N>, out: &mut StageDerivatives) {
         let cl = &self.closed_loop;
         let tau = self.tau;
         let (f, v) = cl.rhs_and_effort(&p.x, &p.k, &p.phi);
         out.f.copy_from_slice(f.as_slice());
         out.v.copy_from_slice(v.as_slice());
-        let w = weights(&out.v);
         let inputs = self.layout.inputs();
         for (col, &input) in inputs.iter().enumerate() {
             let (x, k, phi) = lift_point::<Dual64, N>(p, &dual_seed(p, input));
@@ -376,6 +384,20 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                 (StageKind::Rk4 { .. }, None) => unreachable!("RK4 stages return G"),
             }
         }
+    }
+
+    /// Fill the contracted Hessian `hess` of `out`: `∇²(c_Gᵀ G + c_fᵀ f + ωᵀ v)` with the weights
+    /// `w` (one `HyperDual64` pass per structurally non-zero pair).
+    pub fn second_order(
+        &self,
+        kind: StageKind,
+        p: &Point<N>,
+        w: &Contraction,
+        out: &mut StageDerivatives,
+    ) {
+        let cl = &self.closed_loop;
+        let tau = self.tau;
+        let inputs = self.layout.inputs();
         out.hess.fill(0.0);
         let c_f: Vec<f64> = match kind {
             StageKind::Adams { g, .. } => {
