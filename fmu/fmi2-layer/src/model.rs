@@ -133,6 +133,60 @@ pub struct Variable {
 }
 
 impl Variable {
+    /// A Real variable with a unit (the common case of a model's table).
+    pub fn real(
+        name: impl Into<String>,
+        description: impl Into<String>,
+        causality: Causality,
+        variability: Variability,
+        initial: Option<Initial>,
+        unit: &str,
+        start: Option<f64>,
+    ) -> Variable {
+        Variable {
+            name: name.into(),
+            description: description.into(),
+            causality,
+            variability,
+            initial,
+            value_type: VariableType::Real,
+            unit: Some(unit.to_string()),
+            start,
+            derivative_of: None,
+        }
+    }
+
+    /// A fixed Real parameter with an exact start value.
+    pub fn real_parameter(
+        name: impl Into<String>,
+        description: impl Into<String>,
+        unit: &str,
+        start: f64,
+    ) -> Variable {
+        Variable::real(
+            name,
+            description,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            unit,
+            Some(start),
+        )
+    }
+
+    /// The independent variable `time` [s].
+    pub fn time() -> Variable {
+        Variable::real(
+            "time",
+            "Simulation time",
+            Causality::Independent,
+            Variability::Continuous,
+            None,
+            "s",
+            None,
+        )
+    }
+
     /// Whether importers may give it a start value (parameters, inputs, exact states).
     pub fn has_start(&self) -> bool {
         self.start.is_some()

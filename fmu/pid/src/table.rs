@@ -6,7 +6,7 @@
 use faultpid::config::Config;
 use faultpid::robot::{CylindricalRobot, Manipulator};
 use fmi2_layer::model::{Causality as C, Initial as I, Variability as V};
-use fmi2_layer::{DefaultExperiment, ModelInfo, Variable, VariableType, units};
+use fmi2_layer::{DefaultExperiment, ModelInfo, Variable, units};
 
 /// `KP[1]`.
 pub const KP: usize = 1;
@@ -35,28 +35,6 @@ pub const DER_UPS: usize = 28;
 /// Number of variables.
 pub const N_VARIABLES: usize = 31;
 
-fn var(
-    name: String,
-    description: String,
-    c: C,
-    v: V,
-    i: Option<I>,
-    unit: &str,
-    start: Option<f64>,
-) -> Variable {
-    Variable {
-        name,
-        description,
-        causality: c,
-        variability: v,
-        initial: i,
-        value_type: VariableType::Real,
-        unit: Some(unit.to_string()),
-        start,
-        derivative_of: None,
-    }
-}
-
 /// The variable table with the compiled defaults.
 pub fn info() -> ModelInfo {
     let config = Config::default();
@@ -68,28 +46,10 @@ pub fn info() -> ModelInfo {
     let vel: Vec<&str> = kinds.iter().map(|k| k.velocity_unit()).collect();
     let eff: Vec<&str> = kinds.iter().map(|k| k.effort_unit()).collect();
     let parameter = |name: String, description: String, unit: &str, start: f64| {
-        var(
-            name,
-            description,
-            C::Parameter,
-            V::Fixed,
-            Some(I::Exact),
-            unit,
-            Some(start),
-        )
+        Variable::real_parameter(name, description, unit, start)
     };
 
-    let mut vars = vec![Variable {
-        name: "time".into(),
-        description: "Simulation time".into(),
-        causality: C::Independent,
-        variability: V::Continuous,
-        initial: None,
-        value_type: VariableType::Real,
-        unit: Some("s".into()),
-        start: None,
-        derivative_of: None,
-    }];
+    let mut vars = vec![Variable::time()];
     for (k, (name, values, what)) in [
         ("KP", c.kp, "Proportional gain"),
         ("KD", c.kd, "Derivative gain"),
@@ -134,7 +94,7 @@ pub fn info() -> ModelInfo {
         p.g,
     ));
     for j in 0..3 {
-        vars.push(var(
+        vars.push(Variable::real(
             format!("q_meas[{}]", j + 1),
             format!("Measured position of joint {}", j + 1),
             C::Input,
@@ -145,7 +105,7 @@ pub fn info() -> ModelInfo {
         ));
     }
     for j in 0..3 {
-        vars.push(var(
+        vars.push(Variable::real(
             format!("qdot_meas[{}]", j + 1),
             format!("Measured velocity of joint {}", j + 1),
             C::Input,
@@ -156,10 +116,10 @@ pub fn info() -> ModelInfo {
         ));
     }
     for j in 0..3 {
-        vars.push(var(format!("u[{}]", j + 1), format!("Control force of joint {}: -KP*(q_meas - q_ref) - KD*qdot_meas - KI*ups + g(q_meas)", j + 1), C::Output, V::Continuous, Some(I::Calculated), eff[j], None));
+        vars.push(Variable::real(format!("u[{}]", j + 1), format!("Control force of joint {}: -KP*(q_meas - q_ref) - KD*qdot_meas - KI*ups + g(q_meas)", j + 1), C::Output, V::Continuous, Some(I::Calculated), eff[j], None));
     }
     for j in 0..3 {
-        vars.push(var(
+        vars.push(Variable::real(
             format!("ups[{}]", j + 1),
             format!(
                 "Integral of the measured position error of joint {} (state)",
@@ -173,7 +133,7 @@ pub fn info() -> ModelInfo {
         ));
     }
     for j in 0..3 {
-        let mut v = var(
+        let mut v = Variable::real(
             format!("der(ups[{}])", j + 1),
             format!("q_meas[{0}] - q_ref[{0}]", j + 1),
             C::Local,

@@ -63,40 +63,6 @@ pub const DER_QDOT: usize = 70;
 /// Number of variables.
 pub const N_VARIABLES: usize = 73;
 
-fn var(
-    name: String,
-    description: String,
-    c: C,
-    v: V,
-    i: Option<I>,
-    unit: &str,
-    start: Option<f64>,
-) -> Variable {
-    Variable {
-        name,
-        description,
-        causality: c,
-        variability: v,
-        initial: i,
-        value_type: VariableType::Real,
-        unit: Some(unit.to_string()),
-        start,
-        derivative_of: None,
-    }
-}
-
-fn parameter(name: &str, description: &str, unit: &str, start: f64) -> Variable {
-    var(
-        name.into(),
-        description.into(),
-        C::Parameter,
-        V::Fixed,
-        Some(I::Exact),
-        unit,
-        Some(start),
-    )
-}
-
 /// The variable table with the compiled defaults.
 pub fn info() -> ModelInfo {
     let config = Config::default();
@@ -111,34 +77,39 @@ pub fn info() -> ModelInfo {
         JointKind::Prismatic => "prismatic joint",
     };
 
-    let mut vars = vec![Variable {
-        name: "time".into(),
-        description: "Simulation time".into(),
-        causality: C::Independent,
-        variability: V::Continuous,
-        initial: None,
-        value_type: VariableType::Real,
-        unit: Some("s".into()),
-        start: None,
-        derivative_of: None,
-    }];
-    vars.push(parameter("L2", "Length of link 2", "m", p.l2));
-    vars.push(parameter("L3", "Length of link 3", "m", p.l3));
-    vars.push(parameter(
+    let mut vars = vec![Variable::time()];
+    vars.push(Variable::real_parameter(
+        "L2",
+        "Length of link 2",
+        "m",
+        p.l2,
+    ));
+    vars.push(Variable::real_parameter(
+        "L3",
+        "Length of link 3",
+        "m",
+        p.l3,
+    ));
+    vars.push(Variable::real_parameter(
         "LA",
         "Length of the vertical column carrying link 2",
         "m",
         p.la,
     ));
-    vars.push(parameter("m2", "Mass of link 2", "kg", p.m2));
-    vars.push(parameter("m3", "Mass of link 3", "kg", p.m3));
-    vars.push(parameter(
+    vars.push(Variable::real_parameter("m2", "Mass of link 2", "kg", p.m2));
+    vars.push(Variable::real_parameter("m3", "Mass of link 3", "kg", p.m3));
+    vars.push(Variable::real_parameter(
         "I1",
         "Moment of inertia of link 1 about the vertical axis",
         "kg.m2",
         p.i1,
     ));
-    vars.push(parameter("g", "Gravitational acceleration", "m/s2", p.g));
+    vars.push(Variable::real_parameter(
+        "g",
+        "Gravitational acceleration",
+        "m/s2",
+        p.g,
+    ));
     for (name, rows, what, units_of) in [
         (
             "Fp",
@@ -161,9 +132,9 @@ pub fn info() -> ModelInfo {
     ] {
         for i in 0..3 {
             for j in 0..3 {
-                vars.push(parameter(
-                    &format!("{name}[{},{}]", i + 1, j + 1),
-                    &format!("Entry ({},{}) of the {what}", i + 1, j + 1),
+                vars.push(Variable::real_parameter(
+                    format!("{name}[{},{}]", i + 1, j + 1),
+                    format!("Entry ({},{}) of the {what}", i + 1, j + 1),
                     units::ratio(units_of[i], units_of[j]),
                     rows[i][j],
                 ));
@@ -171,22 +142,22 @@ pub fn info() -> ModelInfo {
         }
     }
     for j in 0..3 {
-        vars.push(parameter(
-            &format!("q0[{}]", j + 1),
-            &format!("Initial position of joint {} ({})", j + 1, joint(kinds[j])),
+        vars.push(Variable::real_parameter(
+            format!("q0[{}]", j + 1),
+            format!("Initial position of joint {} ({})", j + 1, joint(kinds[j])),
             pos[j],
             config.initial.q0[j],
         ));
     }
     for j in 0..3 {
-        vars.push(parameter(
-            &format!("qdot0[{}]", j + 1),
-            &format!("Initial velocity of joint {}", j + 1),
+        vars.push(Variable::real_parameter(
+            format!("qdot0[{}]", j + 1),
+            format!("Initial velocity of joint {}", j + 1),
             vel[j],
             config.initial.qdot0[j],
         ));
     }
-    vars.push(parameter(
+    vars.push(Variable::real_parameter(
         "h",
         "Internal co-simulation step of the integrator selected by the parameter integrator; any communication step works",
         "s",
@@ -207,7 +178,7 @@ pub fn info() -> ModelInfo {
         derivative_of: None,
     });
     let input = |name: String, description: String, unit: &str| {
-        var(
+        Variable::real(
             name,
             description,
             C::Input,
@@ -241,7 +212,7 @@ pub fn info() -> ModelInfo {
         }
     }
     let output = |name: String, description: String, unit: &str| {
-        var(
+        Variable::real(
             name,
             description,
             C::Output,
@@ -283,7 +254,7 @@ pub fn info() -> ModelInfo {
         ));
     }
     let derivative = |name: String, description: String, unit: &str, of: usize| {
-        let mut v = var(
+        let mut v = Variable::real(
             name,
             description,
             C::Local,
