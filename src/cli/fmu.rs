@@ -161,26 +161,35 @@ pub(super) fn zip_entries(entries: &[(String, Vec<u8>)]) -> Result<Vec<u8>> {
     Ok(zip.finish()?.into_inner())
 }
 
-fn package(describe: &Path, cdylib: &Path, id: &str, out_dir: &Path) -> Result<(PathBuf, String)> {
-    let staging = tempfile::tempdir()?;
-    let output = Command::new(describe)
-        .arg("--out")
-        .arg(staging.path())
+/// Run an FMU's describe binary: it renders modelDescription.xml, documentation/index.html and
+/// resources/defaults.txt into `out` (from the compiled defaults, then each `--defaults` file in
+/// order) and prints the GUID, which is returned.
+pub(super) fn run_describe(describe: &Path, out: &Path, defaults: &[&Path]) -> Result<String> {
+    let mut cmd = Command::new(describe);
+    cmd.arg("--out").arg(out);
+    for d in defaults {
+        cmd.arg("--defaults").arg(d);
+    }
+    let output = cmd
         .output()
         .with_context(|| format!("cannot run {}", describe.display()))?;
     if !output.status.success() {
         bail!(
             "{} failed: {}",
             describe.display(),
-            String::from_utf8_lossy(&output.stderr)
+            String::from_utf8_lossy(&output.stderr).trim()
         );
     }
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let guid = stdout
+    String::from_utf8_lossy(&output.stdout)
         .split_whitespace()
         .nth(1)
-        .ok_or_else(|| anyhow!("{} printed no GUID", describe.display()))?
-        .to_string();
+        .map(str::to_string)
+        .ok_or_else(|| anyhow!("{} printed no GUID", describe.display()))
+}
+
+fn package(describe: &Path, cdylib: &Path, id: &str, out_dir: &Path) -> Result<(PathBuf, String)> {
+    let staging = tempfile::tempdir()?;
+    let guid = run_describe(describe, staging.path(), &[])?;
     let binary = format!("binaries/linux64/{id}.so");
     std::fs::create_dir_all(staging.path().join("binaries/linux64"))?;
     std::fs::copy(cdylib, staging.path().join(&binary))

@@ -232,7 +232,7 @@ pub fn run(args: ReferenceArgs) -> Result<()> {
     };
     let rows = match args.scheme {
         Scheme::PlantAb4 => plant_ab4(&config, &table, args.step, h, steps as usize)?,
-        Scheme::PlantRk4 => plant_rk4(&config, &table, args.step, h, steps as usize)?,
+        Scheme::PlantRk4 => plant_rk4(&config, &table, args.step, h, steps as usize),
         Scheme::PlantExact => plant_exact(&config, &table, args.step, steps as usize)?,
         Scheme::Cosim => cosim(
             &config,
@@ -306,6 +306,29 @@ fn initial(config: &Config) -> SMatrix<f64, 3, 2> {
     SMatrix::<f64, 3, 2>::from_columns(&[vector(&config.initial.q0), vector(&config.initial.qdot0)])
 }
 
+/// The plant alone driven by the input table, inputs sampled at each communication point and
+/// held; `advance(x, input)` is one communication step of the chosen integrator.
+fn plant_driven(
+    config: &Config,
+    table: &InputTable,
+    step: f64,
+    steps: usize,
+    mut advance: impl FnMut(&PlantSystem, SMatrix<f64, 3, 2>, &Input) -> SMatrix<f64, 3, 2>,
+) -> Vec<Vec<f64>> {
+    let sys = plant(config);
+    let mut x = initial(config);
+    let phi0 = table.faults(0.0);
+    let mut rows = vec![row(0.0, &x, &sys.channels, &phi0)];
+    for k in 0..steps {
+        let t = k as f64 * step;
+        let input = (table.vec3("u", t), table.faults(t));
+        x = advance(&sys, x, &input);
+        rows.push(row((k + 1) as f64 * step, &x, &sys.channels, &input.1));
+    }
+    rows
+}
+
+/// The plant FMU's AB4 (RK4 start-up) at `H = n·h`.
 fn plant_ab4(
     config: &Config,
     table: &InputTable,
@@ -313,21 +336,20 @@ fn plant_ab4(
     h: f64,
     steps: usize,
 ) -> Result<Vec<Vec<f64>>> {
-    let sys = plant(config);
     let n = internal_steps(step, h)?;
     let mut ab4 = Ab4::new(step / n as f64);
-    let mut x = initial(config);
-    let phi0 = table.faults(0.0);
-    let mut rows = vec![row(0.0, &x, &sys.channels, &phi0)];
-    for k in 0..steps {
-        let t = k as f64 * step;
-        let input = (table.vec3("u", t), table.faults(t));
-        for _ in 0..n {
-            x = ab4.advance(&sys, &x, &input, Startup::Rk4);
-        }
-        rows.push(row((k + 1) as f64 * step, &x, &sys.channels, &input.1));
-    }
-    Ok(rows)
+    Ok(plant_driven(
+        config,
+        table,
+        step,
+        steps,
+        |sys, mut x, input| {
+            for _ in 0..n {
+                x = ab4.advance(sys, &x, input, Startup::Rk4);
+            }
+            x
+        },
+    ))
 }
 
 /// One communication step `step` of the plant with the inputs held, RK4 at the internal step `h`
@@ -349,24 +371,17 @@ fn rk4_advance(
     x
 }
 
+/// The plant FMU's RK4 (`integrator = 2`) at any `H`.
 fn plant_rk4(
     config: &Config,
     table: &InputTable,
     step: f64,
     h: f64,
     steps: usize,
-) -> Result<Vec<Vec<f64>>> {
-    let sys = plant(config);
-    let mut x = initial(config);
-    let phi0 = table.faults(0.0);
-    let mut rows = vec![row(0.0, &x, &sys.channels, &phi0)];
-    for k in 0..steps {
-        let t = k as f64 * step;
-        let input = (table.vec3("u", t), table.faults(t));
-        x = rk4_advance(&sys, x, &input, step, h);
-        rows.push(row((k + 1) as f64 * step, &x, &sys.channels, &input.1));
-    }
-    Ok(rows)
+) -> Vec<Vec<f64>> {
+    plant_driven(config, table, step, steps, |sys, x, input| {
+        rk4_advance(sys, x, input, step, h)
+    })
 }
 
 fn plant_exact(

@@ -18,6 +18,7 @@ use faultpid::config::{Config, DOF, vector};
 use faultpid::faults::{FaultTable, FaultVector};
 use faultpid::metrics::{Performance, performance_of_series};
 use faultpid::objective::{CostAccumulator, CostBreakdown};
+use faultpid::output::figures::motion_figures;
 use faultpid::output::plots::{self, Figure, Panel, Series};
 use faultpid::robot::Manipulator;
 use nalgebra::SVector;
@@ -340,23 +341,7 @@ fn figures(config: &Config, runs: &[(&str, &Run)], label: &str) -> Vec<Figure> {
             )
         })
         .collect();
-    vec![
-        Figure {
-            name: "positions".into(),
-            title: format!("Joint positions — {label}"),
-            panels: positions,
-        },
-        Figure {
-            name: "errors".into(),
-            title: format!("Positioning errors — {label}"),
-            panels: errors,
-        },
-        Figure {
-            name: "torques".into(),
-            title: format!("Applied torque and forces — {label}"),
-            panels: torques,
-        },
-    ]
+    motion_figures(label, positions, errors, torques)
 }
 
 /// Run `faultpid fmu score`.

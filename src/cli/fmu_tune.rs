@@ -24,7 +24,7 @@
 //! the parameter set bound at system level, both FMUs and φ* under `resources/`), `phi_star.csv`
 //! (the worst-case faults, an fmpy input file for the plant) and `tuning.json`.
 
-use super::fmu::{FMUS, cargo_build, default_workspace, zip_entries};
+use super::fmu::{FMUS, cargo_build, default_workspace, run_describe, zip_entries};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use faultpid::config::{Config, DOF};
@@ -33,7 +33,6 @@ use faultpid::output::write_atomically;
 use serde_json::{Value, json};
 use std::io::{Cursor, Read};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// Arguments of `faultpid fmu tune`.
 #[derive(Debug, Args)]
@@ -222,29 +221,6 @@ fn describe_binary() -> Result<PathBuf> {
         .describe
         .clone()
         .ok_or_else(|| anyhow!("cargo reported no {name} binary"))
-}
-
-fn run_describe(describe: &Path, out: &Path, defaults: &[&Path]) -> Result<String> {
-    let mut cmd = Command::new(describe);
-    cmd.arg("--out").arg(out);
-    for d in defaults {
-        cmd.arg("--defaults").arg(d);
-    }
-    let output = cmd
-        .output()
-        .with_context(|| format!("cannot run {}", describe.display()))?;
-    if !output.status.success() {
-        bail!(
-            "{} failed: {}",
-            describe.display(),
-            String::from_utf8_lossy(&output.stderr).trim()
-        );
-    }
-    String::from_utf8_lossy(&output.stdout)
-        .split_whitespace()
-        .nth(1)
-        .map(str::to_string)
-        .ok_or_else(|| anyhow!("{} printed no GUID", describe.display()))
 }
 
 /// The entries of an FMU (zip) archive, in archive order.

@@ -81,6 +81,23 @@ pub fn simulation_figures<R: Manipulator<N>, const N: usize>(
         })
         .collect();
 
+    let mut figures = motion_figures(label, positions, errors, torques);
+    figures.push(Figure {
+        name: "faults".into(),
+        title: format!("Fault signals — {label}"),
+        panels: faults,
+    });
+    figures
+}
+
+/// The three figures of a run's motion (file names `positions`, `errors`, `torques`), titled with
+/// `label`: the set `simulate` draws (with the faults) and `fmu score --plots` draws.
+pub fn motion_figures(
+    label: &str,
+    positions: Vec<Panel>,
+    errors: Vec<Panel>,
+    torques: Vec<Panel>,
+) -> Vec<Figure> {
     vec![
         Figure {
             name: "positions".into(),
@@ -96,11 +113,6 @@ pub fn simulation_figures<R: Manipulator<N>, const N: usize>(
             name: "torques".into(),
             title: format!("Applied torque and forces — {label}"),
             panels: torques,
-        },
-        Figure {
-            name: "faults".into(),
-            title: format!("Fault signals — {label}"),
-            panels: faults,
         },
     ]
 }
