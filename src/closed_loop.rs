@@ -133,7 +133,8 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         let q_measured = held.error_measured + q_ref;
         let gravity_mismatch = self.robot.gravity(&q_measured) - self.robot.gravity(&q);
         let force = held.effort + gravity_mismatch + self.channels.actuator_fault(phi)
-            - self.robot.coriolis_force(&q, &qdot);
+            - self.robot.coriolis_force(&q, &qdot)
+            - self.robot.damping_force(&qdot);
         let qddot = self.robot.solve_inertia(&q, &force);
         LoopState::<D, N>::from_columns(&[qdot, qddot, held.error_measured])
     }

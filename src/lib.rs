@@ -10,7 +10,7 @@
 //! | module | concept |
 //! |---|---|
 //! | [`scalar`] | the scalar type all model code is generic over (f64 or dual numbers) |
-//! | [`robot`] | the `Manipulator` trait and the cylindrical 3-DOF robot |
+//! | [`robot`] | the `Manipulator` trait, the cylindrical 3-DOF robot, serial chains from URDF |
 //! | [`faults`] | fault channels Fp, Fv, Fa, fault scenarios φ(t), CSV fault tables |
 //! | [`controller`] | the fault-aware PID with gravity compensation |
 //! | [`closed_loop`] | robot + sensors + PID as one ODE `x' = f(x, k, φ)` |
@@ -18,6 +18,7 @@
 //! | [`objective`] | `J_μ(k, φ)` with weights Q, R, Qf |
 //! | [`simulation`] | running a case into a trajectory |
 //! | [`metrics`] | settling time, peak torque, final error, stability guard |
+//! | [`limits`] | joint limits and the limits a trajectory violates |
 //! | [`config`] | the TOML configuration, its defaults (the paper's case) and validation |
 //! | [`output`] | CSV, JSON and plots, written atomically |
 //! | [`report`] | the summary of a simulation |
@@ -27,6 +28,7 @@ pub mod config;
 pub mod controller;
 pub mod faults;
 pub mod integrators;
+pub mod limits;
 pub mod metrics;
 pub mod objective;
 pub mod output;

@@ -1,5 +1,6 @@
 //! The summary of one simulation, as written to `summary.json`.
 
+use crate::limits::{JointLimits, LimitViolation, violations};
 use crate::metrics::{Performance, StabilityGuard, performance, stability_guard};
 use crate::objective::CostBreakdown;
 use crate::robot::Manipulator;
@@ -21,6 +22,8 @@ pub struct SimulationSummary {
     pub stability_guard: StabilityGuard,
     /// Gains used.
     pub gains: GainsInfo,
+    /// Every joint limit (URDF `<limit>`) the trajectory violates; empty when none.
+    pub limit_violations: Vec<LimitViolation>,
 }
 
 /// How a run was integrated.
@@ -56,6 +59,7 @@ impl SimulationSummary {
         case: &Case<R, N>,
         trajectory: &Trajectory<N>,
         stability_limit: f64,
+        limits: &[JointLimits],
     ) -> Self {
         SimulationSummary {
             cost: case.cost(trajectory),
@@ -73,6 +77,7 @@ impl SimulationSummary {
                 kd: case.gains.kd.iter().copied().collect(),
                 ki: case.gains.ki.iter().copied().collect(),
             },
+            limit_violations: violations(case, trajectory, limits),
         }
     }
 }

@@ -135,11 +135,11 @@ fn bad_configs_are_rejected_naming_the_field() {
         ("[robot]\nfoo = 1", "`robot.foo`: unknown field"),
         (
             "[controller]\nkp = [1, 2]",
-            "`controller.kp`: invalid length 2",
+            "`controller.kp`: has 2 entries, but the robot has 3 joints",
         ),
         (
             "[channels]\nFp = [[1,0,0],[0,1,0]]",
-            "`channels.Fp`: invalid length 2",
+            "`channels.Fp`: has 2 rows, but the robot has 3 joints",
         ),
         (
             "[robot.cylindrical]\nm2 = -1",

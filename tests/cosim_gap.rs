@@ -24,8 +24,8 @@ use faultpid::robot::Manipulator;
 /// J of the loop-level co-simulation model; `held_startup`: RK4 start-up with u and the readings
 /// held; `exact_ups`: υ += τ·r after the start-up.
 fn cosim_model_j(config: &Config, held_startup: bool, exact_ups: bool) -> f64 {
-    let case = config.case();
-    let cl = case.closed_loop;
+    let case = config.case::<3>();
+    let cl = case.closed_loop.clone();
     let (g, tau, n) = (case.gains, case.grid.tau(), case.grid.steps);
     let phi = faultpid::faults::FaultVector::<f64, 3>::zeros();
     let mut x = case.initial_state();
@@ -80,9 +80,9 @@ fn the_gap_is_the_start_up_and_the_integral_rule() {
         // co-simulation reproduces (tests/python/test_worst_case_cosim.py).
         config.integrator.method = Method::Ab4;
         let mono = config
-            .case()
+            .case::<3>()
             .simulate(&mut FaultProcess::none(), |_| {})
-            .map(|t| config.case().cost(&t).total)
+            .map(|t| config.case::<3>().cost(&t).total)
             .unwrap();
         let both_off = cosim_model_j(&config, false, false);
         let startup_only = cosim_model_j(&config, true, false);

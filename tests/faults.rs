@@ -10,8 +10,8 @@ use faultpid::simulation::{Trajectory, true_state};
 use nalgebra::Matrix3;
 
 fn run(config: &Config) -> Trajectory<3> {
-    let case = config.case();
-    case.simulate(&mut config.fault_process().expect("valid faults"), |_| {})
+    let case = config.case::<3>();
+    case.simulate(&mut config.fault_process::<3>().expect("valid faults"), |_| {})
         .expect("simulation succeeds")
 }
 
@@ -84,13 +84,11 @@ fn gain_drop_scales_the_reading_from_its_onset() {
             rho: 0.3,
             onset: 0.4,
         }]);
-        c.channels.fp = [
-            [fp[(0, 0)], fp[(0, 1)], fp[(0, 2)]],
-            [fp[(1, 0)], fp[(1, 1)], fp[(1, 2)]],
-            [fp[(2, 0)], fp[(2, 1)], fp[(2, 2)]],
-        ];
+        c.channels.fp = (0..3)
+            .map(|i| (0..3).map(|j| fp[(i, j)]).collect())
+            .collect();
         let t = run(&c);
-        let q_ref = c.case().closed_loop.q_ref;
+        let q_ref = c.case::<3>().closed_loop.q_ref;
         for (i, time) in t.times.iter().enumerate() {
             let (q, _) = true_state(&q_ref, &t.states[i]);
             let reading = q + fp * t.faults[i].column(0);
@@ -127,7 +125,7 @@ fn dropout_freezes_or_zeroes_the_reading_in_each_window() {
             count: 3,
         }]);
         let t = run(&c);
-        let q_ref = c.case().closed_loop.q_ref;
+        let q_ref = c.case::<3>().closed_loop.q_ref;
         let window = |time: f64| {
             (0..3).find(|k| {
                 let s = 0.2 + 0.5 * *k as f64;

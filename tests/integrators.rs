@@ -251,7 +251,7 @@ fn the_extended_state_map_reproduces_the_integrator() {
     use faultpid::simulation::GainedLoop;
     for startup in [Startup::Ramp, Startup::Const] {
         let c = config(Method::Ab4, startup, 2000);
-        let case = c.case();
+        let case = c.case::<3>();
         let expected = simulate(&c).states;
         let system = GainedLoop {
             closed_loop: &case.closed_loop,

@@ -11,7 +11,7 @@ use faultpid::metrics::stability_guard;
 
 fn nominal_cost(startup: Startup) -> f64 {
     let c = config(Method::Ab4, startup, 2000);
-    c.case().cost(&simulate(&c)).total
+    c.case::<3>().cost(&simulate(&c)).total
 }
 
 #[test]
@@ -38,9 +38,9 @@ fn cost_terms_add_up_and_the_fault_energy_is_tau_sum_phi_squared() {
         value: bias,
         onset,
     }];
-    let case = c.case();
+    let case = c.case::<3>();
     let trajectory = case
-        .simulate(&mut c.fault_process().unwrap(), |_| {})
+        .simulate(&mut c.fault_process::<3>().unwrap(), |_| {})
         .unwrap();
     let cost = case.cost(&trajectory);
     // Stages i = 0..N−1 with tᵢ ≥ onset carry φ = bias: 1500 of 2000.
@@ -58,10 +58,10 @@ fn cost_terms_add_up_and_the_fault_energy_is_tau_sum_phi_squared() {
 #[test]
 fn terminal_weight_adds_the_final_error_quadratic() {
     let mut c = Config::default();
-    let base = c.case().cost(&simulate(&c));
-    c.objective.qf = [[2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let base = c.case::<3>().cost(&simulate(&c));
+    c.objective.qf = vec![vec![2.0, 0.0, 0.0], vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0]];
     let trajectory = simulate(&c);
-    let with = c.case().cost(&trajectory);
+    let with = c.case::<3>().cost(&trajectory);
     let e = trajectory.states.last().unwrap().column(0).into_owned();
     let expected = 2.0 * e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
     assert!((with.terminal - expected).abs() <= 1e-15);
@@ -71,10 +71,10 @@ fn terminal_weight_adds_the_final_error_quadratic() {
 #[test]
 fn weights_scale_their_terms() {
     let mut c = Config::default();
-    let base = c.case().cost(&simulate(&c));
-    c.objective.q = [[10.0, 0.0, 0.0], [0.0, 10.0, 0.0], [0.0, 0.0, 10.0]];
-    c.objective.r = [[0.5, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5]];
-    let scaled = c.case().cost(&simulate(&c));
+    let base = c.case::<3>().cost(&simulate(&c));
+    c.objective.q = vec![vec![10.0, 0.0, 0.0], vec![0.0, 10.0, 0.0], vec![0.0, 0.0, 10.0]];
+    c.objective.r = vec![vec![0.5, 0.0, 0.0], vec![0.0, 0.5, 0.0], vec![0.0, 0.0, 0.5]];
+    let scaled = c.case::<3>().cost(&simulate(&c));
     assert!((scaled.state - 10.0 * base.state).abs() <= 1e-12 * base.state);
     assert!((scaled.control - 0.5 * base.control).abs() <= 1e-12 * base.control);
 }
@@ -83,7 +83,7 @@ fn weights_scale_their_terms() {
 fn stability_guard_fires_for_k0_at_2ms_and_not_at_1ms() {
     for (steps, should_fire) in [(1000usize, true), (2000, false)] {
         let c = config(Method::Ab4, Startup::Rk4, steps);
-        let case = c.case();
+        let case = c.case::<3>();
         let trajectory = case
             .simulate(&mut FaultProcess::none(), |_| {})
             .expect("the run completes (perhaps inaccurately)");

@@ -6,7 +6,7 @@ use faultpid::config::Config;
 use faultpid::controller::Gains;
 use faultpid::faults::FaultVector;
 use faultpid::integrators::{FixedStep, Method, Startup};
-use faultpid::robot::CylindricalRobot;
+use faultpid::robot::Robot;
 use faultpid::synthesis::hessian::{dense_hessian, hessian_vector};
 use faultpid::synthesis::inner::path_dot;
 use faultpid::synthesis::model::{build, build_on};
@@ -23,21 +23,21 @@ fn config(startup: Startup, steps: usize, tf: f64) -> Config {
     c.horizon.steps = steps;
     c.horizon.tf = tf;
     c.integrator.startup = startup;
-    c.channels.fa = [[1.0, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 2.0]];
-    c.channels.fp = [[1.0, 0.2, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.7]];
-    c.objective.q = [[3.0, 0.0, 0.0], [0.0, 2.0, 0.5], [0.0, 0.5, 1.0]];
-    c.objective.r = [[1.0, 0.1, 0.0], [0.1, 0.5, 0.0], [0.0, 0.0, 2.0]];
-    c.objective.qf = [[1.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 2.0]];
+    c.channels.fa = vec![vec![1.0, 0.0, 0.0], vec![0.0, 0.5, 0.0], vec![0.0, 0.0, 2.0]];
+    c.channels.fp = vec![vec![1.0, 0.2, 0.0], vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 0.7]];
+    c.objective.q = vec![vec![3.0, 0.0, 0.0], vec![0.0, 2.0, 0.5], vec![0.0, 0.5, 1.0]];
+    c.objective.r = vec![vec![1.0, 0.1, 0.0], vec![0.1, 0.5, 0.0], vec![0.0, 0.0, 2.0]];
+    c.objective.qf = vec![vec![1.0, 0.0, 0.0], vec![0.0, 4.0, 0.0], vec![0.0, 0.0, 2.0]];
     c
 }
 
-fn solver(c: &Config, mu: f64) -> Solver<CylindricalRobot, 3> {
-    let game = Game::from_case(&c.case(), mu, true);
+fn solver(c: &Config, mu: f64) -> Solver<Robot<3>, 3> {
+    let game = Game::from_case(&c.case::<3>(), mu, true);
     Solver::new(game, Settings::with_gains(9))
 }
 
 fn random_faults(
-    game: &Game<CylindricalRobot, 3>,
+    game: &Game<Robot<3>, 3>,
     rng: &mut ChaCha8Rng,
     scale: f64,
 ) -> Vec<FaultVector<f64, 3>> {
@@ -196,7 +196,7 @@ fn gradient_and_hessian_vector_products_match_central_differences() {
         c.integrator.method = method;
         let s = solver(&c, 2.0);
         let game = &s.game;
-        let k = c.gains();
+        let k = c.gains::<3>();
         let phi = random_faults(game, &mut rng, 0.2);
         let roll = game.rollout(&k, &phi).unwrap();
         // Outer layout: ∂J/∂φ and ∂J/∂k.
@@ -264,7 +264,7 @@ fn gradient_and_hessian_vector_products_match_central_differences() {
 fn riccati_newton_step_and_certificate_agree_with_the_dense_hessian() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let c = config(Startup::Rk4, 40, 0.04);
-    let k = c.gains();
+    let k = c.gains::<3>();
     let phi0 = random_faults(&solver(&c, 0.0).game, &mut rng, 0.1);
     // The threshold of this φ from the dense Hessian at μ = 0: H_μ = H₀ − 2τμ·I.
     let s0 = solver(&c, 0.0);
@@ -306,7 +306,7 @@ fn riccati_newton_step_and_certificate_agree_with_the_dense_hessian() {
 #[test]
 fn reduced_hessian_matches_differences_of_the_danskin_gradient() {
     let c = config(Startup::Rk4, 200, 0.2);
-    let k = c.gains();
+    let k = c.gains::<3>();
     let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
     let mut s = solver(&c, 1.5 * mu_star);
     s.settings.eps_newton = 1e-9;
@@ -355,7 +355,7 @@ fn the_model_is_the_same_on_any_number_of_threads() {
         let mut c = config(Startup::Rk4, 301, 0.301);
         c.integrator.method = method;
         let s = solver(&c, 2.0);
-        let k = c.gains();
+        let k = c.gains::<3>();
         let phi = random_faults(&s.game, &mut rng, 0.2);
         let roll = s.game.rollout(&k, &phi).unwrap();
         let one = build_on(&s.game, &s.outer_engine, &k, &phi, &roll.states, 1);

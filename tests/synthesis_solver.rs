@@ -37,8 +37,8 @@ fn inner_newton_converges_quadratically() {
     ] {
         let mut c = short_engineering(500, 0.5);
         c.integrator.method = method;
-        let base = solver(&c, 0.0);
-        let k = c.gains();
+        let base = solver::<3>(&c, 0.0);
+        let k = c.gains::<3>();
         let (mu_star, _) = base.mu_star(&k).unwrap();
         let mut s = base.at_mu(factor * mu_star);
         s.settings.eps_newton = 1e-10;
@@ -99,8 +99,8 @@ fn the_rk4_worst_case_is_felt_by_the_continuous_loop_and_the_ab4_one_is_partly_a
     for method in [Method::Ab4, Method::Rk4] {
         let mut c = short_engineering(300, 0.3);
         c.integrator.method = method;
-        let base = solver(&c, 0.0);
-        let k = c.gains();
+        let base = solver::<3>(&c, 0.0);
+        let k = c.gains::<3>();
         let (mu_star, _) = base.mu_star(&k).unwrap();
         let s = base.at_mu(1.5 * mu_star);
         let sol = s.solve_inner(&k, None).expect("certified at 1.5 μ*");
@@ -109,16 +109,16 @@ fn the_rk4_worst_case_is_felt_by_the_continuous_loop_and_the_ab4_one_is_partly_a
 
         let path = dir.path().join(format!("{method}.csv"));
         let mut file = std::fs::File::create(&path).unwrap();
-        zero_order_hold(c.case().grid, &sol.phi)
+        zero_order_hold(c.case::<3>().grid, &sol.phi)
             .write_csv(&mut file)
             .unwrap();
         let mut r = c.clone();
         r.integrator.method = Method::Reference;
         r.objective.mu = s.game.mu();
         r.faults = vec![FaultSpec::Table { path }];
-        let case = r.case();
+        let case = r.case::<3>();
         let faulty = case
-            .simulate(&mut r.fault_process().unwrap(), |_| {})
+            .simulate(&mut r.fault_process::<3>().unwrap(), |_| {})
             .unwrap();
         let nominal = case.simulate(&mut FaultProcess::none(), |_| {}).unwrap();
         let continuous = case.cost(&faulty).total - case.cost(&nominal).total;
@@ -141,8 +141,8 @@ fn the_rk4_worst_case_is_felt_by_the_continuous_loop_and_the_ab4_one_is_partly_a
 #[test]
 fn certificate_fails_below_mu_star_and_holds_above_and_the_certified_threshold_is_measured() {
     let c = short_engineering(400, 0.4);
-    let base = solver(&c, 0.0);
-    let k = c.gains();
+    let base = solver::<3>(&c, 0.0);
+    let k = c.gains::<3>();
     let (mu_star, lz) = base.mu_star(&k).unwrap();
     println!(
         "μ*(K0) = {mu_star:.6} (Lanczos, {} iterations, residual {:.1e})",
@@ -304,7 +304,7 @@ fn linear_game(steps: usize, tf: f64) -> (Game<LinearPlant, 3>, Gains<f64, 3>) {
     c.horizon.steps = steps;
     c.horizon.tf = tf;
     c.integrator.startup = Startup::Ramp;
-    let mut case = c.case();
+    let mut case = c.case::<3>();
     let plant = LinearPlant { m: [0.7, 3.5, 1.0] };
     let channels = FaultChannels::new(
         SMatrix::identity() * 0.1,
@@ -384,7 +384,7 @@ fn linear_quadratic_case_the_bisection_finds_the_game_riccati_threshold() {
 fn scaling_the_fault_channels_by_c_and_mu_by_c_squared_changes_nothing() {
     let c0 = short_engineering(300, 0.3);
     let k = c0.gains();
-    let base = solver(&c0, 0.0);
+    let base = solver::<3>(&c0, 0.0);
     let (mu_star, _) = base.mu_star(&k).unwrap();
     let mu = 2.0 * mu_star;
     let cscale = 3.0;
@@ -400,11 +400,11 @@ fn scaling_the_fault_channels_by_c_and_mu_by_c_squared_changes_nothing() {
             }
         }
     }
-    let a = solver(&c0, mu).solve_inner(&k, None).unwrap();
-    let b = solver(&c1, cscale * cscale * mu)
+    let a = solver::<3>(&c0, mu).solve_inner(&k, None).unwrap();
+    let b = solver::<3>(&c1, cscale * cscale * mu)
         .solve_inner(&k, None)
         .unwrap();
-    let (mb, _) = solver(&c1, 0.0).mu_star(&k).unwrap();
+    let (mb, _) = solver::<3>(&c1, 0.0).mu_star(&k).unwrap();
     let dv = (a.value() - b.value()).abs() / a.value().abs();
     let dphi = a
         .phi
@@ -421,8 +421,8 @@ fn scaling_the_fault_channels_by_c_and_mu_by_c_squared_changes_nothing() {
 #[test]
 fn synthesised_point_is_a_saddle() {
     let c = short_engineering(300, 0.3);
-    let k0 = c.gains();
-    let base = solver(&c, 0.0);
+    let k0 = c.gains::<3>();
+    let base = solver::<3>(&c, 0.0);
     let (mu_star, _) = base.mu_star(&k0).unwrap();
     let mu = 4.0 * mu_star;
     let s = base.at_mu(mu);
@@ -497,13 +497,13 @@ fn the_solver_objective_is_the_simulation_objective() {
         let mut c = short_engineering(250, 0.25);
         c.integrator.method = method;
         c.objective.mu = 7.0;
-        let s = solver(&c, 7.0);
+        let s = solver::<3>(&c, 7.0);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let flat: Vec<f64> = (0..s.game.faults_per_stage() * s.game.steps())
             .map(|_| rng.random_range(-1.0..1.0))
             .collect();
         let phi = s.game.unflatten(&flat);
-        let k = c.gains();
+        let k = c.gains::<3>();
         let j_solver = s.game.rollout(&k, &phi).unwrap().cost.total;
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("phi.csv");
@@ -525,9 +525,9 @@ fn the_solver_objective_is_the_simulation_objective() {
             .write_csv(std::fs::File::create(&path).unwrap())
             .unwrap();
         c.faults = vec![FaultSpec::Table { path }];
-        let case = c.case();
+        let case = c.case::<3>();
         let traj = case
-            .simulate(&mut c.fault_process().unwrap(), |_| {})
+            .simulate(&mut c.fault_process::<3>().unwrap(), |_| {})
             .unwrap();
         let j_sim = case.cost(&traj).total;
         println!("{method}: J: solver {j_solver:.12}, simulate replaying the table {j_sim:.12}");

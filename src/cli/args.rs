@@ -1,7 +1,7 @@
 //! Shared argument parsing: configs, gain triples, fault specs.
 
 use anyhow::{Context, Result, anyhow};
-use faultpid::config::{Config, DOF};
+use faultpid::config::Config;
 use faultpid::faults::FaultSpec;
 use std::path::Path;
 
@@ -13,21 +13,30 @@ pub fn load_config(path: Option<&Path>) -> Result<Config> {
     }
 }
 
-/// Parse `a,b,c` into three numbers; `flag` names the option in errors.
-pub fn parse_triple(text: &str, flag: &str) -> Result<[f64; DOF]> {
+/// Parse `a,b,…` into one number per joint of an `n`-joint robot; `flag` names the option in
+/// errors.
+pub fn parse_joint_values(text: &str, flag: &str, n: usize) -> Result<Vec<f64>> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if parts.len() != DOF {
+    if parts.len() != n {
         return Err(anyhow!(
-            "{flag}: expected {DOF} comma-separated numbers (one per joint), got `{text}`"
+            "{flag}: expected {n} comma-separated numbers (one per joint of the robot), got `{text}`"
         ));
     }
-    let mut out = [0.0; DOF];
-    for (slot, part) in out.iter_mut().zip(&parts) {
-        *slot = part
-            .parse()
-            .with_context(|| format!("{flag}: `{part}` is not a number"))?;
-    }
-    Ok(out)
+    parts
+        .iter()
+        .map(|part| {
+            part.parse()
+                .with_context(|| format!("{flag}: `{part}` is not a number"))
+        })
+        .collect()
+}
+
+/// The unsupported joint count as an error (the dispatch's `else`).
+pub fn unsupported_dof(n: usize) -> anyhow::Error {
+    anyhow!(
+        "the robot has {n} joints; faultpid supports 1 to {}",
+        faultpid::robot::MAX_DOF
+    )
 }
 
 /// Parse a `--fault` argument `kind:key=value,key=value` (or `none`) into a fault spec.

@@ -32,6 +32,9 @@ pub struct BenchArgs {
     /// Timed repetitions (the median is reported).
     #[arg(long, default_value_t = 200)]
     repeat: usize,
+    /// Config file of the robot and case to time (default: the paper's case).
+    #[arg(long, value_name = "FILE")]
+    config: Option<std::path::PathBuf>,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -44,21 +47,34 @@ pub fn run(args: BenchArgs) -> Result<()> {
     if let Some(BenchTarget::Synth) = args.target {
         return super::bench_synth::run();
     }
-    let mut config = Config::default();
+    let mut config = super::args::load_config(args.config.as_deref())?;
     config.horizon.steps = args.steps;
     config.validate()?;
+    faultpid::with_dof!(config.dof(), N => run_with::<N>(&args, &config), else Err(super::args::unsupported_dof(config.dof())))
+}
+
+/// The simulation benchmark for an `N`-joint robot.
+fn run_with<const N: usize>(args: &BenchArgs, config: &Config) -> Result<()> {
     let repeat = args.repeat.max(3);
+    println!(
+        "robot: {} ({N} joints)",
+        config
+            .robot
+            .urdf
+            .as_ref()
+            .map_or("the paper's cylindrical robot".to_string(), |p| p.display().to_string())
+    );
 
     // Bare right-hand side: evaluated along the nominal trajectory's states.
-    let case = config.case();
+    let case = config.case::<N>();
     let trajectory = case.simulate(&mut FaultProcess::none(), |_| {})?;
-    let states: Vec<LoopState<f64, 3>> = trajectory.states.clone();
-    let phi = FaultVector::<f64, 3>::zeros();
+    let states: Vec<LoopState<f64, N>> = trajectory.states.clone();
+    let phi = FaultVector::<f64, N>::zeros();
     let rhs_ns = median(
         (0..repeat)
             .map(|_| {
                 let start = Instant::now();
-                let mut acc = LoopState::<f64, 3>::zeros();
+                let mut acc = LoopState::<f64, N>::zeros();
                 for x in &states {
                     acc += case.closed_loop.rhs(black_box(x), &case.gains, &phi);
                 }
@@ -122,7 +138,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
                             black_box(x);
                         },
                     )
-                    .expect("the default case does not diverge");
+                    .expect("the nominal case did not diverge above");
                     start.elapsed().as_nanos() as f64 / args.steps as f64
                 })
                 .collect(),
@@ -141,14 +157,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
     ] {
         let mut c = config.clone();
         c.integrator.method = method;
-        let case = c.case();
+        let case = c.case::<N>();
         let per_step = median(
             (0..repeat)
                 .map(|_| {
                     let start = Instant::now();
                     let t = case
                         .simulate(&mut FaultProcess::none(), |_| {})
-                        .expect("the default case does not diverge");
+                        .expect("the nominal case did not diverge above");
                     black_box(&t);
                     start.elapsed().as_nanos() as f64 / args.steps as f64
                 })

@@ -17,8 +17,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// Medians over 7 runs of one exact Newton iteration's parts [ms]: model, Riccati, step,
 /// rollout, total — for `config` at fault penalty `mu`, φ = 0, the initial gains.
 fn newton_iteration(config: &Config, mu: f64) -> Result<Vec<f64>> {
-    let s = solver(config, mu);
-    let k = config.gains();
+    let s = solver::<3>(config, mu);
+    let k = config.gains::<3>();
     let phi = s.game.zero_faults();
     let roll = s.game.rollout(&k, &phi)?;
     let mut parts = vec![Vec::new(); 5];
@@ -95,8 +95,8 @@ pub fn run() -> Result<()> {
     );
     let config = Config::default();
     let t = Instant::now();
-    let base = solver(&config, 0.0);
-    let k0 = config.gains();
+    let base = solver::<3>(&config, 0.0);
+    let k0 = config.gains::<3>();
     let (mu0, _) = base
         .mu_star(&k0)
         .ok_or_else(|| anyhow!("nominal loop diverges"))?;

@@ -1,13 +1,12 @@
 //! `faultpid evaluate`: the analysis of SPEC §8 for any gains — `V_μ(k)` (or "not concave"),
 //! μ*(k), nominal error, settling time, peak torque, and the worst-case faults φ* when certified.
 
-use super::args::parse_triple;
+use super::args::{parse_joint_values, unsupported_dof};
 use super::synthesis_out::{write_evaluation, write_json, write_phi_csv};
 use super::synthesize::{CaseArgs, progress_bar};
 use anyhow::{Result, bail};
 use clap::Args;
-use faultpid::config::vector;
-use faultpid::controller::Gains;
+use faultpid::config::Config;
 use faultpid::report::IntegratorInfo;
 use faultpid::synthesis::report::{EvaluationReport, comparison_table, evaluate, solver};
 use serde::Serialize;
@@ -51,13 +50,13 @@ struct EvaluationFile<'a> {
 pub fn run(args: EvaluateArgs) -> Result<()> {
     let (mut config, case_name) = args.case.load()?;
     if let Some(kp) = &args.kp {
-        config.controller.kp = parse_triple(kp, "--kp")?;
+        config.controller.kp = parse_joint_values(kp, "--kp", config.dof())?;
     }
     if let Some(kd) = &args.kd {
-        config.controller.kd = parse_triple(kd, "--kd")?;
+        config.controller.kd = parse_joint_values(kd, "--kd", config.dof())?;
     }
     if let Some(ki) = &args.ki {
-        config.controller.ki = parse_triple(ki, "--ki")?;
+        config.controller.ki = parse_joint_values(ki, "--ki", config.dof())?;
     }
     if let Some(mu) = args.mu {
         config.objective.mu = mu;
@@ -67,11 +66,17 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
     if mu <= 0.0 {
         bail!("--mu: the fault penalty μ must be > 0 (give --mu or objective.mu), got {mu}");
     }
-    let c = &config.controller;
-    let k = Gains::new(vector(&c.kp), vector(&c.kd), vector(&c.ki));
+    faultpid::with_dof!(config.dof(), N => run_with::<N>(&args, &config, case_name), else Err(unsupported_dof(config.dof())))
+}
+
+/// `faultpid evaluate` for an `N`-joint robot.
+fn run_with<const N: usize>(args: &EvaluateArgs, config: &Config, case_name: String) -> Result<()> {
+    let config = config.clone();
+    let mu = config.objective.mu;
+    let k = config.gains::<N>();
     let bar = progress_bar();
     bar.set_message(format!("inner maximisation and μ*(k) at μ = {mu}"));
-    let s = solver(&config, mu);
+    let s = solver::<N>(&config, mu);
     let ev = evaluate(&config, &s, &k, "given", None);
     bar.finish_and_clear();
 

@@ -32,7 +32,7 @@ use faultpid::integrators::ab4::Ab4;
 use faultpid::integrators::reference::{ContinuousSystem, Tolerances, integrate_between};
 use faultpid::integrators::{Startup, StepSplit, StepSystem, rk4};
 use faultpid::output::{format_f64, write_atomically_with};
-use faultpid::robot::{CylindricalRobot, Manipulator};
+use faultpid::robot::{Manipulator, Robot};
 use nalgebra::{SMatrix, SVector};
 use std::path::PathBuf;
 
@@ -148,12 +148,12 @@ impl InputTable {
             .map_or(0.0, |(_, v)| interpolate(&self.times, v, t))
     }
 
-    fn vec3(&self, prefix: &str, t: f64) -> SVector<f64, 3> {
-        SVector::<f64, 3>::from_fn(|j, _| self.value(&format!("{prefix}[{}]", j + 1), t))
+    fn vec3<const N: usize>(&self, prefix: &str, t: f64) -> SVector<f64, N> {
+        SVector::<f64, N>::from_fn(|j, _| self.value(&format!("{prefix}[{}]", j + 1), t))
     }
 
-    fn faults(&self, t: f64) -> FaultVector<f64, 3> {
-        FaultVector::<f64, 3>::from_columns(&[
+    fn faults<const N: usize>(&self, t: f64) -> FaultVector<f64, N> {
+        FaultVector::<f64, N>::from_columns(&[
             self.vec3("phi_p", t),
             self.vec3("phi_v", t),
             self.vec3("phi_a", t),
@@ -162,47 +162,53 @@ impl InputTable {
 }
 
 /// The plant alone: state `[q, q']`, inputs `(u, φ)` held.
-struct PlantSystem {
-    robot: CylindricalRobot,
-    channels: FaultChannels<3>,
+struct PlantSystem<const N: usize> {
+    robot: Robot<N>,
+    channels: FaultChannels<N>,
 }
 
-type Input = (SVector<f64, 3>, FaultVector<f64, 3>);
+type Input<const N: usize> = (SVector<f64, N>, FaultVector<f64, N>);
 
-impl StepSystem<3, 2> for PlantSystem {
-    type Input = Input;
-    fn derivative(&self, x: &SMatrix<f64, 3, 2>, (u, phi): &Input) -> SMatrix<f64, 3, 2> {
+impl<const N: usize> StepSystem<N, 2> for PlantSystem<N> {
+    type Input = Input<N>;
+    fn derivative(&self, x: &SMatrix<f64, N, 2>, (u, phi): &Input<N>) -> SMatrix<f64, N, 2> {
         let q = x.column(0).into_owned();
         let qdot = x.column(1).into_owned();
         let applied = u + self.channels.actuator_fault(phi);
-        SMatrix::<f64, 3, 2>::from_columns(&[
+        SMatrix::<f64, N, 2>::from_columns(&[
             qdot,
             self.robot.forward_dynamics(&q, &qdot, &applied),
         ])
     }
 }
 
-struct Held<'a> {
-    plant: &'a PlantSystem,
-    input: Input,
+struct Held<'a, const N: usize> {
+    plant: &'a PlantSystem<N>,
+    input: Input<N>,
 }
 
-impl ContinuousSystem<3, 2> for Held<'_> {
-    fn derivative(&self, _t: f64, x: &SMatrix<f64, 3, 2>) -> SMatrix<f64, 3, 2> {
+impl<const N: usize> ContinuousSystem<N, 2> for Held<'_, N> {
+    fn derivative(&self, _t: f64, x: &SMatrix<f64, N, 2>) -> SMatrix<f64, N, 2> {
         self.plant.derivative(x, &self.input)
     }
 }
 
-fn names(prefixes: &[&str]) -> Vec<String> {
+fn names(prefixes: &[&str], n: usize) -> Vec<String> {
     prefixes
         .iter()
-        .flat_map(|p| (1..=3).map(move |j| format!("{p}[{j}]")))
+        .flat_map(|p| (1..=n).map(move |j| format!("{p}[{j}]")))
         .collect()
 }
 
 /// Run `faultpid fmu reference`.
 pub fn run(args: ReferenceArgs) -> Result<()> {
     let config = load_config(args.config.as_deref())?;
+    faultpid::with_dof!(config.dof(), N => run_with::<N>(&args, &config), else Err(super::args::unsupported_dof(config.dof())))
+}
+
+/// `faultpid fmu reference` for an `N`-joint robot.
+fn run_with<const N: usize>(args: &ReferenceArgs, config: &Config) -> Result<()> {
+    let config = config.clone();
     if !(args.step > 0.0 && args.stop > 0.0) {
         bail!("--step and --stop must be > 0");
     }
@@ -214,7 +220,7 @@ pub fn run(args: ReferenceArgs) -> Result<()> {
             args.step
         );
     }
-    let h = args.h.unwrap_or(config.case().grid.tau());
+    let h = args.h.unwrap_or(config.case::<N>().grid.tau());
     if !(h.is_finite() && h > 0.0 && args.step / h <= 1e9) {
         bail!(
             "--h must be > 0 and --step at most 1e9 internal steps (H = {}, h = {h})",
@@ -223,18 +229,18 @@ pub fn run(args: ReferenceArgs) -> Result<()> {
     }
     let cosim_scheme = matches!(args.scheme, Scheme::Cosim | Scheme::CosimRk4);
     let allowed = match args.scheme {
-        Scheme::Cosim | Scheme::CosimRk4 => names(&["phi_p", "phi_v", "phi_a"]),
-        _ => names(&["u", "phi_p", "phi_v", "phi_a"]),
+        Scheme::Cosim | Scheme::CosimRk4 => names(&["phi_p", "phi_v", "phi_a"], N),
+        _ => names(&["u", "phi_p", "phi_v", "phi_a"], N),
     };
     let table = match &args.input {
         Some(p) => InputTable::read(p, &allowed)?,
         None => InputTable::empty(),
     };
     let rows = match args.scheme {
-        Scheme::PlantAb4 => plant_ab4(&config, &table, args.step, h, steps as usize)?,
-        Scheme::PlantRk4 => plant_rk4(&config, &table, args.step, h, steps as usize),
-        Scheme::PlantExact => plant_exact(&config, &table, args.step, steps as usize)?,
-        Scheme::Cosim => cosim(
+        Scheme::PlantAb4 => plant_ab4::<N>(&config, &table, args.step, h, steps as usize)?,
+        Scheme::PlantRk4 => plant_rk4::<N>(&config, &table, args.step, h, steps as usize),
+        Scheme::PlantExact => plant_exact::<N>(&config, &table, args.step, steps as usize)?,
+        Scheme::Cosim => cosim::<N>(
             &config,
             &table,
             args.step,
@@ -242,7 +248,7 @@ pub fn run(args: ReferenceArgs) -> Result<()> {
             steps as usize,
             PlantIntegrator::Ab4,
         )?,
-        Scheme::CosimRk4 => cosim(
+        Scheme::CosimRk4 => cosim::<N>(
             &config,
             &table,
             args.step,
@@ -252,9 +258,9 @@ pub fn run(args: ReferenceArgs) -> Result<()> {
         )?,
     };
     let mut header = vec!["time".to_string()];
-    header.extend(names(&["q", "qdot", "q_meas", "qdot_meas"]));
+    header.extend(names(&["q", "qdot", "q_meas", "qdot_meas"], N));
     if cosim_scheme {
-        header.extend(names(&["u", "ups"]));
+        header.extend(names(&["u", "ups"], N));
     }
     write_atomically_with(&args.out, |w| {
         writeln!(w, "{}", header.join(","))?;
@@ -269,18 +275,18 @@ pub fn run(args: ReferenceArgs) -> Result<()> {
     Ok(())
 }
 
-fn plant(config: &Config) -> PlantSystem {
+fn plant<const N: usize>(config: &Config) -> PlantSystem<N> {
     PlantSystem {
         robot: config.robot(),
         channels: config.fault_channels(),
     }
 }
 
-fn row(
+fn row<const N: usize>(
     t: f64,
-    x: &SMatrix<f64, 3, 2>,
-    channels: &FaultChannels<3>,
-    phi: &FaultVector<f64, 3>,
+    x: &SMatrix<f64, N, 2>,
+    channels: &FaultChannels<N>,
+    phi: &FaultVector<f64, N>,
 ) -> Vec<f64> {
     let q = x.column(0).into_owned();
     let qdot = x.column(1).into_owned();
@@ -302,26 +308,26 @@ fn internal_steps(step: f64, h: f64) -> Result<usize> {
     Ok(split.steps as usize)
 }
 
-fn initial(config: &Config) -> SMatrix<f64, 3, 2> {
-    SMatrix::<f64, 3, 2>::from_columns(&[vector(&config.initial.q0), vector(&config.initial.qdot0)])
+fn initial<const N: usize>(config: &Config) -> SMatrix<f64, N, 2> {
+    SMatrix::<f64, N, 2>::from_columns(&[vector(&config.initial.q0), vector(&config.initial.qdot0)])
 }
 
 /// The plant alone driven by the input table, inputs sampled at each communication point and
 /// held; `advance(x, input)` is one communication step of the chosen integrator.
-fn plant_driven(
+fn plant_driven<const N: usize>(
     config: &Config,
     table: &InputTable,
     step: f64,
     steps: usize,
-    mut advance: impl FnMut(&PlantSystem, SMatrix<f64, 3, 2>, &Input) -> SMatrix<f64, 3, 2>,
+    mut advance: impl FnMut(&PlantSystem<N>, SMatrix<f64, N, 2>, &Input<N>) -> SMatrix<f64, N, 2>,
 ) -> Vec<Vec<f64>> {
-    let sys = plant(config);
-    let mut x = initial(config);
+    let sys = plant::<N>(config);
+    let mut x = initial::<N>(config);
     let phi0 = table.faults(0.0);
     let mut rows = vec![row(0.0, &x, &sys.channels, &phi0)];
     for k in 0..steps {
         let t = k as f64 * step;
-        let input = (table.vec3("u", t), table.faults(t));
+        let input = (table.vec3::<N>("u", t), table.faults(t));
         x = advance(&sys, x, &input);
         rows.push(row((k + 1) as f64 * step, &x, &sys.channels, &input.1));
     }
@@ -329,7 +335,7 @@ fn plant_driven(
 }
 
 /// The plant FMU's AB4 (RK4 start-up) at `H = n·h`.
-fn plant_ab4(
+fn plant_ab4<const N: usize>(
     config: &Config,
     table: &InputTable,
     step: f64,
@@ -337,7 +343,7 @@ fn plant_ab4(
     steps: usize,
 ) -> Result<Vec<Vec<f64>>> {
     let n = internal_steps(step, h)?;
-    let mut ab4 = Ab4::new(step / n as f64);
+    let mut ab4 = Ab4::<N, 2>::new(step / n as f64);
     Ok(plant_driven(
         config,
         table,
@@ -354,13 +360,13 @@ fn plant_ab4(
 
 /// One communication step `step` of the plant with the inputs held, RK4 at the internal step `h`
 /// by the plant FMU's rule ([`StepSplit`]).
-fn rk4_advance(
-    sys: &PlantSystem,
-    mut x: SMatrix<f64, 3, 2>,
-    input: &Input,
+fn rk4_advance<const N: usize>(
+    sys: &PlantSystem<N>,
+    mut x: SMatrix<f64, N, 2>,
+    input: &Input<N>,
     step: f64,
     h: f64,
-) -> SMatrix<f64, 3, 2> {
+) -> SMatrix<f64, N, 2> {
     let split = StepSplit::of(step, h);
     for _ in 0..split.steps {
         x = rk4::step(sys, &x, input, split.length, None);
@@ -372,32 +378,32 @@ fn rk4_advance(
 }
 
 /// The plant FMU's RK4 (`integrator = 2`) at any `H`.
-fn plant_rk4(
+fn plant_rk4<const N: usize>(
     config: &Config,
     table: &InputTable,
     step: f64,
     h: f64,
     steps: usize,
 ) -> Vec<Vec<f64>> {
-    plant_driven(config, table, step, steps, |sys, x, input| {
+    plant_driven::<N>(config, table, step, steps, |sys, x, input| {
         rk4_advance(sys, x, input, step, h)
     })
 }
 
-fn plant_exact(
+fn plant_exact<const N: usize>(
     config: &Config,
     table: &InputTable,
     step: f64,
     steps: usize,
 ) -> Result<Vec<Vec<f64>>> {
-    let sys = plant(config);
-    let mut x = initial(config);
+    let sys = plant::<N>(config);
+    let mut x = initial::<N>(config);
     let mut rows = vec![row(0.0, &x, &sys.channels, &table.faults(0.0))];
     for k in 0..steps {
         let (t0, t1) = (k as f64 * step, (k + 1) as f64 * step);
         let held = Held {
             plant: &sys,
-            input: (table.vec3("u", t0), table.faults(t0)),
+            input: (table.vec3::<N>("u", t0), table.faults(t0)),
         };
         x = integrate_between(&held, t0, t1, &x, Tolerances::default())?;
         rows.push(row(t1, &x, &sys.channels, &table.faults(t1)));
@@ -405,7 +411,7 @@ fn plant_exact(
     Ok(rows)
 }
 
-fn cosim(
+fn cosim<const N: usize>(
     config: &Config,
     table: &InputTable,
     step: f64,
@@ -413,10 +419,10 @@ fn cosim(
     steps: usize,
     integrator: PlantIntegrator,
 ) -> Result<Vec<Vec<f64>>> {
-    let sys = plant(config);
-    let case = config.case();
+    let sys = plant::<N>(config);
+    let case = config.case::<N>();
     let ClosedLoop { q_ref, .. } = case.closed_loop;
-    let robot = config.robot();
+    let robot = config.robot::<N>();
     let pid = FaultAwarePid {
         robot: &robot,
         gains: case.gains,
@@ -427,9 +433,9 @@ fn cosim(
         PlantIntegrator::Ab4 => internal_steps(step, h)?,
         PlantIntegrator::Rk4 => 1,
     };
-    let mut ab4 = Ab4::new(step / n as f64);
-    let mut x = initial(config);
-    let mut ups = SVector::<f64, 3>::zeros();
+    let mut ab4 = Ab4::<N, 2>::new(step / n as f64);
+    let mut x = initial::<N>(config);
+    let mut ups = SVector::<f64, N>::zeros();
     let mut rows = Vec::with_capacity(steps + 1);
     for k in 0..=steps {
         let t = k as f64 * step;

@@ -14,7 +14,7 @@
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use faultpid::closed_loop::LoopState;
-use faultpid::config::{Config, DOF, vector};
+use faultpid::config::{Config, vector};
 use faultpid::faults::{FaultTable, FaultVector};
 use faultpid::metrics::{Performance, performance_of_series};
 use faultpid::objective::{CostAccumulator, CostBreakdown};
@@ -81,11 +81,11 @@ pub struct Score {
 }
 
 /// A run read from CSV, sampled on the grid.
-struct Run {
+struct Run<const N: usize> {
     times: Vec<f64>,
-    q: Vec<SVector<f64, DOF>>,
-    u: Vec<SVector<f64, DOF>>,
-    phi: Vec<FaultVector<f64, DOF>>,
+    q: Vec<SVector<f64, N>>,
+    u: Vec<SVector<f64, N>>,
+    phi: Vec<FaultVector<f64, N>>,
     faults: String,
 }
 
@@ -96,12 +96,14 @@ fn load_case(args: &ScoreArgs) -> Result<(Config, f64)> {
                 .with_context(|| format!("cannot read {}", path.display()))?;
             let v: Value = serde_json::from_str(&text)
                 .with_context(|| format!("{}: not valid JSON", path.display()))?;
-            let config: Config = serde_json::from_value(
+            let mut config: Config = serde_json::from_value(
                 v.get("config")
                     .cloned()
                     .ok_or_else(|| anyhow!("{}: `config`: missing", path.display()))?,
             )
             .map_err(|e| anyhow!("{}: `config`: {e}", path.display()))?;
+            // The recorded config holds the resolved URDF path: read the robot again.
+            config.resolve(path.parent())?;
             let mu = v
                 .get("mu")
                 .and_then(Value::as_f64)
@@ -125,7 +127,11 @@ fn load_case(args: &ScoreArgs) -> Result<(Config, f64)> {
     Ok((config, mu))
 }
 
-fn read_run(path: &Path, config: &Config, faults: Option<&Path>) -> Result<Run> {
+fn read_run<const N: usize>(
+    path: &Path,
+    config: &Config,
+    faults: Option<&Path>,
+) -> Result<Run<N>> {
     let origin = path.display().to_string();
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -140,13 +146,13 @@ fn read_run(path: &Path, config: &Config, faults: Option<&Path>) -> Result<Run> 
     let col = |n: &str| names.iter().position(|h| h == n);
     let need = |n: &str| col(n).ok_or_else(|| anyhow!("{origin}: no column `{n}`"));
     let t_col = need("time")?;
-    let q_cols: Vec<usize> = (1..=DOF)
+    let q_cols: Vec<usize> = (1..=N)
         .map(|j| need(&format!("q[{j}]")))
         .collect::<Result<_>>()?;
-    let u_cols: Vec<usize> = (1..=DOF)
+    let u_cols: Vec<usize> = (1..=N)
         .map(|j| need(&format!("u[{j}]")))
         .collect::<Result<_>>()?;
-    let phi_cols: Vec<Option<usize>> = faultpid::faults::Channel::all(DOF)
+    let phi_cols: Vec<Option<usize>> = faultpid::faults::Channel::all(N)
         .map(|c| col(&c.csv_name()))
         .collect();
     let mut rows: Vec<Vec<f64>> = Vec::new();
@@ -167,7 +173,7 @@ fn read_run(path: &Path, config: &Config, faults: Option<&Path>) -> Result<Run> 
             .collect::<Result<_>>()?;
         rows.push(row);
     }
-    let grid = config.case().grid;
+    let grid = config.case::<N>().grid;
     if rows.len() != grid.steps + 1 {
         bail!(
             "{origin}: {} rows, but the case's grid has N + 1 = {} points (tf = {}, N = {})",
@@ -188,15 +194,15 @@ fn read_run(path: &Path, config: &Config, faults: Option<&Path>) -> Result<Run> 
             );
         }
     }
-    let vec3 = |r: &Vec<f64>, cols: &[usize]| SVector::<f64, DOF>::from_fn(|j, _| r[cols[j]]);
-    let channels: Vec<_> = faultpid::faults::Channel::all(DOF).collect();
-    let (phi, source): (Vec<FaultVector<f64, DOF>>, String) = match faults {
+    let vec3 = |r: &Vec<f64>, cols: &[usize]| SVector::<f64, N>::from_fn(|j, _| r[cols[j]]);
+    let channels: Vec<_> = faultpid::faults::Channel::all(N).collect();
+    let (phi, source): (Vec<FaultVector<f64, N>>, String) = match faults {
         Some(p) => {
-            let table = FaultTable::read(p, DOF)?;
+            let table = FaultTable::read(p, N)?;
             let phi = (0..rows.len())
                 .map(|i| {
                     let t = grid.time(i);
-                    let mut v = FaultVector::<f64, DOF>::zeros();
+                    let mut v = FaultVector::<f64, N>::zeros();
                     for (c, ch) in table.channels().iter().enumerate() {
                         v[(ch.joint, ch.group.column())] = table.value(c, t);
                     }
@@ -209,7 +215,7 @@ fn read_run(path: &Path, config: &Config, faults: Option<&Path>) -> Result<Run> 
             let phi = rows
                 .iter()
                 .map(|r| {
-                    let mut v = FaultVector::<f64, DOF>::zeros();
+                    let mut v = FaultVector::<f64, N>::zeros();
                     for (ch, c) in channels.iter().zip(&phi_cols) {
                         if let Some(c) = c {
                             v[(ch.joint, ch.group.column())] = r[*c];
@@ -221,7 +227,7 @@ fn read_run(path: &Path, config: &Config, faults: Option<&Path>) -> Result<Run> 
             (phi, "csv columns".to_string())
         }
         None => (
-            vec![FaultVector::<f64, DOF>::zeros(); rows.len()],
+            vec![FaultVector::<f64, N>::zeros(); rows.len()],
             "zero".to_string(),
         ),
     };
@@ -235,17 +241,17 @@ fn read_run(path: &Path, config: &Config, faults: Option<&Path>) -> Result<Run> 
 }
 
 /// The signals a score is made of: `(q̂, applied force, effort v)` per grid point.
-type Signals = (
-    Vec<SVector<f64, DOF>>,
-    Vec<SVector<f64, DOF>>,
-    Vec<SVector<f64, DOF>>,
+type Signals<const N: usize> = (
+    Vec<SVector<f64, N>>,
+    Vec<SVector<f64, N>>,
+    Vec<SVector<f64, N>>,
 );
 
-fn signals(run: &Run, config: &Config) -> Signals {
-    let q_ref = vector(&config.controller.q_ref);
+fn signals<const N: usize>(run: &Run<N>, config: &Config) -> Signals<N> {
+    let q_ref = vector::<N>(&config.controller.q_ref);
     let channels = config.fault_channels();
-    let robot = config.robot();
-    let mut out: Signals = (Vec::new(), Vec::new(), Vec::new());
+    let robot = config.robot::<N>();
+    let mut out: Signals<N> = (Vec::new(), Vec::new(), Vec::new());
     for i in 0..run.times.len() {
         let (q, u, phi) = (run.q[i], run.u[i], &run.phi[i]);
         let q_meas = channels.measured_position(&q, phi);
@@ -257,19 +263,19 @@ fn signals(run: &Run, config: &Config) -> Signals {
 }
 
 /// Score a run against a case at μ.
-fn score(run: &Run, config: &Config, mu: f64, source: &str, label: &str) -> Score {
+fn score<const N: usize>(run: &Run<N>, config: &Config, mu: f64, source: &str, label: &str) -> Score {
     let (q_hat, applied, effort) = signals(run, config);
     let mut weights = config.weights();
     weights.mu = mu;
-    let tau = config.case().grid.tau();
+    let tau = config.case::<N>().grid.tau();
     let mut acc = CostAccumulator::new(weights, tau);
     let last = run.times.len() - 1;
     for i in 0..last {
         acc.add_stage(&q_hat[i], &effort[i], &run.phi[i]);
     }
-    let mut x_final = LoopState::<f64, DOF>::zeros();
+    let mut x_final = LoopState::<f64, N>::zeros();
     x_final.set_column(0, &q_hat[last]);
-    let step = vector(&config.controller.q_ref) - vector(&config.initial.q0);
+    let step = vector::<N>(&config.controller.q_ref) - vector::<N>(&config.initial.q0);
     Score {
         source: source.to_string(),
         label: label.to_string(),
@@ -281,10 +287,10 @@ fn score(run: &Run, config: &Config, mu: f64, source: &str, label: &str) -> Scor
     }
 }
 
-fn figures(config: &Config, runs: &[(&str, &Run)], label: &str) -> Vec<Figure> {
-    let kinds = config.robot().joint_kinds();
-    let q_ref = vector(&config.controller.q_ref);
-    let sig: Vec<Signals> = runs.iter().map(|(_, r)| signals(r, config)).collect();
+fn figures<const N: usize>(config: &Config, runs: &[(&str, &Run<N>)], label: &str) -> Vec<Figure> {
+    let kinds = config.robot::<N>().joint_kinds();
+    let q_ref = vector::<N>(&config.controller.q_ref);
+    let sig: Vec<Signals<N>> = runs.iter().map(|(_, r)| signals(r, config)).collect();
     let series = |k: usize, j: usize, f: &dyn Fn(usize) -> f64, what: &str| Series {
         label: format!("{what}{} {}", j + 1, runs[k].0),
         points: runs[k]
@@ -302,7 +308,7 @@ fn figures(config: &Config, runs: &[(&str, &Run)], label: &str) -> Vec<Figure> {
             .map(|k| series(k, j, &|i| pick(k, i), what))
             .collect(),
     };
-    let positions = (0..DOF)
+    let positions = (0..N)
         .map(|j| {
             let mut p = panel(
                 j,
@@ -321,7 +327,7 @@ fn figures(config: &Config, runs: &[(&str, &Run)], label: &str) -> Vec<Figure> {
             p
         })
         .collect();
-    let errors = (0..DOF)
+    let errors = (0..N)
         .map(|j| {
             panel(
                 j,
@@ -331,7 +337,7 @@ fn figures(config: &Config, runs: &[(&str, &Run)], label: &str) -> Vec<Figure> {
             )
         })
         .collect();
-    let torques = (0..DOF)
+    let torques = (0..N)
         .map(|j| {
             panel(
                 j,
@@ -347,7 +353,13 @@ fn figures(config: &Config, runs: &[(&str, &Run)], label: &str) -> Vec<Figure> {
 /// Run `faultpid fmu score`.
 pub fn run(args: ScoreArgs) -> Result<()> {
     let (config, mu) = load_case(&args)?;
-    let run = read_run(&args.csv, &config, args.faults.as_deref())?;
+    faultpid::with_dof!(config.dof(), N => run_with::<N>(&args, &config, mu), else Err(super::args::unsupported_dof(config.dof())))
+}
+
+/// `faultpid fmu score` for an `N`-joint robot.
+fn run_with<const N: usize>(args: &ScoreArgs, config: &Config, mu: f64) -> Result<()> {
+    let config = config.clone();
+    let run = read_run::<N>(&args.csv, &config, args.faults.as_deref())?;
     let result = score(
         &run,
         &config,
@@ -361,7 +373,7 @@ pub fn run(args: ScoreArgs) -> Result<()> {
             Some(p) => Some(read_run(p, &config, args.faults.as_deref())?),
             None => None,
         };
-        let mut runs: Vec<(&str, &Run)> = vec![(args.label.as_str(), &run)];
+        let mut runs: Vec<(&str, &Run<N>)> = vec![(args.label.as_str(), &run)];
         if let Some(o) = &other {
             runs.push((args.compare_label.as_str(), o));
         }

@@ -480,9 +480,9 @@ fn case_parameters(tuning: &Tuning) -> Vec<(String, ParameterValue)> {
         p.push((format!("plant.{name}"), v.into()));
     }
     for (name, m) in [
-        ("Fp", c.channels.fp),
-        ("Fv", c.channels.fv),
-        ("Fa", c.channels.fa),
+        ("Fp", c.channels.fp.clone()),
+        ("Fv", c.channels.fv.clone()),
+        ("Fa", c.channels.fa.clone()),
     ] {
         for (i, row) in m.iter().enumerate() {
             for (j, v) in row.iter().enumerate() {

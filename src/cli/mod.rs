@@ -9,6 +9,7 @@ mod fmu;
 mod fmu_reference;
 mod fmu_score;
 mod fmu_tune;
+mod robot;
 mod simulate;
 mod synthesis_out;
 mod synthesize;
@@ -38,6 +39,8 @@ enum Command {
     Synthesize(synthesize::SynthesizeArgs),
     /// Worst-case analysis of given gains: V_μ(k) (or "not concave"), μ*(k), settling, peak torque.
     Evaluate(evaluate::EvaluateArgs),
+    /// Show the robot model: joints, bodies, M(q), C(q,q')q' + g(q), g(q), q'' at a state.
+    Robot(robot::RobotArgs),
 }
 
 /// Parse the command line, run, and map errors to a non-zero exit code with a message on stderr.
@@ -50,6 +53,7 @@ pub fn run() -> ExitCode {
         Command::Fmu(a) => fmu::run(a),
         Command::Synthesize(a) => synthesize::run(a),
         Command::Evaluate(a) => evaluate::run(a),
+        Command::Robot(a) => robot::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,7 +3,7 @@
 //! Everything is computed in memory first; only a complete, successful run writes files, each
 //! atomically, so a bad input or a diverging run leaves the output directory as it was.
 
-use super::args::{load_config, parse_fault, parse_triple};
+use super::args::{load_config, parse_fault, parse_joint_values, unsupported_dof};
 use anyhow::{Context, Result};
 use clap::Args;
 use faultpid::config::Config;
@@ -22,7 +22,7 @@ pub struct SimulateArgs {
     /// Config file (TOML); without it the built-in default case (the paper's) is used.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
-    /// Proportional gains, one per joint: `a,b,c`.
+    /// Proportional gains, one per joint: `a,b,c` (as many as the robot has joints).
     #[arg(long, value_name = "A,B,C", allow_hyphen_values = true)]
     kp: Option<String>,
     /// Derivative gains `a,b,c`.
@@ -34,7 +34,7 @@ pub struct SimulateArgs {
     /// A fault `kind:key=value,…`, repeatable; replaces the config's faults. Kinds: none,
     /// bias (channel, value, onset), drift (channel, rate, onset), gain-drop (channel, rho, onset),
     /// dropout (channel, mode=freeze|zero, start, duration, period, count),
-    /// noise (channel, sigma, cutoff, seed, components, onset). Channels: p1..p3, v1..v3, a1..a3.
+    /// noise (channel, sigma, cutoff, seed, components, onset). Channels: p1..pn, v1..vn, a1..an.
     #[arg(long, value_name = "SPEC")]
     fault: Vec<String>,
     /// A fault table φ(t) in fmpy's input CSV format (columns time, phi_p[1], …); adds to --fault.
@@ -76,13 +76,13 @@ enum StartupArg {
 fn effective_config(args: &SimulateArgs) -> Result<Config> {
     let mut config = load_config(args.config.as_deref())?;
     if let Some(kp) = &args.kp {
-        config.controller.kp = parse_triple(kp, "--kp")?;
+        config.controller.kp = parse_joint_values(kp, "--kp", config.dof())?;
     }
     if let Some(kd) = &args.kd {
-        config.controller.kd = parse_triple(kd, "--kd")?;
+        config.controller.kd = parse_joint_values(kd, "--kd", config.dof())?;
     }
     if let Some(ki) = &args.ki {
-        config.controller.ki = parse_triple(ki, "--ki")?;
+        config.controller.ki = parse_joint_values(ki, "--ki", config.dof())?;
     }
     if !args.fault.is_empty() || args.fault_csv.is_some() {
         let mut faults = args
@@ -121,8 +121,13 @@ fn effective_config(args: &SimulateArgs) -> Result<Config> {
 /// Run `faultpid simulate`.
 pub fn run(args: SimulateArgs) -> Result<()> {
     let config = effective_config(&args)?;
-    let case = config.case();
-    let mut faults = config.fault_process()?;
+    faultpid::with_dof!(config.dof(), N => run_with::<N>(args, &config), else Err(unsupported_dof(config.dof())))
+}
+
+/// `faultpid simulate` for an `N`-joint robot.
+fn run_with<const N: usize>(args: SimulateArgs, config: &Config) -> Result<()> {
+    let case = config.case::<N>();
+    let mut faults = config.fault_process::<N>()?;
 
     let steps = case.grid.steps;
     let show =
@@ -146,7 +151,13 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         .context("simulation failed; no output was written")?;
     bar.finish_and_clear();
 
-    let summary = SimulationSummary::new(&case, &trajectory, config.integrator.stability_limit);
+    let limits = config.robot_description().joint_limits();
+    let summary = SimulationSummary::new(
+        &case,
+        &trajectory,
+        config.integrator.stability_limit,
+        &limits,
+    );
     let figures =
         (!args.no_plots).then(|| simulation_figures(&case, &trajectory, "faultpid simulate"));
 
@@ -178,6 +189,9 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             summary.stability_guard.limit,
             summary.stability_guard.max_ratio
         );
+    }
+    for v in &summary.limit_violations {
+        eprintln!("warning: limit violated: {v}");
     }
     println!(
         "J = {:.6}  (state {:.6}, control {:.6}, fault energy {:.6}, mu {}, terminal {:.6})",

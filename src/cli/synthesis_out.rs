@@ -2,7 +2,7 @@
 //! plots of an evaluation. Each file is written atomically.
 
 use anyhow::{Result, anyhow};
-use faultpid::config::{Config, DOF};
+use faultpid::config::Config;
 use faultpid::controller::Gains;
 use faultpid::faults::{Channel, FaultTable, FaultVector};
 use faultpid::output::figures::simulation_figures;
@@ -12,8 +12,12 @@ use std::path::{Path, PathBuf};
 
 /// φ(i) at tᵢ for i = 0..N (the last value held), every channel: an fmpy input file for the plant
 /// FMU that a co-simulation master holding inputs over each step replays exactly.
-pub fn write_phi_csv(path: &Path, times: &[f64], faults: &[FaultVector<f64, DOF>]) -> Result<()> {
-    let channels: Vec<Channel> = Channel::all(DOF).collect();
+pub fn write_phi_csv<const N: usize>(
+    path: &Path,
+    times: &[f64],
+    faults: &[FaultVector<f64, N>],
+) -> Result<()> {
+    let channels: Vec<Channel> = Channel::all(N).collect();
     let values: Vec<Vec<f64>> = channels
         .iter()
         .map(|c| {
@@ -30,11 +34,11 @@ pub fn write_phi_csv(path: &Path, times: &[f64], faults: &[FaultVector<f64, DOF>
 
 /// Write the trajectories (and plots, and the direction of μ*(k) as `directions/<stem>_mu_star.csv`)
 /// of an evaluation under `dir` with file stem `stem`.
-pub fn write_evaluation(
+pub fn write_evaluation<const N: usize>(
     dir: &Path,
     config: &Config,
-    k: &Gains<f64, DOF>,
-    ev: &Evaluation,
+    k: &Gains<f64, N>,
+    ev: &Evaluation<N>,
     stem: &str,
     with_plots: bool,
     written: &mut Vec<PathBuf>,

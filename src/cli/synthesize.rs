@@ -9,7 +9,7 @@
 //! the untuned FMUs and the describe binary are located (or built) before the solve, and nothing
 //! is written to DIR unless the synthesis succeeded.
 
-use super::args::load_config;
+use super::args::{load_config, unsupported_dof};
 use super::fmu_tune::{self, Tuning};
 use super::synthesis_out::{write_evaluation, write_json, write_phi_csv};
 use anyhow::{Result, bail};
@@ -22,7 +22,7 @@ use faultpid::synthesis::bisection::{BisectionOutcome, BisectionStep, Progress};
 use faultpid::synthesis::game::game_scheme;
 use faultpid::synthesis::outer::{OuterSolution, Stop};
 use faultpid::synthesis::report::{
-    bounds_hit, comparison_table, evaluate, gains_info, paper_gains, proposition_report, solver,
+    bounds_hit, comparison_table, evaluate, gains_info, paper_gains_for, proposition_report, solver,
 };
 use faultpid::synthesis::result::{
     CertificateInfo, InnerInfo, OuterInfo, PropositionPair, SynthesisFailure, SynthesisResult,
@@ -220,8 +220,20 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
             config.integrator.method
         );
     }
-    let k0 = config.gains();
-    let base = solver(&config, 0.0);
+    faultpid::with_dof!(config.dof(), N => run_with::<N>(&args, &config, case_name, fmu_plan, t_start), else Err(unsupported_dof(config.dof())))
+}
+
+/// `faultpid synthesize` for an `N`-joint robot.
+fn run_with<const N: usize>(
+    args: &SynthesizeArgs,
+    config: &Config,
+    case_name: String,
+    fmu_plan: Option<fmu_tune::FmuPlan>,
+    t_start: Instant,
+) -> Result<()> {
+    let config = config.clone();
+    let k0 = config.gains::<N>();
+    let base = solver::<N>(&config, 0.0);
     // The stability guard at the initial gains (SPEC §3).
     let nominal0 = base.game.rollout(&k0, &base.game.zero_faults())?;
     let ratio0 = base.guard_ratio(&k0, &nominal0.states);
@@ -256,7 +268,7 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         f64,
         Option<f64>,
         Option<f64>,
-        OuterSolution<3>,
+        OuterSolution<N>,
         Vec<BisectionStep>,
     ) = match args.mu {
         Some(mu) => {
@@ -395,7 +407,9 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
     let s = base.at_mu(mu);
     let k_star = solution.gains;
     let ev_k0 = evaluate(&config, &s, &k0, "K0", None);
-    let ev_paper = evaluate(&config, &s, &paper_gains(), "paper", None);
+    // The paper's published gains belong to the paper's robot only.
+    let paper = paper_gains_for::<N>(&config);
+    let ev_paper = paper.map(|k| evaluate(&config, &s, &k, "paper", None));
     let ev_star = evaluate(&config, &s, &k_star, "k*", Some(&solution.inner));
     let t_eval = t_eval.elapsed().as_secs_f64();
     bar.finish_and_clear();
@@ -408,19 +422,16 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
     let (worst_traj, _) = ev_star.worst.as_ref().expect("k* is certified");
     write_phi_csv(&phi_path, &worst_traj.times, &worst_traj.faults)?;
     written.push(phi_path);
-    for (ev, k, stem) in [
-        (&ev_k0, k0, "k0"),
-        (&ev_paper, paper_gains(), "paper"),
-        (&ev_star, k_star, "kstar"),
-    ] {
-        let plots = !args.no_plots && stem == "kstar";
-        write_evaluation(dir, &config, &k, ev, stem, plots, &mut written)?;
+    let mut evaluations = vec![(&ev_k0, k0, "k0")];
+    if let (Some(ev), Some(k)) = (&ev_paper, paper) {
+        evaluations.push((ev, k, "paper"));
     }
-    let rows = vec![
-        ev_k0.report.clone(),
-        ev_paper.report.clone(),
-        ev_star.report.clone(),
-    ];
+    evaluations.push((&ev_star, k_star, "kstar"));
+    for (ev, k, stem) in &evaluations {
+        let plots = !args.no_plots && *stem == "kstar";
+        write_evaluation(dir, &config, k, ev, stem, plots, &mut written)?;
+    }
+    let rows: Vec<_> = evaluations.iter().map(|(ev, _, _)| ev.report.clone()).collect();
     let table = comparison_table(&rows);
     let table_path = dir.join("comparison.md");
     write_atomically(&table_path, table.as_bytes())?;
@@ -440,7 +451,7 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
     // strict local minimum in the box.
     let flat = k_star.to_flat();
     let hits = bounds_hit(&flat, &base.settings.k_min, &base.settings.k_max);
-    let names = faultpid::synthesis::report::gain_names();
+    let names = faultpid::synthesis::report::gain_names(N);
     let free: Vec<usize> = (0..flat.len())
         .filter(|&j| !hits.iter().any(|h| h.gain == names[j]))
         .collect();
@@ -533,6 +544,14 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
 
     if status == "bound_not_attained" {
         eprintln!("warning: {message}");
+    }
+    for (when, list) in [
+        ("nominally", &ev_star.report.limit_violations_nominal),
+        ("under φ*", &ev_star.report.limit_violations_worst),
+    ] {
+        for v in list {
+            eprintln!("warning: k* {when}: limit violated: {v}");
+        }
     }
     println!("{message}");
     println!(

@@ -4,6 +4,7 @@
 //! so `faultpid` runs without any file and a config only states what differs. Unknown keys are
 //! rejected. [`Config::from_toml`] parses *and* validates, and every error names the field.
 
+pub mod defaults;
 mod validate;
 
 pub use validate::ConfigError;
@@ -14,18 +15,21 @@ use crate::faults::{FaultChannels, FaultProcess, FaultSpec};
 use crate::integrators::reference::Tolerances;
 use crate::integrators::{Grid, Method, Startup};
 use crate::objective::Weights;
-use crate::robot::{CylindricalParams, CylindricalRobot};
+use crate::robot::{ChainModel, ChainSelection, CylindricalParams, Robot, RobotDescription};
 use crate::simulation::Case;
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-/// Number of joints of the robots the config format describes.
+/// Number of joints of the paper's cylindrical robot (the default case).
 pub const DOF: usize = 3;
 
-/// A 3-vector as written in the file.
-pub type Vec3 = [f64; DOF];
-/// A 3×3 matrix as written in the file (list of rows).
-pub type Mat3 = [[f64; DOF]; DOF];
+/// A per-joint vector as written in the file (`n` entries; empty = the robot's default).
+pub type Vector = Vec<f64>;
+/// An `n×n` matrix as written in the file (list of rows; empty = the robot's default).
+pub type Matrix = Vec<Vec<f64>>;
 
 /// The whole configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -52,25 +56,26 @@ pub struct Config {
     pub faults: Vec<FaultSpec>,
 }
 
-/// A gain bound: one number for every gain, or nine (`[KP; KD; KI]`, joint order).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// A gain bound: one number for every gain, or `3n` (`[KP; KD; KI]`, joint order).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(
     untagged,
-    expecting = "a number, or a list of 9 numbers [KP1, KP2, KP3, KD1, KD2, KD3, KI1, KI2, KI3]"
+    expecting = "a number, or a list of 3n numbers [KP1, …, KPn, KD1, …, KDn, KI1, …, KIn]"
 )]
 pub enum GainBound {
     /// The same bound for all gains.
     All(f64),
-    /// One bound per gain, `[KP1, KP2, KP3, KD1, …, KI3]`.
-    PerGain([f64; 3 * DOF]),
+    /// One bound per gain, `[KP1, …, KPn, KD1, …, KIn]` (`3n` numbers).
+    PerGain(Vec<f64>),
 }
 
 impl GainBound {
-    /// The bound of every gain, flat `[KP; KD; KI]`.
-    pub fn values(&self) -> Vec<f64> {
+    /// The bound of every gain of an `n`-joint robot, flat `[KP; KD; KI]` (a `PerGain` list is
+    /// returned as written; its length is checked by validation).
+    pub fn values(&self, n: usize) -> Vec<f64> {
         match self {
-            GainBound::All(v) => vec![*v; 3 * DOF],
-            GainBound::PerGain(v) => v.to_vec(),
+            GainBound::All(v) => vec![*v; 3 * n],
+            GainBound::PerGain(v) => v.clone(),
         }
     }
 }
@@ -137,51 +142,89 @@ impl Default for SynthesisConfig {
 pub struct RobotConfig {
     /// The robot model.
     pub model: RobotModel,
-    /// Constants of the cylindrical robot (Table 2 by default).
+    /// Constants of the cylindrical robot (Table 2 by default; `model = "cylindrical"` only).
     pub cylindrical: CylindricalParams,
+    /// The URDF file (`model = "urdf"`), relative to the config file; after loading, the
+    /// resolved path (so an effective config written elsewhere still finds it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<PathBuf>,
+    /// First link of the serial chain (default: the URDF's root link).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base: Option<String>,
+    /// Last link of the serial chain (default: the only leaf of the tree).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tip: Option<String>,
+    /// Joints held at a fixed position `{ joint = value }` (rad or m); every other movable joint
+    /// outside the chain is held at 0. Their bodies are merged into the chain: their mass counts.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub locked: BTreeMap<String, f64>,
+    /// Gravitational acceleration in the base frame [m/s²] (URDF robots; default `[0, 0, −9.81]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<[f64; 3]>,
+    /// The chain read from `urdf` (filled by [`Config::from_file`] / [`Config::resolve`]).
+    #[serde(skip)]
+    pub loaded: Option<Arc<ChainModel>>,
 }
 
 /// The robot models the project implements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum RobotModel {
-    /// The paper's 3-DOF cylindrical manipulator.
+    /// The paper's 3-DOF cylindrical manipulator (closed form).
     #[default]
     Cylindrical,
+    /// A serial chain read from a URDF file (`urdf`, `base`, `tip`, `locked`).
+    Urdf,
 }
 
-/// Initial joint state.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+/// Initial joint state. In the file every vector is optional (left out: the robot's default,
+/// see [`Config::resolve`]); `Default` is the paper's case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct InitialConfig {
-    /// `q0` [rad, m, m].
-    pub q0: Vec3,
-    /// `q0'` [rad/s, m/s, m/s].
-    pub qdot0: Vec3,
+    /// `q0` [rad or m per joint] (default 0).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub q0: Vector,
+    /// `q0'` [rad/s or m/s per joint] (default 0).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub qdot0: Vector,
+}
+
+impl Default for InitialConfig {
+    fn default() -> Self {
+        InitialConfig {
+            q0: vec![0.0; DOF],
+            qdot0: vec![0.0; DOF],
+        }
+    }
 }
 
 /// Set-point and PID gains.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerConfig {
-    /// Set-point `q_d` [rad, m, m].
-    pub q_ref: Vec3,
+    /// Set-point `q_d` [rad or m per joint].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub q_ref: Vector,
     /// Diagonal of KP.
-    pub kp: Vec3,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub kp: Vector,
     /// Diagonal of KD.
-    pub kd: Vec3,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub kd: Vector,
     /// Diagonal of KI.
-    pub ki: Vec3,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ki: Vector,
 }
 
 impl Default for ControllerConfig {
     /// The paper's set-point and initial gains K0.
     fn default() -> Self {
         ControllerConfig {
-            q_ref: [std::f64::consts::FRAC_PI_2, 0.2, 0.1],
-            kp: [120.0, 100.0, 50.0],
-            kd: [110.0, 50.0, 30.0],
-            ki: [50.0, 50.0, 20.0],
+            q_ref: vec![std::f64::consts::FRAC_PI_2, 0.2, 0.1],
+            kp: vec![120.0, 100.0, 50.0],
+            kd: vec![110.0, 50.0, 30.0],
+            ki: vec![50.0, 50.0, 20.0],
         }
     }
 }
@@ -191,22 +234,22 @@ impl Default for ControllerConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct ChannelConfig {
     /// Position sensor channel `Fp` (default `I`).
-    #[serde(rename = "Fp")]
-    pub fp: Mat3,
+    #[serde(rename = "Fp", default, skip_serializing_if = "Vec::is_empty")]
+    pub fp: Matrix,
     /// Velocity sensor channel `Fv` (default `I`).
-    #[serde(rename = "Fv")]
-    pub fv: Mat3,
+    #[serde(rename = "Fv", default, skip_serializing_if = "Vec::is_empty")]
+    pub fv: Matrix,
     /// Actuator channel `Fa` (default `0`: the paper's problem).
-    #[serde(rename = "Fa")]
-    pub fa: Mat3,
+    #[serde(rename = "Fa", default, skip_serializing_if = "Vec::is_empty")]
+    pub fa: Matrix,
 }
 
 impl Default for ChannelConfig {
     fn default() -> Self {
         ChannelConfig {
-            fp: identity(),
-            fv: identity(),
-            fa: [[0.0; DOF]; DOF],
+            fp: identity(DOF),
+            fv: identity(DOF),
+            fa: zeros(DOF),
         }
     }
 }
@@ -267,14 +310,14 @@ impl Default for IntegratorConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct ObjectiveConfig {
     /// Position error weight `Q` (default `I`).
-    #[serde(rename = "Q")]
-    pub q: Mat3,
+    #[serde(rename = "Q", default, skip_serializing_if = "Vec::is_empty")]
+    pub q: Matrix,
     /// Effort weight `R` (default `I`).
-    #[serde(rename = "R")]
-    pub r: Mat3,
+    #[serde(rename = "R", default, skip_serializing_if = "Vec::is_empty")]
+    pub r: Matrix,
     /// Terminal weight `Qf` (default `0`).
-    #[serde(rename = "Qf")]
-    pub qf: Mat3,
+    #[serde(rename = "Qf", default, skip_serializing_if = "Vec::is_empty")]
+    pub qf: Matrix,
     /// Fault penalty μ used when `simulate` reports `J_μ` (default 0: `J` is then the performance).
     pub mu: f64,
 }
@@ -282,30 +325,40 @@ pub struct ObjectiveConfig {
 impl Default for ObjectiveConfig {
     fn default() -> Self {
         ObjectiveConfig {
-            q: identity(),
-            r: identity(),
-            qf: [[0.0; DOF]; DOF],
+            q: identity(DOF),
+            r: identity(DOF),
+            qf: zeros(DOF),
             mu: 0.0,
         }
     }
 }
 
-fn identity() -> Mat3 {
-    let mut m = [[0.0; DOF]; DOF];
-    for (i, row) in m.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    m
+/// The `n×n` identity as file rows.
+pub fn identity(n: usize) -> Matrix {
+    diagonal(&vec![1.0; n])
 }
 
-/// A file matrix (rows) as an nalgebra matrix.
-pub fn matrix(rows: &Mat3) -> SMatrix<f64, DOF, DOF> {
-    SMatrix::<f64, DOF, DOF>::from_fn(|i, j| rows[i][j])
+/// The `n×n` zero matrix as file rows.
+pub fn zeros(n: usize) -> Matrix {
+    vec![vec![0.0; n]; n]
 }
 
-/// A file vector as an nalgebra vector.
-pub fn vector(v: &Vec3) -> SVector<f64, DOF> {
-    SVector::<f64, DOF>::from_column_slice(v)
+/// A diagonal matrix as file rows.
+pub fn diagonal(d: &[f64]) -> Matrix {
+    let n = d.len();
+    (0..n)
+        .map(|i| (0..n).map(|j| if i == j { d[i] } else { 0.0 }).collect())
+        .collect()
+}
+
+/// A file matrix (rows, sizes already validated) as an nalgebra matrix.
+pub fn matrix<const N: usize>(rows: &Matrix) -> SMatrix<f64, N, N> {
+    SMatrix::<f64, N, N>::from_fn(|i, j| rows[i][j])
+}
+
+/// A file vector (size already validated) as an nalgebra vector.
+pub fn vector<const N: usize>(v: &[f64]) -> SVector<f64, N> {
+    SVector::<f64, N>::from_column_slice(v)
 }
 
 /// The built-in cases (`--case`).
@@ -345,17 +398,10 @@ impl Config {
     /// The choice and the resulting design are documented (with measured numbers) in the README.
     pub fn engineering() -> Config {
         let mut c = Config::default();
-        let diag = |d: [f64; DOF]| {
-            let mut m = [[0.0; DOF]; DOF];
-            for i in 0..DOF {
-                m[i][i] = d[i];
-            }
-            m
-        };
-        c.channels.fa = diag([1.0, 1.0, 1.0]);
-        c.channels.fp = diag([0.01, 0.01, 0.01]);
-        c.channels.fv = diag([0.1, 0.1, 0.1]);
-        c.objective.q = diag([2000.0, 50000.0, 200000.0]);
+        c.channels.fa = identity(DOF);
+        c.channels.fp = diagonal(&[0.01; DOF]);
+        c.channels.fv = diagonal(&[0.1; DOF]);
+        c.objective.q = diagonal(&[2000.0, 50000.0, 200000.0]);
         // The game is the sampled-data loop (PID command held per step, plant by RK4): AB4's
         // worst case for these channels is a step-to-step alternating fault that AB4
         // over-weights by up to 160/24 and the continuous loop barely feels (README, "What the
@@ -365,20 +411,94 @@ impl Config {
         c
     }
 
-    /// Parse and validate a TOML document; `origin` names it in errors.
+    /// Parse, resolve and validate a TOML document; `origin` names it in errors. A relative
+    /// `robot.urdf` is taken relative to the current directory (see [`Config::from_file`]).
     pub fn from_toml(text: &str, origin: &str) -> Result<Config, ConfigError> {
-        let config = validate::parse(text, origin)?;
+        Self::from_toml_in(text, origin, None)
+    }
+
+    /// Parse, resolve and validate a TOML document whose relative paths (`robot.urdf`) are
+    /// relative to `base_dir`.
+    pub fn from_toml_in(
+        text: &str,
+        origin: &str,
+        base_dir: Option<&Path>,
+    ) -> Result<Config, ConfigError> {
+        let mut config = validate::parse(text, origin)?;
+        config.resolve(base_dir)?;
         config.validate()?;
         Ok(config)
     }
 
-    /// Read, parse and validate a TOML file.
-    pub fn from_file(path: &std::path::Path) -> Result<Config, ConfigError> {
+    /// Read, parse, resolve and validate a TOML file (`robot.urdf` relative to its folder).
+    pub fn from_file(path: &Path) -> Result<Config, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
             field: String::new(),
             message: format!("cannot read {}: {e}", path.display()),
         })?;
-        Self::from_toml(&text, &path.display().to_string())
+        Self::from_toml_in(&text, &path.display().to_string(), path.parent())
+    }
+
+    /// Load the robot (`model = "urdf"`: read and reduce the URDF chain) and fill every per-joint
+    /// vector or matrix the file left out with the robot's default ([`defaults`]). Idempotent.
+    pub fn resolve(&mut self, base_dir: Option<&Path>) -> Result<(), ConfigError> {
+        let r = &mut self.robot;
+        match r.model {
+            RobotModel::Cylindrical => {
+                let urdf_only = [
+                    ("urdf", r.urdf.is_some()),
+                    ("base", r.base.is_some()),
+                    ("tip", r.tip.is_some()),
+                    ("locked", !r.locked.is_empty()),
+                    ("gravity", r.gravity.is_some()),
+                ];
+                if let Some((key, _)) = urdf_only.iter().find(|(_, set)| *set) {
+                    return Err(ConfigError {
+                        field: format!("robot.{key}"),
+                        message: "applies to `model = \"urdf\"` only (the robot is the \
+                                  closed-form cylindrical one)"
+                            .into(),
+                    });
+                }
+            }
+            RobotModel::Urdf => {
+                if r.loaded.is_none() {
+                    let file = r.urdf.as_ref().ok_or_else(|| ConfigError {
+                        field: "robot.urdf".into(),
+                        message: "required with `model = \"urdf\"`: the URDF file of the robot \
+                                  (relative to the config file)"
+                            .into(),
+                    })?;
+                    let path = match base_dir {
+                        Some(dir) if file.is_relative() => dir.join(file),
+                        _ => file.clone(),
+                    };
+                    let selection = ChainSelection {
+                        base: r.base.clone(),
+                        tip: r.tip.clone(),
+                        locked: r.locked.clone(),
+                    };
+                    let mut model =
+                        ChainModel::from_urdf_file(&path, &selection).map_err(|e| ConfigError {
+                            field: "robot.urdf".into(),
+                            message: e.to_string(),
+                        })?;
+                    if let Some(g) = r.gravity {
+                        if g.iter().any(|x| !x.is_finite()) {
+                            return Err(ConfigError {
+                                field: "robot.gravity".into(),
+                                message: format!("must be 3 finite numbers, got {g:?}"),
+                            });
+                        }
+                        model.set_gravity(g);
+                    }
+                    r.urdf = Some(std::path::absolute(&path).unwrap_or(path));
+                    r.loaded = Some(Arc::new(model));
+                }
+            }
+        }
+        defaults::fill(self);
+        Ok(())
     }
 
     /// The configuration as TOML (what `faultpid config --print-default` writes).
@@ -391,15 +511,38 @@ impl Config {
         validate::check(self)
     }
 
-    /// The robot model.
-    pub fn robot(&self) -> CylindricalRobot {
+    /// The robot as data. Panics if a URDF robot was not loaded ([`Config::resolve`] does it;
+    /// every constructor of a `Config` from a file calls it).
+    pub fn robot_description(&self) -> RobotDescription {
         match self.robot.model {
-            RobotModel::Cylindrical => CylindricalRobot::new(self.robot.cylindrical),
+            RobotModel::Cylindrical => RobotDescription::Cylindrical(self.robot.cylindrical),
+            RobotModel::Urdf => RobotDescription::Urdf(
+                self.robot
+                    .loaded
+                    .clone()
+                    .expect("Config::resolve loads the URDF robot before it is used"),
+            ),
         }
     }
 
+    /// Number of joints of the configured robot.
+    pub fn dof(&self) -> usize {
+        match (self.robot.model, &self.robot.loaded) {
+            (RobotModel::Cylindrical, _) => DOF,
+            (RobotModel::Urdf, Some(m)) => m.dof(),
+            (RobotModel::Urdf, None) => 0,
+        }
+    }
+
+    /// The robot model with `N = self.dof()` joints (as selected by [`crate::with_dof`]).
+    pub fn robot<const N: usize>(&self) -> Robot<N> {
+        self.robot_description()
+            .build::<N>()
+            .expect("the caller dispatches on Config::dof")
+    }
+
     /// The fault channel matrices.
-    pub fn fault_channels(&self) -> FaultChannels<DOF> {
+    pub fn fault_channels<const N: usize>(&self) -> FaultChannels<N> {
         FaultChannels::new(
             matrix(&self.channels.fp),
             matrix(&self.channels.fv),
@@ -408,13 +551,13 @@ impl Config {
     }
 
     /// The configured gains.
-    pub fn gains(&self) -> Gains<f64, DOF> {
+    pub fn gains<const N: usize>(&self) -> Gains<f64, N> {
         let c = &self.controller;
         Gains::new(vector(&c.kp), vector(&c.kd), vector(&c.ki))
     }
 
     /// The objective weights.
-    pub fn weights(&self) -> Weights<DOF> {
+    pub fn weights<const N: usize>(&self) -> Weights<N> {
         let o = &self.objective;
         Weights {
             q: matrix(&o.q),
@@ -424,8 +567,8 @@ impl Config {
         }
     }
 
-    /// The simulation case described by the config.
-    pub fn case(&self) -> Case<CylindricalRobot, DOF> {
+    /// The simulation case described by the config, for `N = self.dof()`.
+    pub fn case<const N: usize>(&self) -> Case<Robot<N>, N> {
         Case {
             closed_loop: ClosedLoop::new(
                 self.robot(),
@@ -447,7 +590,7 @@ impl Config {
     }
 
     /// The configured faults, built and checked.
-    pub fn fault_process(&self) -> Result<FaultProcess<DOF>, ConfigError> {
+    pub fn fault_process<const N: usize>(&self) -> Result<FaultProcess<N>, ConfigError> {
         FaultProcess::from_specs(&self.faults, &self.fault_channels(), "faults").map_err(|e| {
             ConfigError {
                 field: e.field,

@@ -1,6 +1,7 @@
 //! Parsing with field paths, and the value checks of every config field.
 
-use super::{Config, Mat3, Vec3, matrix};
+use super::{Config, Matrix, RobotModel};
+use nalgebra::DMatrix;
 use std::fmt;
 
 /// A config that cannot be used: the dotted path of the field and what is wrong with it.
@@ -90,21 +91,52 @@ impl Checker {
         }
     }
 
-    fn vector(&mut self, field: &str, v: &Vec3) {
-        for (j, x) in v.iter().enumerate() {
-            self.finite(&format!("{field}[{j}]"), *x);
+    /// A per-joint vector must have one entry per joint.
+    fn sized(&mut self, field: &str, len: usize, n: usize) -> bool {
+        if len == n {
+            true
+        } else {
+            self.fail(
+                field,
+                format!("has {len} entries, but the robot has {n} joints (one entry per joint)"),
+            );
+            false
         }
     }
 
-    fn positive_vector(&mut self, field: &str, v: &Vec3, what: &str) {
-        for (j, x) in v.iter().enumerate() {
-            self.positive(&format!("{field}[{j}]"), *x, what);
+    fn vector(&mut self, field: &str, v: &[f64], n: usize) {
+        if self.sized(field, v.len(), n) {
+            for (j, x) in v.iter().enumerate() {
+                self.finite(&format!("{field}[{j}]"), *x);
+            }
         }
     }
 
-    fn matrix(&mut self, field: &str, m: &Mat3) -> bool {
+    fn positive_vector(&mut self, field: &str, v: &[f64], n: usize, what: &str) {
+        if self.sized(field, v.len(), n) {
+            for (j, x) in v.iter().enumerate() {
+                self.positive(&format!("{field}[{j}]"), *x, what);
+            }
+        }
+    }
+
+    fn matrix(&mut self, field: &str, m: &Matrix, n: usize) -> bool {
+        if m.len() != n {
+            self.fail(
+                field,
+                format!("has {} rows, but the robot has {n} joints (an {n}×{n} matrix)", m.len()),
+            );
+            return false;
+        }
         let mut ok = true;
         for (i, row) in m.iter().enumerate() {
+            if row.len() != n {
+                self.fail(
+                    &format!("{field}[{i}]"),
+                    format!("has {} entries, but the robot has {n} joints (an {n}×{n} matrix)", row.len()),
+                );
+                return false;
+            }
             for (j, x) in row.iter().enumerate() {
                 ok &= self.finite(&format!("{field}[{i}][{j}]"), *x);
             }
@@ -113,13 +145,14 @@ impl Checker {
     }
 
     /// A weight matrix: finite, symmetric, positive semidefinite.
-    fn weight(&mut self, field: &str, m: &Mat3) {
-        if !self.matrix(field, m) {
+    fn weight(&mut self, field: &str, m: &Matrix, n: usize) {
+        if !self.matrix(field, m, n) {
             return;
         }
-        let a = matrix(m);
+        let a = DMatrix::<f64>::from_fn(n, n, |i, j| m[i][j]);
+        let at = a.transpose();
         let scale = a.amax().max(1.0);
-        if (a - a.transpose()).amax() > 1e-12 * scale {
+        if (&a - at).amax() > 1e-12 * scale {
             self.fail(field, "must be symmetric".into());
             return;
         }
@@ -137,6 +170,13 @@ impl Checker {
 pub(super) fn check(config: &Config) -> Result<(), ConfigError> {
     let mut c = Checker { first: None };
 
+    let n = config.dof();
+    if config.robot.model == RobotModel::Urdf && config.robot.loaded.is_none() {
+        return Err(ConfigError {
+            field: "robot.urdf".into(),
+            message: "the URDF robot has not been loaded (Config::resolve)".into(),
+        });
+    }
     let p = &config.robot.cylindrical;
     let at = |k: &str| format!("robot.cylindrical.{k}");
     c.positive(&at("L2"), p.l2, "a length");
@@ -147,18 +187,18 @@ pub(super) fn check(config: &Config) -> Result<(), ConfigError> {
     c.positive(&at("I1"), p.i1, "a moment of inertia");
     c.non_negative(&at("g"), p.g, "gravitational acceleration");
 
-    c.vector("initial.q0", &config.initial.q0);
-    c.vector("initial.qdot0", &config.initial.qdot0);
+    c.vector("initial.q0", &config.initial.q0, n);
+    c.vector("initial.qdot0", &config.initial.qdot0, n);
 
     let k = &config.controller;
-    c.vector("controller.q_ref", &k.q_ref);
-    c.positive_vector("controller.kp", &k.kp, "a gain of the positive diagonal KP");
-    c.positive_vector("controller.kd", &k.kd, "a gain of the positive diagonal KD");
-    c.positive_vector("controller.ki", &k.ki, "a gain of the positive diagonal KI");
+    c.vector("controller.q_ref", &k.q_ref, n);
+    c.positive_vector("controller.kp", &k.kp, n, "a gain of the positive diagonal KP");
+    c.positive_vector("controller.kd", &k.kd, n, "a gain of the positive diagonal KD");
+    c.positive_vector("controller.ki", &k.ki, n, "a gain of the positive diagonal KI");
 
-    c.matrix("channels.Fp", &config.channels.fp);
-    c.matrix("channels.Fv", &config.channels.fv);
-    c.matrix("channels.Fa", &config.channels.fa);
+    c.matrix("channels.Fp", &config.channels.fp, n);
+    c.matrix("channels.Fv", &config.channels.fv, n);
+    c.matrix("channels.Fa", &config.channels.fa, n);
 
     c.positive("horizon.tf", config.horizon.tf, "a final time in s");
     if config.horizon.steps == 0 {
@@ -184,14 +224,27 @@ pub(super) fn check(config: &Config) -> Result<(), ConfigError> {
     c.positive("integrator.atol", i.atol, "a tolerance");
 
     let o = &config.objective;
-    c.weight("objective.Q", &o.q);
-    c.weight("objective.R", &o.r);
-    c.weight("objective.Qf", &o.qf);
+    c.weight("objective.Q", &o.q, n);
+    c.weight("objective.R", &o.r, n);
+    c.weight("objective.Qf", &o.qf, n);
     c.non_negative("objective.mu", o.mu, "the fault penalty μ");
 
     let sy = &config.synthesis;
-    let lo = sy.k_min.values();
-    let hi = sy.k_max.values();
+    let lo = sy.k_min.values(n);
+    let hi = sy.k_max.values(n);
+    for (name, v) in [("k_min", &lo), ("k_max", &hi)] {
+        if v.len() != 3 * n {
+            c.fail(
+                &format!("synthesis.{name}"),
+                format!(
+                    "has {} entries, but the robot has {n} joints: one number, or 3n = {} \
+                     ([KP; KD; KI])",
+                    v.len(),
+                    3 * n
+                ),
+            );
+        }
+    }
     for (j, (l, h)) in lo.iter().zip(&hi).enumerate() {
         c.positive(&format!("synthesis.k_min[{j}]"), *l, "a lower gain bound");
         c.positive(&format!("synthesis.k_max[{j}]"), *h, "an upper gain bound");
@@ -259,6 +312,9 @@ pub(super) fn check(config: &Config) -> Result<(), ConfigError> {
         return Err(e);
     }
     // Faults are checked by building them (a table file must also be readable).
-    config.fault_process().map(|_| ())?;
+    crate::with_dof!(n, N => config.fault_process::<N>().map(|_| ()), else Err(ConfigError {
+        field: "robot".into(),
+        message: format!("the robot has {n} joints; faultpid supports 1 to {}", crate::robot::MAX_DOF),
+    }))?;
     Ok(())
 }

@@ -3,8 +3,12 @@
 //! A robot is anything implementing [`Manipulator`]; the closed loop, the integrators, the objective
 //! and the FMUs only see this trait, so a second robot is one new file here plus a config variant.
 
+mod any;
+pub mod chain;
 mod cylindrical;
 
+pub use any::{MAX_DOF, Robot, RobotDescription};
+pub use chain::{ChainModel, ChainRobot, ChainSelection, RobotError};
 pub use cylindrical::{CylindricalParams, CylindricalRobot, Table3Constants};
 
 use crate::scalar::Real;
@@ -76,14 +80,21 @@ pub trait Manipulator<const N: usize>: Send + Sync {
         lu.solve(b)
     }
 
-    /// Joint acceleration `q'' = M(q)⁻¹ (u − C(q, q') q' − g(q))` under the generalised force `u`.
+    /// Viscous joint friction `D q'` (URDF `<dynamics damping>`); zero unless the robot has it.
+    fn damping_force<D: Real>(&self, qdot: &SVector<D, N>) -> SVector<D, N> {
+        let _ = qdot;
+        SVector::zeros()
+    }
+
+    /// Joint acceleration `q'' = M(q)⁻¹ (u − C(q, q') q' − g(q) − D q')` under the generalised
+    /// force `u`.
     fn forward_dynamics<D: Real>(
         &self,
         q: &SVector<D, N>,
         qdot: &SVector<D, N>,
         u: &SVector<D, N>,
     ) -> SVector<D, N> {
-        let rhs = u - self.coriolis_force(q, qdot) - self.gravity(q);
+        let rhs = u - self.coriolis_force(q, qdot) - self.gravity(q) - self.damping_force(qdot);
         self.solve_inertia(q, &rhs)
     }
 }

@@ -1,4 +1,4 @@
-//! What the synthesis reports (SPEC §8) for the configured (cylindrical, 3-joint) robot: the
+//! What the synthesis reports (SPEC §8) for the configured robot (any joint count `N`): the
 //! evaluation of any gains — `V_μ(k)` or "not concave", μ*(k), nominal and worst-case performance,
 //! Proposition 1's diagnostics — and the conversion of game rollouts into the core's trajectories
 //! (for CSVs, plots and metrics).
@@ -10,14 +10,15 @@ use super::{Game, Settings, Solver};
 use crate::config::{Config, DOF};
 use crate::controller::Gains;
 use crate::faults::FaultVector;
+use crate::limits::{LimitViolation, violations};
 use crate::metrics::{Performance, performance};
 use crate::objective::CostBreakdown;
 use crate::report::GainsInfo;
-use crate::robot::CylindricalRobot;
+use crate::robot::{Robot, RobotDescription};
 use crate::simulation::{Case, Trajectory};
 use serde::Serialize;
 
-/// The gains published in the paper (for comparison only, SPEC §2).
+/// The gains published in the paper (for comparison only, SPEC §2; the 3-joint paper robot).
 pub fn paper_gains() -> Gains<f64, DOF> {
     Gains::new(
         [126.6367, 103.1782, 10.9068].into(),
@@ -26,16 +27,24 @@ pub fn paper_gains() -> Gains<f64, DOF> {
     )
 }
 
-/// Names of the flat gains `[KP1..3, KD1..3, KI1..3]`.
-pub fn gain_names() -> Vec<String> {
+/// The paper's gains when the configured robot is the paper's (cylindrical, 3 joints).
+pub fn paper_gains_for<const N: usize>(config: &Config) -> Option<Gains<f64, N>> {
+    if !matches!(config.robot_description(), RobotDescription::Cylindrical(_)) || N != DOF {
+        return None;
+    }
+    Some(Gains::from_flat(&paper_gains().to_flat()))
+}
+
+/// Names of the flat gains `[KP1..n, KD1..n, KI1..n]` of an `n`-joint robot.
+pub fn gain_names(n: usize) -> Vec<String> {
     ["KP", "KD", "KI"]
         .iter()
-        .flat_map(|g| (1..=DOF).map(move |j| format!("{g}{j}")))
+        .flat_map(|g| (1..=n).map(move |j| format!("{g}{j}")))
         .collect()
 }
 
 /// Gains as the report's diagonals.
-pub fn gains_info(k: &Gains<f64, DOF>) -> GainsInfo {
+pub fn gains_info<const N: usize>(k: &Gains<f64, N>) -> GainsInfo {
     GainsInfo {
         kp: k.kp.iter().copied().collect(),
         kd: k.kd.iter().copied().collect(),
@@ -44,7 +53,7 @@ pub fn gains_info(k: &Gains<f64, DOF>) -> GainsInfo {
 }
 
 /// The solver of a config's case at fault penalty μ.
-pub fn solver(config: &Config, mu: f64) -> Solver<CylindricalRobot, DOF> {
+pub fn solver<const N: usize>(config: &Config, mu: f64) -> Solver<Robot<N>, N> {
     let case = config.case();
     let actuator =
         config.synthesis.actuator_faults && case.closed_loop.channels.has_actuator_faults();
@@ -56,11 +65,11 @@ pub fn solver(config: &Config, mu: f64) -> Solver<CylindricalRobot, DOF> {
 
 /// A rollout as a core trajectory (φ held after the last stage, as a co-simulation master holds
 /// the last input).
-pub fn trajectory(
-    game: &Game<CylindricalRobot, DOF>,
-    roll: &Rollout<DOF>,
-    phi: &[FaultVector<f64, DOF>],
-) -> Trajectory<DOF> {
+pub fn trajectory<const N: usize>(
+    game: &Game<Robot<N>, N>,
+    roll: &Rollout<N>,
+    phi: &[FaultVector<f64, N>],
+) -> Trajectory<N> {
     let mut faults = phi.to_vec();
     faults.push(phi.last().copied().unwrap_or_else(FaultVector::zeros));
     Trajectory {
@@ -83,7 +92,7 @@ pub struct BoundHit {
 
 /// The gains sitting on a bound of the box (relative tolerance 1e-9).
 pub fn bounds_hit(k: &[f64], lo: &[f64], hi: &[f64]) -> Vec<BoundHit> {
-    let names = gain_names();
+    let names = gain_names(k.len() / 3);
     k.iter()
         .enumerate()
         .filter_map(|(j, &v)| {
@@ -107,13 +116,21 @@ pub fn bounds_hit(k: &[f64], lo: &[f64], hi: &[f64]) -> Vec<BoundHit> {
         .collect()
 }
 
-/// Proposition 1's inputs for gains `k` at μ (‖q‖, ‖q̂‖ at the initial state).
-pub fn proposition_report(config: &Config, k: &Gains<f64, DOF>, mu: f64) -> PropositionReport {
-    let t3 = config.robot().table3_constants();
-    let case = config.case();
+/// Proposition 1's inputs for gains `k` at μ (‖q‖, ‖q̂‖ at the initial state). Its bounds
+/// (the paper's Table 3 constants) exist for the cylindrical robot only: `None` for a URDF robot.
+pub fn proposition_report<const N: usize>(
+    config: &Config,
+    k: &Gains<f64, N>,
+    mu: f64,
+) -> Option<PropositionReport> {
+    let RobotDescription::Cylindrical(params) = config.robot_description() else {
+        return None;
+    };
+    let t3 = crate::robot::CylindricalRobot::new(params).table3_constants();
+    let case = config.case::<N>();
     let x0 = case.initial_state();
-    let fv = crate::config::matrix(&config.channels.fv);
-    proposition::evaluate(&PropositionInputs {
+    let fv = crate::config::matrix::<DOF>(&config.channels.fv);
+    Some(proposition::evaluate(&PropositionInputs {
         kd_min: k.kd.min(),
         kd_max: k.kd.max(),
         ki_min: k.ki.min(),
@@ -125,7 +142,7 @@ pub fn proposition_report(config: &Config, k: &Gains<f64, DOF>, mu: f64) -> Prop
         q_hat_norm: x0.column(0).norm(),
         fv_sigma: fv.singular_values().max(),
         mu,
-    })
+    }))
 }
 
 /// The evaluation of one set of gains at μ (SPEC §8).
@@ -162,42 +179,47 @@ pub struct EvaluationReport {
     pub worst: Option<Performance>,
     /// Largest `τ·KDⱼ/Mⱼⱼ` along the nominal trajectory (AB4 guard: < 0.3).
     pub stability_ratio: f64,
-    /// Proposition 1 (reconstructed) at these gains and μ.
-    pub proposition1: PropositionReport,
+    /// Joint limits (URDF) violated along the nominal trajectory.
+    pub limit_violations_nominal: Vec<LimitViolation>,
+    /// Joint limits violated under φ* (when certified).
+    pub limit_violations_worst: Vec<LimitViolation>,
+    /// Proposition 1 (reconstructed) at these gains and μ (cylindrical robot only).
+    pub proposition1: Option<PropositionReport>,
 }
 
 /// An evaluation and its trajectories.
 #[derive(Debug, Clone)]
-pub struct Evaluation {
+pub struct Evaluation<const N: usize> {
     /// The report.
     pub report: EvaluationReport,
     /// The nominal trajectory.
-    pub nominal: Trajectory<DOF>,
+    pub nominal: Trajectory<N>,
     /// The worst-case trajectory and φ* (when certified).
-    pub worst: Option<(Trajectory<DOF>, FaultPath<DOF>)>,
+    pub worst: Option<(Trajectory<N>, FaultPath<N>)>,
     /// The direction of μ*(k): Lanczos' Ritz vector as a fault path of unit energy
     /// (`τ·Σᵢ‖dᵢ‖² = 1`), so `J₀(k, εd) ≈ J₀(k, 0) + (linear) + ε²·μ*(k)` for small ε.
-    pub mu_star_direction: Option<FaultPath<DOF>>,
+    pub mu_star_direction: Option<FaultPath<N>>,
 }
 
 /// The case with other gains (for the core's metrics).
-pub fn case_with(config: &Config, k: &Gains<f64, DOF>) -> Case<CylindricalRobot, DOF> {
+pub fn case_with<const N: usize>(config: &Config, k: &Gains<f64, N>) -> Case<Robot<N>, N> {
     let mut case = config.case();
     case.gains = *k;
     case
 }
 
 /// Evaluate gains `k` at μ; `inner` may pass an already certified inner solution at (k, μ).
-pub fn evaluate(
+pub fn evaluate<const N: usize>(
     config: &Config,
-    solver: &Solver<CylindricalRobot, DOF>,
-    k: &Gains<f64, DOF>,
+    solver: &Solver<Robot<N>, N>,
+    k: &Gains<f64, N>,
     label: &str,
-    inner: Option<&InnerSolution<DOF>>,
-) -> Evaluation {
+    inner: Option<&InnerSolution<N>>,
+) -> Evaluation<N> {
     let game = &solver.game;
     let mu = game.mu();
     let case = case_with(config, k);
+    let limits = config.robot_description().joint_limits();
     let zero = game.zero_faults();
     let nominal_roll = game.rollout(k, &zero);
     let nominal_roll = nominal_roll.unwrap_or_else(|_| Rollout {
@@ -250,6 +272,10 @@ pub fn evaluate(
         nominal: performance(&case, &nominal),
         worst: worst.as_ref().map(|(t, _)| performance(&case, t)),
         stability_ratio: solver.guard_ratio(k, &nominal.states),
+        limit_violations_nominal: violations(&case, &nominal, &limits),
+        limit_violations_worst: worst
+            .as_ref()
+            .map_or_else(Vec::new, |(t, _)| violations(&case, t, &limits)),
         proposition1: proposition_report(config, k, mu),
     };
     let mu_star_direction = mu_star.map(|(_, l)| {
@@ -330,7 +356,9 @@ pub fn comparison_table(rows: &[EvaluationReport]) -> String {
         format!("{:.4}", r.stability_ratio)
     }));
     out.push_str(&line("Proposition 1 holds", &|r| {
-        format!("{}", r.proposition1.all_hold)
+        r.proposition1
+            .as_ref()
+            .map_or("- (no bounds for this robot)".into(), |p| p.all_hold.to_string())
     }));
     out
 }

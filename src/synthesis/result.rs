@@ -66,9 +66,9 @@ pub struct OuterInfo {
 pub struct PropositionPair {
     /// At the initial gains.
     #[serde(rename = "K0")]
-    pub k0: PropositionReport,
+    pub k0: Option<PropositionReport>,
     /// At k*.
-    pub k_star: PropositionReport,
+    pub k_star: Option<PropositionReport>,
 }
 
 /// Wall times [s].

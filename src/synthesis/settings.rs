@@ -60,8 +60,8 @@ impl Settings {
         Settings {
             eps_newton: sy.eps_newton,
             eps_bisection: sy.eps_bisection,
-            k_min: sy.k_min.values(),
-            k_max: sy.k_max.values(),
+            k_min: sy.k_min.values(config.dof()),
+            k_max: sy.k_max.values(config.dof()),
             max_inner_iterations: sy.max_inner_iterations,
             max_outer_iterations: sy.max_outer_iterations,
             max_bisection_steps: sy.max_bisection_steps,

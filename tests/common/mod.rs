@@ -19,7 +19,7 @@ pub fn config(method: Method, startup: Startup, steps: usize) -> Config {
 /// Simulate a config without faults.
 pub fn simulate(config: &Config) -> Trajectory<3> {
     config
-        .case()
+        .case::<3>()
         .simulate(&mut FaultProcess::none(), |_| {})
         .expect("simulation succeeds")
 }

@@ -48,7 +48,7 @@ impl Model for Pid {
 
     fn configure(v: &[f64]) -> Result<Self, String> {
         let mut config = faultpid::config::Config::default();
-        let a = |at: usize| [v[at], v[at + 1], v[at + 2]];
+        let a = |at: usize| v[at..at + 3].to_vec();
         config.controller.kp = a(KP);
         config.controller.kd = a(KD);
         config.controller.ki = a(KI);
@@ -63,7 +63,7 @@ impl Model for Pid {
             .validate()
             .map_err(|e| format!("invalid parameter: {e}"))?;
         Ok(Pid {
-            robot: config.robot(),
+            robot: CylindricalRobot::new(config.robot.cylindrical),
             gains: config.gains(),
             q_ref: vec3(v, Q_REF),
         })

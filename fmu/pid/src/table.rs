@@ -38,7 +38,7 @@ pub const N_VARIABLES: usize = 31;
 /// The variable table with the compiled defaults.
 pub fn info() -> ModelInfo {
     let config = Config::default();
-    let case = config.case();
+    let case = config.case::<3>();
     let c = &config.controller;
     let p = config.robot.cylindrical;
     let kinds = CylindricalRobot::new(p).joint_kinds();
@@ -51,9 +51,9 @@ pub fn info() -> ModelInfo {
 
     let mut vars = vec![Variable::time()];
     for (k, (name, values, what)) in [
-        ("KP", c.kp, "Proportional gain"),
-        ("KD", c.kd, "Derivative gain"),
-        ("KI", c.ki, "Integral gain"),
+        ("KP", c.kp.clone(), "Proportional gain"),
+        ("KD", c.kd.clone(), "Derivative gain"),
+        ("KI", c.ki.clone(), "Integral gain"),
     ]
     .into_iter()
     .enumerate()

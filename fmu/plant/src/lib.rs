@@ -82,13 +82,13 @@ impl Model for Plant {
         };
         let rows = |at: usize| {
             let m = matrix(v, at);
-            [0, 1, 2].map(|i| [0, 1, 2].map(|j| m[(i, j)]))
+            (0..3).map(|i| (0..3).map(|j| m[(i, j)]).collect()).collect()
         };
         config.channels.fp = rows(FP);
         config.channels.fv = rows(FV);
         config.channels.fa = rows(FA);
-        config.initial.q0 = [v[Q0], v[Q0 + 1], v[Q0 + 2]];
-        config.initial.qdot0 = [v[QDOT0], v[QDOT0 + 1], v[QDOT0 + 2]];
+        config.initial.q0 = v[Q0..Q0 + 3].to_vec();
+        config.initial.qdot0 = v[QDOT0..QDOT0 + 3].to_vec();
         config
             .validate()
             .map_err(|e| format!("invalid parameter: {e}"))?;
@@ -100,7 +100,7 @@ impl Model for Plant {
         }
         let integrator = cosim::Integrator::from_value(v[INTEGRATOR])?;
         Ok(Plant {
-            robot: config.robot(),
+            robot: CylindricalRobot::new(config.robot.cylindrical),
             channels: config.fault_channels(),
             h: v[H],
             integrator,

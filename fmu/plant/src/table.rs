@@ -66,7 +66,7 @@ pub const N_VARIABLES: usize = 73;
 /// The variable table with the compiled defaults.
 pub fn info() -> ModelInfo {
     let config = Config::default();
-    let case = config.case();
+    let case = config.case::<3>();
     let p = config.robot.cylindrical;
     let kinds = CylindricalRobot::new(p).joint_kinds();
     let pos: Vec<&str> = kinds.iter().map(|k| k.position_unit()).collect();
