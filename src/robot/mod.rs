@@ -3,15 +3,17 @@
 //! A robot is anything implementing [`Manipulator`]; the closed loop, the integrators, the objective
 //! and the FMUs only see this trait, so a second robot is one new file here plus a config variant.
 
+pub mod chain;
 mod cylindrical;
 
+pub use chain::{BodyInfo, ChainModel, ChainRobot, ChainSelection, JointInfo, RobotError};
 pub use cylindrical::{CylindricalParams, CylindricalRobot, Table3Constants};
 
 use crate::scalar::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// What a joint moves: decides the physical units of its coordinate and its generalised force.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum JointKind {
     /// Angle in rad, torque in N·m.
@@ -76,14 +78,22 @@ pub trait Manipulator<const N: usize>: Send + Sync {
         lu.solve(b)
     }
 
-    /// Joint acceleration `q'' = M(q)⁻¹ (u − C(q, q') q' − g(q))` under the generalised force `u`.
+    /// Viscous joint friction `D q'` (URDF `<dynamics damping>`), a generalised force that opposes
+    /// the motion. Zero unless a robot overrides it (the cylindrical robot has none).
+    fn damping_force<D: Real>(&self, qdot: &SVector<D, N>) -> SVector<D, N> {
+        let _ = qdot;
+        SVector::<D, N>::zeros()
+    }
+
+    /// Joint acceleration `q'' = M(q)⁻¹ (u − C(q, q') q' − g(q) − D q')` under the generalised force
+    /// `u` (`D q'` is [`Manipulator::damping_force`]).
     fn forward_dynamics<D: Real>(
         &self,
         q: &SVector<D, N>,
         qdot: &SVector<D, N>,
         u: &SVector<D, N>,
     ) -> SVector<D, N> {
-        let rhs = u - self.coriolis_force(q, qdot) - self.gravity(q);
+        let rhs = u - self.coriolis_force(q, qdot) - self.gravity(q) - self.damping_force(qdot);
         self.solve_inertia(q, &rhs)
     }
 }
