@@ -22,7 +22,9 @@ fn states<const N: usize>(model: ChainModel, count: usize, seed: u64) -> serde_j
         let qd = SVector::<f64, N>::from_fn(|_, _| rng.random_range(-2.0..2.0));
         let u = SVector::<f64, N>::from_fn(|_, _| rng.random_range(-10.0..10.0));
         let m = robot.inertia(&q);
-        let rows: Vec<Vec<f64>> = (0..N).map(|i| (0..N).map(|j| m[(i, j)]).collect()).collect();
+        let rows: Vec<Vec<f64>> = (0..N)
+            .map(|i| (0..N).map(|j| m[(i, j)]).collect())
+            .collect();
         let v = |x: SVector<f64, N>| x.iter().copied().collect::<Vec<f64>>();
         out.push(serde_json::json!({
             "q": v(q), "qdot": v(qd), "u": v(u), "M": rows,
@@ -37,7 +39,9 @@ fn states<const N: usize>(model: ChainModel, count: usize, seed: u64) -> serde_j
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let file = args.next().expect("usage: chain_dynamics FILE.urdf [options]");
+    let file = args
+        .next()
+        .expect("usage: chain_dynamics FILE.urdf [options]");
     let mut selection = ChainSelection::default();
     let (mut count, mut seed) = (20usize, 0u64);
     while let Some(a) = args.next() {
@@ -56,8 +60,8 @@ fn main() {
             other => panic!("unknown option {other}"),
         }
     }
-    let model = ChainModel::from_urdf_file(std::path::Path::new(&file), &selection)
-        .unwrap_or_else(|e| {
+    let model =
+        ChainModel::from_urdf_file(std::path::Path::new(&file), &selection).unwrap_or_else(|e| {
             eprintln!("error: {e}");
             std::process::exit(1)
         });

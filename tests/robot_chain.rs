@@ -266,3 +266,356 @@ fn single_pendulum_with_rotated_frames_matches_hand_formulas() {
     println!("pendulum (rpy origin, rotated inertial frame) vs hand formulas: {worst:.2e}");
     assert!(worst <= 1e-12, "{worst}");
 }
+
+/// Mass, centre of mass and inertia about it of rigid parts `(m, com, diagonal inertia about the
+/// part's com)` given in one frame (the parallel-axis theorem, written here by hand).
+fn merge(parts: &[(f64, [f64; 3], [f64; 3])]) -> (f64, [f64; 3], [[f64; 3]; 3]) {
+    let m: f64 = parts.iter().map(|p| p.0).sum();
+    let c = [0, 1, 2].map(|k| parts.iter().map(|p| p.0 * p.1[k]).sum::<f64>() / m);
+    let mut i = [[0.0; 3]; 3];
+    for (pm, pc, pd) in parts {
+        let d = [pc[0] - c[0], pc[1] - c[1], pc[2] - c[2]];
+        let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        for a in 0..3 {
+            i[a][a] += pd[a];
+            for b in 0..3 {
+                i[a][b] += pm * (if a == b { dd } else { 0.0 } - d[a] * d[b]);
+            }
+        }
+    }
+    (m, c, i)
+}
+
+fn inertial_xml((m, c, i): (f64, [f64; 3], [[f64; 3]; 3])) -> String {
+    format!(
+        r#"<inertial><origin xyz="{} {} {}"/><mass value="{m}"/><inertia ixx="{}" ixy="{}" ixz="{}" iyy="{}" iyz="{}" izz="{}"/></inertial>"#,
+        c[0], c[1], c[2], i[0][0], i[0][1], i[0][2], i[1][1], i[1][2], i[2][2]
+    )
+}
+
+const TREE: &str = r#"<robot name="tree">
+  <link name="base"><inertial><mass value="5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="100" velocity="2"/></joint>
+  <link name="l1"><inertial><origin xyz="0 0 0.1"/><mass value="2"/><inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="f1" type="fixed"><parent link="l1"/><child link="l1b"/><origin xyz="0.1 0 0.2"/></joint>
+  <link name="l1b"><inertial><origin xyz="0.05 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.03"/></inertial></link>
+  <joint name="js" type="revolute"><parent link="l1"/><child link="ls"/><origin xyz="0 0.1 0" rpy="0 0 1.5707963267948966"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="5" velocity="1"/></joint>
+  <link name="ls"><inertial><origin xyz="0.1 0 0"/><mass value="0.4"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.004" iyz="0" izz="0.005"/></inertial></link>
+  <joint name="j2" type="revolute"><parent link="l1b"/><child link="l2"/><origin xyz="0 0 0.1"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="100" velocity="2"/></joint>
+  <link name="l2"><inertial><origin xyz="0.2 0 0"/><mass value="1.5"/><inertia ixx="0.003" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
+  <joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/><origin xyz="0.4 0 0"/><axis xyz="2 0 0"/><limit lower="-1" upper="1" effort="100" velocity="2"/></joint>
+  <link name="l3"><inertial><origin xyz="0.05 0 0"/><mass value="0.5"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.003"/></inertial></link>
+  <joint name="j4" type="continuous"><parent link="l3"/><child link="l4"/><origin xyz="0.1 0 0"/><axis xyz="0 0 1"/></joint>
+  <link name="l4"><inertial><origin xyz="0 0 0.05"/><mass value="0.3"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.0005"/></inertial></link>
+  <joint name="tool_joint" type="fixed"><parent link="l4"/><child link="tool"/><origin xyz="0 0 0.1"/></joint>
+  <link name="tool"><inertial><mass value="0.2"/><inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0001"/></inertial></link>
+</robot>"#;
+
+fn tree_selection() -> ChainSelection {
+    ChainSelection {
+        base: None,
+        tip: Some("tool".into()),
+        locked: [("j3".to_string(), 0.2)].into_iter().collect(),
+    }
+}
+
+#[test]
+fn reduction_equals_a_hand_merged_urdf() {
+    let reduced = ChainModel::from_urdf_str(TREE, "tree.urdf", &tree_selection()).unwrap();
+    // By hand: body 1 = l1 + l1b (fixed, at (0.1, 0, 0.2)) + ls (side branch at 0: origin
+    // (0, 0.1, 0) turned by yaw π/2, so its com is (0, 0.2, 0) and its x/y moments swap);
+    // body 2 = l2 + l3 (j3 locked: at x = 0.4 + 0.2); body 3 = l4 + tool (at z = 0.1).
+    let b1 = merge(&[
+        (2.0, [0.0, 0.0, 0.1], [0.02, 0.02, 0.01]),
+        (1.0, [0.15, 0.0, 0.2], [0.01, 0.02, 0.03]),
+        (0.4, [0.0, 0.2, 0.0], [0.004, 0.001, 0.005]),
+    ]);
+    let b2 = merge(&[
+        (1.5, [0.2, 0.0, 0.0], [0.003, 0.02, 0.02]),
+        (0.5, [0.65, 0.0, 0.0], [0.001, 0.002, 0.003]),
+    ]);
+    let b3 = merge(&[
+        (0.3, [0.0, 0.0, 0.05], [0.001, 0.001, 0.0005]),
+        (0.2, [0.0, 0.0, 0.1], [0.0001, 0.0001, 0.0001]),
+    ]);
+    let merged = format!(
+        r#"<robot name="merged">
+  <link name="base"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="b1"/><origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="100" velocity="2"/></joint>
+  <link name="b1">{}</link>
+  <joint name="j2" type="revolute"><parent link="b1"/><child link="b2"/><origin xyz="0.1 0 0.3"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="100" velocity="2"/></joint>
+  <link name="b2">{}</link>
+  <joint name="j4" type="continuous"><parent link="b2"/><child link="b3"/><origin xyz="0.7 0 0"/><axis xyz="0 0 1"/></joint>
+  <link name="b3">{}</link>
+</robot>"#,
+        inertial_xml(b1),
+        inertial_xml(b2),
+        inertial_xml(b3)
+    );
+    let hand = parse(&merged).unwrap();
+    let names: Vec<String> = reduced.joints().into_iter().map(|j| j.name).collect();
+    assert_eq!(names, ["j1", "j2", "j4"]);
+    let links: Vec<Vec<String>> = reduced.bodies().into_iter().map(|b| b.links).collect();
+    assert_eq!(
+        links,
+        [
+            vec!["l1", "l1b", "ls"],
+            vec!["l2", "l3"],
+            vec!["l4", "tool"]
+        ]
+    );
+    assert_eq!(reduced.base_links(), ["base"]);
+    let masses: Vec<f64> = reduced.bodies().into_iter().map(|b| b.mass).collect();
+    assert_eq!(masses, [3.4, 2.0, 0.5]);
+    let joints = reduced.joints();
+    assert_eq!(joints[2].urdf_type, "continuous");
+    assert_eq!((joints[2].lower, joints[2].upper), (None, None));
+    assert_eq!(
+        (joints[0].lower, joints[0].effort),
+        (Some(-3.0), Some(100.0))
+    );
+    let (a, b) = (robot::<3>(reduced), robot::<3>(hand));
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut worst = 0.0f64;
+    for _ in 0..200 {
+        let q = random_vec::<3>(&mut rng, -3.0, 3.0);
+        let qd = random_vec::<3>(&mut rng, -2.0, 2.0);
+        worst = worst
+            .max(rel_err(&a.inertia(&q), &b.inertia(&q)))
+            .max(rel_err(&a.gravity(&q), &b.gravity(&q)))
+            .max(rel_err(
+                &a.coriolis_force(&q, &qd),
+                &b.coriolis_force(&q, &qd),
+            ));
+    }
+    println!("reduced tree vs hand-merged URDF (M, g, C q'; 200 states): {worst:.2e}");
+    assert!(worst <= 1e-12, "{worst}");
+}
+
+#[test]
+fn model_round_trips_through_json_and_validates() {
+    let mut model = example("ur5like.urdf");
+    model.set_gravity([0.0, 0.0, -9.80665]);
+    let json = serde_json::to_string(&model).unwrap();
+    let back: ChainModel = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, model);
+    back.validate().unwrap();
+    assert_eq!(back.bodies()[5].links, ["wrist_3_link", "tool0"]);
+    // A tampered model: a non-unit axis, then a massless chain end.
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["joints"][2]["axis"] = serde_json::json!([0.0, 0.0, 2.0]);
+    let bad: ChainModel = serde_json::from_value(value).unwrap();
+    let e = bad.validate().unwrap_err();
+    assert!(
+        e.element.contains("elbow_joint") && e.message.contains("unit"),
+        "{e}"
+    );
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["joints"][5]["mass"] = serde_json::json!(0.0);
+    value["joints"][5]["inertia"] =
+        serde_json::json!([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]);
+    let bad: ChainModel = serde_json::from_value(value).unwrap();
+    let e = bad.validate().unwrap_err();
+    assert!(e.message.contains("wrist_3_joint moves no mass"), "{e}");
+    // Wrong N.
+    let e = ChainRobot::<5>::new(Arc::new(model)).unwrap_err();
+    assert!(e.message.contains("6 movable joints, expected 5"), "{e}");
+}
+
+#[test]
+fn friction_is_reported_as_a_warning() {
+    let text = r#"<robot name="r">
+  <link name="a"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><dynamics damping="0.1" friction="0.5"/></joint>
+  <link name="b"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 1 0"/><dynamics friction="0.2"/></joint>
+  <link name="c"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+</robot>"#;
+    let model = parse(text).unwrap();
+    assert_eq!(
+        model.warnings(),
+        ["joints j1, j2 have <dynamics friction> (Coulomb); it is ignored"]
+    );
+    assert_eq!(model.joints()[0].damping, 0.1);
+    assert_eq!(model.joints()[1].friction, 0.2);
+    assert!(example("ur5like.urdf").warnings().is_empty());
+}
+
+/// A one-joint URDF with pieces replaced, for the error cases.
+fn one_joint(joint_type: &str, extra_joint: &str, inertial: &str) -> String {
+    format!(
+        r#"<robot name="r">
+  <link name="a"/>
+  <joint name="j1" type="{joint_type}"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>{extra_joint}</joint>
+  <link name="b">{inertial}</link>
+</robot>"#
+    )
+}
+
+const GOOD_INERTIAL: &str = r#"<inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
+
+fn expect_error(result: Result<ChainModel, RobotError>, element: &str, message: &str) {
+    let e = result.expect_err("must be refused");
+    println!("refused as expected: {e}");
+    assert_eq!(e.file, "inline.urdf", "{e}");
+    assert!(e.element.contains(element), "element: {e}");
+    assert!(e.message.contains(message), "message: {e}");
+}
+
+#[test]
+fn every_bad_input_is_refused_naming_file_and_element() {
+    assert!(parse(&one_joint("revolute", "", GOOD_INERTIAL)).is_ok());
+    expect_error(
+        parse("<robot name='r'><link name='a'>"),
+        "xml",
+        "not a readable URDF",
+    );
+    let sel = |base: Option<&str>, tip: Option<&str>| ChainSelection {
+        base: base.map(String::from),
+        tip: tip.map(String::from),
+        locked: Default::default(),
+    };
+    let good = one_joint("revolute", "", GOOD_INERTIAL);
+    expect_error(
+        ChainModel::from_urdf_str(&good, "inline.urdf", &sel(Some("nope"), None)),
+        "base link `nope`",
+        "no link of that name",
+    );
+    expect_error(
+        ChainModel::from_urdf_str(&good, "inline.urdf", &sel(None, Some("nope"))),
+        "tip link `nope`",
+        "no link of that name",
+    );
+    expect_error(
+        ChainModel::from_urdf_str(&good, "inline.urdf", &sel(Some("b"), Some("a"))),
+        "tip link `a`",
+        "is not below the base link `b`",
+    );
+    expect_error(parse(TREE), "tip", "several leaves (ls, tool)");
+    expect_error(
+        parse(&one_joint("fixed", "", GOOD_INERTIAL)),
+        "chain",
+        "no movable joint",
+    );
+    expect_error(
+        parse(&one_joint(
+            "revolute",
+            "",
+            r#"<inertial><mass value="-1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#,
+        )),
+        "link `b`",
+        "negative mass",
+    );
+    expect_error(
+        parse(&one_joint(
+            "revolute",
+            "",
+            r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0.02" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#,
+        )),
+        "link `b`",
+        "not positive definite",
+    );
+    expect_error(
+        parse(&one_joint(
+            "revolute",
+            "",
+            r#"<inertial><mass value="0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#,
+        )),
+        "link `b`",
+        "mass is 0 but the inertia tensor is not zero",
+    );
+    expect_error(
+        parse(&one_joint(
+            "revolute",
+            "",
+            r#"<inertial><origin xyz="nan 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#,
+        )),
+        "link `b`",
+        "non-finite",
+    );
+    expect_error(
+        parse(&one_joint(
+            "revolute",
+            r#"<origin xyz="0 inf 0"/>"#,
+            GOOD_INERTIAL,
+        )),
+        "joint `j1`",
+        "non-finite",
+    );
+    expect_error(
+        parse(&one_joint("revolute", "", "")),
+        "joint `j1`",
+        "j1 moves no mass",
+    );
+    for t in ["floating", "planar"] {
+        expect_error(
+            parse(&one_joint(t, "", GOOD_INERTIAL)),
+            "joint `j1`",
+            &format!("type `{t}` is not supported"),
+        );
+    }
+    expect_error(
+        parse(&one_joint(
+            "revolute",
+            r#"<mimic joint="j0"/>"#,
+            GOOD_INERTIAL,
+        )),
+        "joint `j1`",
+        "<mimic>",
+    );
+    let locked = ChainSelection {
+        locked: [("jx".to_string(), 0.0)].into_iter().collect(),
+        ..Default::default()
+    };
+    expect_error(
+        ChainModel::from_urdf_str(&good, "inline.urdf", &locked),
+        "locked joint `jx`",
+        "no joint of that name",
+    );
+    let zero_axis = good.replace(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 0"/>"#);
+    expect_error(parse(&zero_axis), "joint `j1`", "zero vector");
+    expect_error(
+        parse(&one_joint(
+            "revolute",
+            r#"<dynamics damping="-1"/>"#,
+            GOOD_INERTIAL,
+        )),
+        "joint `j1`",
+        "damping",
+    );
+    let missing = good.replace(r#"<child link="b"/>"#, r#"<child link="c"/>"#);
+    expect_error(
+        parse(&missing),
+        "joint `j1`",
+        "child link `c` is not defined",
+    );
+    let file = ChainModel::from_urdf_file(Path::new("/nonexistent/x.urdf"), &Default::default())
+        .unwrap_err();
+    assert_eq!(
+        (file.file.as_str(), file.element.as_str()),
+        ("/nonexistent/x.urdf", "file")
+    );
+}
+
+#[test]
+fn a_floating_joint_above_the_base_is_ignored() {
+    // A mobile base's floating joint does not matter when the chain starts below it.
+    let text = r#"<robot name="r">
+  <link name="world"/>
+  <joint name="float" type="floating"><parent link="world"/><child link="a"/></joint>
+  <link name="a"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+  <link name="b"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+</robot>"#;
+    let sel = ChainSelection {
+        base: Some("a".into()),
+        ..Default::default()
+    };
+    let model = ChainModel::from_urdf_str(text, "inline.urdf", &sel).unwrap();
+    assert_eq!((model.base(), model.tip(), model.dof()), ("a", "b", 1));
+    expect_error(
+        parse(text),
+        "joint `float`",
+        "type `floating` is not supported",
+    );
+}

@@ -300,11 +300,12 @@ pub(crate) fn load(
             t_idx
         }
         None => {
-            let leaves: Vec<usize> = subtree
+            let mut leaves: Vec<usize> = subtree
                 .iter()
                 .copied()
                 .filter(|&l| children[l].is_empty())
                 .collect();
+            leaves.sort_unstable(); // in the file's order
             if leaves.len() > 1 {
                 let names: Vec<&str> = leaves
                     .iter()
