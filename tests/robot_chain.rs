@@ -619,3 +619,18 @@ fn a_floating_joint_above_the_base_is_ignored() {
         "type `floating` is not supported",
     );
 }
+
+#[test]
+fn triangle_inequality_violations_are_warned_and_nan_states_do_not_panic() {
+    let text = one_joint(
+        "revolute",
+        "",
+        r#"<inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.05"/></inertial>"#,
+    );
+    let model = parse(&text).unwrap();
+    assert_eq!(model.warnings().len(), 1);
+    assert!(model.warnings()[0].contains("links b have principal moments"));
+    let chain = robot::<1>(model);
+    let nan = SVector::<f64, 1>::new(f64::NAN);
+    assert!(chain.forward_dynamics(&nan, &nan, &nan)[0].is_nan());
+}

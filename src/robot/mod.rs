@@ -1,7 +1,9 @@
 //! Rigid-body manipulator models: `M(q) q'' + C(q, q') q' + g(q) = u`.
 //!
 //! A robot is anything implementing [`Manipulator`]; the closed loop, the integrators, the objective
-//! and the FMUs only see this trait, so a second robot is one new file here plus a config variant.
+//! and the FMUs only see this trait. Two implementations: the paper's closed-form
+//! [`CylindricalRobot`], and [`ChainRobot`], any serial arm read from a URDF file at run time
+//! ([`chain`]).
 
 pub mod chain;
 mod cylindrical;

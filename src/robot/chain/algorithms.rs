@@ -244,21 +244,28 @@ pub(crate) fn crba<D: Real>(
 
 /// In-place `LDLᵀ` factorisation of the symmetric `n × n` matrix `m` (row-major; the strict lower
 /// triangle receives `L`, the diagonal `D`). No square roots, so it stays cheap and exact for dual
-/// numbers. Returns the index of the first pivot that is not positive (by its real part) or not
-/// above `tol` times the largest diagonal entry.
-pub(crate) fn ldlt_in_place<D: Real>(m: &mut [D], n: usize, tol: f64) -> Result<(), usize> {
-    let scale_re = (0..n)
-        .map(|i| m[i * n + i].re())
-        .fold(0.0f64, |a, b| a.max(b.abs()));
+/// numbers. With `tol = Some(t)`: returns the index of the first pivot that is not positive (by
+/// its real part) or not above `t` times the largest diagonal entry. With `None` it never fails:
+/// a non-finite state then yields non-finite results (for the integrators' guards to catch)
+/// instead of a panic inside the dynamics.
+pub(crate) fn ldlt_in_place<D: Real>(m: &mut [D], n: usize, tol: Option<f64>) -> Result<(), usize> {
+    let scale_re = match tol {
+        Some(_) => (0..n)
+            .map(|i| m[i * n + i].re())
+            .fold(0.0f64, |a, b| a.max(b.abs())),
+        None => 0.0,
+    };
     for j in 0..n {
         let mut d = m[j * n + j];
         for k in 0..j {
             let l = m[j * n + k];
             d -= l * l * m[k * n + k];
         }
-        let dre = d.re();
-        if dre.is_nan() || dre <= tol * scale_re || dre.is_infinite() {
-            return Err(j);
+        if let Some(tol) = tol {
+            let dre = d.re();
+            if dre.is_nan() || dre <= tol * scale_re || dre.is_infinite() {
+                return Err(j);
+            }
         }
         m[j * n + j] = d;
         let inv = d.recip();

@@ -163,8 +163,9 @@ impl<const N: usize> ChainRobot<N> {
     /// Solve `M x = b` given `M` (consumed as factor storage).
     #[inline]
     fn solve_with<D: Real>(mut m: SMatrix<D, N, N>, b: &SVector<D, N>) -> SVector<D, N> {
-        ldlt_in_place(m.as_mut_slice(), N, 0.0)
-            .expect("the inertia matrix of a validated chain is positive definite");
+        // Unchecked: M(q) of a validated chain is positive definite; a non-finite state gives
+        // non-finite accelerations rather than a panic.
+        let _ = ldlt_in_place(m.as_mut_slice(), N, None);
         let mut x = *b;
         ldlt_solve(m.as_slice(), N, x.as_mut_slice());
         x

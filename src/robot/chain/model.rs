@@ -303,7 +303,7 @@ impl ChainModel {
         let mut ic = vec![data[0].inertia; n];
         let mut m = vec![0.0; n * n];
         crba(&data, &xs, &mut ic, &mut m);
-        ldlt_in_place(&mut m, n, PD_TOL).map_err(|k| {
+        ldlt_in_place(&mut m, n, Some(PD_TOL)).map_err(|k| {
             let name = &self.joints[k].name;
             self.err(
                 format!("joint `{name}`"),
