@@ -634,3 +634,46 @@ fn triangle_inequality_violations_are_warned_and_nan_states_do_not_panic() {
     let nan = SVector::<f64, 1>::new(f64::NAN);
     assert!(chain.forward_dynamics(&nan, &nan, &nan)[0].is_nan());
 }
+
+#[test]
+fn chain_robot_is_send_sync_and_runs_on_threads() {
+    fn assert_send_sync<T: Send + Sync>(_: &T) {}
+    let chain = robot::<6>(example("ur5like.urdf"));
+    assert_send_sync(&chain);
+    let q = SVector::<f64, 6>::from_fn(|i, _| 0.1 * i as f64);
+    let here = chain.gravity(&q);
+    let there = std::thread::scope(|s| s.spawn(|| chain.gravity(&q)).join().unwrap());
+    assert_eq!(here, there);
+}
+
+#[test]
+fn forward_dynamics_hyper_dual_second_derivative_matches_differences_of_duals() {
+    use num_dual::HyperDual64;
+    let chain = robot::<6>(example("ur5like.urdf"));
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut worst = 0.0f64;
+    for _ in 0..20 {
+        let q = random_vec::<6>(&mut rng, -3.0, 3.0);
+        let qd = random_vec::<6>(&mut rng, -2.0, 2.0);
+        let u = random_vec::<6>(&mut rng, -10.0, 10.0);
+        let a = random_vec::<6>(&mut rng, -1.0, 1.0); // direction 1 (in q)
+        let b = random_vec::<6>(&mut rng, -1.0, 1.0); // direction 2 (in q')
+        let hq = SVector::<HyperDual64, 6>::from_fn(|i, _| HyperDual64::new(q[i], a[i], 0.0, 0.0));
+        let hqd =
+            SVector::<HyperDual64, 6>::from_fn(|i, _| HyperDual64::new(qd[i], 0.0, b[i], 0.0));
+        let hu = u.map(HyperDual64::from);
+        let exact = chain.forward_dynamics(&hq, &hqd, &hu).map(|x| x.eps1eps2);
+        // d/dt of the Dual64 derivative along b (in q') as q moves along a, by central differences.
+        let along_b = |qq: SVector<f64, 6>| {
+            let dqd = SVector::<Dual64, 6>::from_fn(|i, _| Dual64::new(qd[i], b[i]));
+            chain
+                .forward_dynamics(&qq.map(Dual64::from), &dqd, &u.map(Dual64::from))
+                .map(|x| x.eps)
+        };
+        let h = 1e-6;
+        let fd = (along_b(q + a * h) - along_b(q - a * h)) / (2.0 * h);
+        worst = worst.max((exact - fd).amax() / exact.amax().max(1.0));
+    }
+    println!("ur5like ∂²q''/∂q∂q' (HyperDual64 vs differences of Dual64): {worst:.2e}");
+    assert!(worst < 1e-6, "{worst}");
+}
