@@ -1,10 +1,14 @@
 //! Joint-space dynamics of a serial chain on spatial vectors in body frames (Featherstone 2008):
 //! the recursive Newton–Euler algorithm (RNEA, ch. 5.3), the composite-rigid-body algorithm
-//! (CRBA, ch. 6.2), an `LDLᵀ` factorisation of `M(q)`, and the Christoffel-form Coriolis matrix.
+//! (CRBA, ch. 6.2) and an `LDLᵀ` factorisation of `M(q)` (the Christoffel-form Coriolis matrix
+//! built from them is in `mod.rs`).
 //!
 //! Written once over the scalar `D` (`f64`, dual, hyper-dual, nested duals) and hand-written
-//! because no Rust rigid-body crate is generic over num-dual's numbers; nalgebra's `Cholesky`
-//! needs `ComplexField`, which num-dual's types do not implement. The functions work on slices
+//! because no Rust rigid-body crate is generic over num-dual's numbers. nalgebra's `Cholesky`
+//! needs `ComplexField`: num-dual 0.15 implements it for its concrete types, but the project's
+//! [`Real`] bound (`DualNum<Primitive = f64>`) does not imply it, and requiring it would bind
+//! every caller and the nested duals (`Dual<D>`, used for the Coriolis matrix) to it; the `LDLᵀ`
+//! here needs only `Real`, no square roots and no allocation. The functions work on slices
 //! the caller provides (stack arrays in [`super::ChainRobot`], vectors in model validation), so
 //! the per-call path allocates nothing and one implementation serves both.
 
