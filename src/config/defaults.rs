@@ -50,15 +50,23 @@ fn set_if_empty<T: Clone>(v: &mut Vec<T>, default: impl FnOnce() -> Vec<T>) {
     }
 }
 
+/// The paper's set-point `q_d` (π/2 rad, 0.2 m, 0.1 m).
+pub const PAPER_Q_REF: [f64; DOF] = [std::f64::consts::FRAC_PI_2, 0.2, 0.1];
+/// The paper's initial gains K0: KP.
+pub const PAPER_KP: [f64; DOF] = [120.0, 100.0, 50.0];
+/// K0: KD.
+pub const PAPER_KD: [f64; DOF] = [110.0, 50.0, 30.0];
+/// K0: KI.
+pub const PAPER_KI: [f64; DOF] = [50.0, 50.0, 20.0];
+
 fn fill_paper(c: &mut Config) {
-    let paper = Config::default();
-    set_if_empty(&mut c.initial.q0, || paper.initial.q0.clone());
-    set_if_empty(&mut c.initial.qdot0, || paper.initial.qdot0.clone());
+    set_if_empty(&mut c.initial.q0, || vec![0.0; DOF]);
+    set_if_empty(&mut c.initial.qdot0, || vec![0.0; DOF]);
     let k = &mut c.controller;
-    set_if_empty(&mut k.q_ref, || paper.controller.q_ref.clone());
-    set_if_empty(&mut k.kp, || paper.controller.kp.clone());
-    set_if_empty(&mut k.kd, || paper.controller.kd.clone());
-    set_if_empty(&mut k.ki, || paper.controller.ki.clone());
+    set_if_empty(&mut k.q_ref, || PAPER_Q_REF.to_vec());
+    set_if_empty(&mut k.kp, || PAPER_KP.to_vec());
+    set_if_empty(&mut k.kd, || PAPER_KD.to_vec());
+    set_if_empty(&mut k.ki, || PAPER_KI.to_vec());
     set_if_empty(&mut c.channels.fp, || identity(DOF));
     set_if_empty(&mut c.channels.fv, || identity(DOF));
     set_if_empty(&mut c.channels.fa, || zeros(DOF));

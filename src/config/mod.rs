@@ -32,29 +32,59 @@ pub type Vector = Vec<f64>;
 pub type Matrix = Vec<Vec<f64>>;
 
 /// The whole configuration.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Config {
     /// The plant.
+    #[serde(default)]
     pub robot: RobotConfig,
     /// Initial state of the robot.
+    #[serde(default)]
     pub initial: InitialConfig,
     /// Set-point and gains.
+    #[serde(default)]
     pub controller: ControllerConfig,
     /// Fault channel matrices.
+    #[serde(default)]
     pub channels: ChannelConfig,
     /// Time horizon and grid.
+    #[serde(default)]
     pub horizon: HorizonConfig,
     /// Integration method.
+    #[serde(default)]
     pub integrator: IntegratorConfig,
     /// Objective weights.
+    #[serde(default)]
     pub objective: ObjectiveConfig,
     /// Settings of the min–max synthesis (`faultpid synthesize`, `faultpid evaluate`).
+    #[serde(default)]
     pub synthesis: SynthesisConfig,
     /// Faults injected in `simulate` (none by default).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub faults: Vec<FaultSpec>,
 }
+
+impl Default for Config {
+    /// The paper's case: the cylindrical robot, its set-point, K0, `Fp = Fv = I`, `Fa = 0`,
+    /// `Q = R = I`, no faults. (In a file, a left-out entry takes its robot's default; see
+    /// [`defaults`].)
+    fn default() -> Self {
+        let mut c = Config {
+            robot: RobotConfig::default(),
+            initial: InitialConfig::default(),
+            controller: ControllerConfig::default(),
+            channels: ChannelConfig::default(),
+            horizon: HorizonConfig::default(),
+            integrator: IntegratorConfig::default(),
+            objective: ObjectiveConfig::default(),
+            synthesis: SynthesisConfig::default(),
+            faults: Vec::new(),
+        };
+        defaults::fill(&mut c);
+        c
+    }
+}
+
 
 /// A gain bound: one number for every gain, or `3n` (`[KP; KD; KI]`, joint order).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -177,9 +207,9 @@ pub enum RobotModel {
     Urdf,
 }
 
-/// Initial joint state. In the file every vector is optional (left out: the robot's default,
-/// see [`Config::resolve`]); `Default` is the paper's case.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Initial joint state. Every vector is optional (empty: the robot's default, filled in by
+/// [`Config::resolve`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct InitialConfig {
     /// `q0` [rad or m per joint] (default 0).
@@ -190,17 +220,9 @@ pub struct InitialConfig {
     pub qdot0: Vector,
 }
 
-impl Default for InitialConfig {
-    fn default() -> Self {
-        InitialConfig {
-            q0: vec![0.0; DOF],
-            qdot0: vec![0.0; DOF],
-        }
-    }
-}
 
 /// Set-point and PID gains.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerConfig {
     /// Set-point `q_d` [rad or m per joint].
@@ -217,20 +239,9 @@ pub struct ControllerConfig {
     pub ki: Vector,
 }
 
-impl Default for ControllerConfig {
-    /// The paper's set-point and initial gains K0.
-    fn default() -> Self {
-        ControllerConfig {
-            q_ref: vec![std::f64::consts::FRAC_PI_2, 0.2, 0.1],
-            kp: vec![120.0, 100.0, 50.0],
-            kd: vec![110.0, 50.0, 30.0],
-            ki: vec![50.0, 50.0, 20.0],
-        }
-    }
-}
 
 /// Fault channel matrices (rows).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct ChannelConfig {
     /// Position sensor channel `Fp` (default `I`).
@@ -244,15 +255,6 @@ pub struct ChannelConfig {
     pub fa: Matrix,
 }
 
-impl Default for ChannelConfig {
-    fn default() -> Self {
-        ChannelConfig {
-            fp: identity(DOF),
-            fv: identity(DOF),
-            fa: zeros(DOF),
-        }
-    }
-}
 
 /// Horizon and grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -306,7 +308,7 @@ impl Default for IntegratorConfig {
 }
 
 /// Objective weights.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct ObjectiveConfig {
     /// Position error weight `Q` (default `I`).
@@ -322,16 +324,6 @@ pub struct ObjectiveConfig {
     pub mu: f64,
 }
 
-impl Default for ObjectiveConfig {
-    fn default() -> Self {
-        ObjectiveConfig {
-            q: identity(DOF),
-            r: identity(DOF),
-            qf: zeros(DOF),
-            mu: 0.0,
-        }
-    }
-}
 
 /// The `n×n` identity as file rows.
 pub fn identity(n: usize) -> Matrix {

@@ -1,21 +1,23 @@
 //! Rigid-body manipulator models: `M(q) q'' + C(q, q') q' + g(q) = u`.
 //!
 //! A robot is anything implementing [`Manipulator`]; the closed loop, the integrators, the objective
-//! and the FMUs only see this trait, so a second robot is one new file here plus a config variant.
+//! and the FMUs only see this trait. Two implementations: the paper's closed-form
+//! [`CylindricalRobot`], and [`ChainRobot`], any serial arm read from a URDF file at run time
+//! ([`chain`]).
 
 mod any;
 pub mod chain;
 mod cylindrical;
 
 pub use any::{MAX_DOF, Robot, RobotDescription};
-pub use chain::{ChainModel, ChainRobot, ChainSelection, RobotError};
+pub use chain::{BodyInfo, ChainModel, ChainRobot, ChainSelection, JointInfo, RobotError};
 pub use cylindrical::{CylindricalParams, CylindricalRobot, Table3Constants};
 
 use crate::scalar::Real;
 use nalgebra::{SMatrix, SVector};
 
 /// What a joint moves: decides the physical units of its coordinate and its generalised force.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum JointKind {
     /// Angle in rad, torque in N·m.
@@ -80,14 +82,15 @@ pub trait Manipulator<const N: usize>: Send + Sync {
         lu.solve(b)
     }
 
-    /// Viscous joint friction `D q'` (URDF `<dynamics damping>`); zero unless the robot has it.
+    /// Viscous joint friction `D q'` (URDF `<dynamics damping>`), a generalised force that opposes
+    /// the motion. Zero unless a robot overrides it (the cylindrical robot has none).
     fn damping_force<D: Real>(&self, qdot: &SVector<D, N>) -> SVector<D, N> {
         let _ = qdot;
-        SVector::zeros()
+        SVector::<D, N>::zeros()
     }
 
-    /// Joint acceleration `q'' = M(q)⁻¹ (u − C(q, q') q' − g(q) − D q')` under the generalised
-    /// force `u`.
+    /// Joint acceleration `q'' = M(q)⁻¹ (u − C(q, q') q' − g(q) − D q')` under the generalised force
+    /// `u` (`D q'` is [`Manipulator::damping_force`]).
     fn forward_dynamics<D: Real>(
         &self,
         q: &SVector<D, N>,
