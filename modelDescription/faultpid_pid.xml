@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="faultpid fault-aware PID (gravity-compensated, driven by sensor readings)" guid="{8dd04676-d30e-9ac1-d818-c6a0d19453fd}" description="Decentralised PID with gravity compensation for the 3-DOF cylindrical robot, computed from the (possibly faulty) sensor readings" version="0.1.0" generationTool="faultpid 0.1.0 (fmi2-layer)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="faultpid fault-aware PID (gravity-compensated, driven by sensor readings)" guid="{ae1ba3f3-4716-df41-7a70-e5f262050adf}" description="Decentralised PID with gravity compensation for the 3-DOF cylindrical robot, computed from the (possibly faulty) sensor readings" version="0.1.0" generationTool="faultpid 0.1.0 (fmi2-layer)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="faultpid_pid" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="faultpid_pid" canHandleVariableCommunicationStepSize="true" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -70,51 +70,51 @@
       <Real unit="s"/>
     </ScalarVariable>
     <!-- index 2 -->
-    <ScalarVariable name="KP[1]" valueReference="1" description="Proportional gain of joint 1 (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="KP[1]" valueReference="1" description="Proportional gain of joint 1 &apos;joint1&apos; (revolute) (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/rad" start="120"/>
     </ScalarVariable>
     <!-- index 3 -->
-    <ScalarVariable name="KP[2]" valueReference="2" description="Proportional gain of joint 2 (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="KP[2]" valueReference="2" description="Proportional gain of joint 2 &apos;joint2&apos; (prismatic) (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" start="100"/>
     </ScalarVariable>
     <!-- index 4 -->
-    <ScalarVariable name="KP[3]" valueReference="3" description="Proportional gain of joint 3 (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="KP[3]" valueReference="3" description="Proportional gain of joint 3 &apos;joint3&apos; (prismatic) (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/m" start="50"/>
     </ScalarVariable>
     <!-- index 5 -->
-    <ScalarVariable name="KD[1]" valueReference="4" description="Derivative gain of joint 1 (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="KD[1]" valueReference="4" description="Derivative gain of joint 1 &apos;joint1&apos; (revolute) (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" start="110"/>
     </ScalarVariable>
     <!-- index 6 -->
-    <ScalarVariable name="KD[2]" valueReference="5" description="Derivative gain of joint 2 (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="KD[2]" valueReference="5" description="Derivative gain of joint 2 &apos;joint2&apos; (prismatic) (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" start="50"/>
     </ScalarVariable>
     <!-- index 7 -->
-    <ScalarVariable name="KD[3]" valueReference="6" description="Derivative gain of joint 3 (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="KD[3]" valueReference="6" description="Derivative gain of joint 3 &apos;joint3&apos; (prismatic) (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" start="30"/>
     </ScalarVariable>
     <!-- index 8 -->
-    <ScalarVariable name="KI[1]" valueReference="7" description="Integral gain of joint 1 (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="KI[1]" valueReference="7" description="Integral gain of joint 1 &apos;joint1&apos; (revolute) (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/(rad.s)" start="50"/>
     </ScalarVariable>
     <!-- index 9 -->
-    <ScalarVariable name="KI[2]" valueReference="8" description="Integral gain of joint 2 (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="KI[2]" valueReference="8" description="Integral gain of joint 2 &apos;joint2&apos; (prismatic) (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/(m.s)" start="50"/>
     </ScalarVariable>
     <!-- index 10 -->
-    <ScalarVariable name="KI[3]" valueReference="9" description="Integral gain of joint 3 (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="KI[3]" valueReference="9" description="Integral gain of joint 3 &apos;joint3&apos; (prismatic) (diagonal entry)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N/(m.s)" start="20"/>
     </ScalarVariable>
     <!-- index 11 -->
-    <ScalarVariable name="q_ref[1]" valueReference="10" description="Set-point of joint 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="q_ref[1]" valueReference="10" description="Set-point of joint 1 &apos;joint1&apos; (revolute)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" start="1.5707963267948966"/>
     </ScalarVariable>
     <!-- index 12 -->
-    <ScalarVariable name="q_ref[2]" valueReference="11" description="Set-point of joint 2" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="q_ref[2]" valueReference="11" description="Set-point of joint 2 &apos;joint2&apos; (prismatic)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.2"/>
     </ScalarVariable>
     <!-- index 13 -->
-    <ScalarVariable name="q_ref[3]" valueReference="12" description="Set-point of joint 3" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="q_ref[3]" valueReference="12" description="Set-point of joint 3 &apos;joint3&apos; (prismatic)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.1"/>
     </ScalarVariable>
     <!-- index 14 -->
@@ -130,51 +130,51 @@
       <Real unit="m/s2" start="9.81"/>
     </ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="q_meas[1]" valueReference="16" description="Measured position of joint 1" causality="input" variability="continuous">
+    <ScalarVariable name="q_meas[1]" valueReference="16" description="Measured position of joint 1 &apos;joint1&apos; (revolute)" causality="input" variability="continuous">
       <Real unit="rad" start="0"/>
     </ScalarVariable>
     <!-- index 18 -->
-    <ScalarVariable name="q_meas[2]" valueReference="17" description="Measured position of joint 2" causality="input" variability="continuous">
+    <ScalarVariable name="q_meas[2]" valueReference="17" description="Measured position of joint 2 &apos;joint2&apos; (prismatic)" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 19 -->
-    <ScalarVariable name="q_meas[3]" valueReference="18" description="Measured position of joint 3" causality="input" variability="continuous">
+    <ScalarVariable name="q_meas[3]" valueReference="18" description="Measured position of joint 3 &apos;joint3&apos; (prismatic)" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 20 -->
-    <ScalarVariable name="qdot_meas[1]" valueReference="19" description="Measured velocity of joint 1" causality="input" variability="continuous">
+    <ScalarVariable name="qdot_meas[1]" valueReference="19" description="Measured velocity of joint 1 &apos;joint1&apos; (revolute)" causality="input" variability="continuous">
       <Real unit="rad/s" start="0"/>
     </ScalarVariable>
     <!-- index 21 -->
-    <ScalarVariable name="qdot_meas[2]" valueReference="20" description="Measured velocity of joint 2" causality="input" variability="continuous">
+    <ScalarVariable name="qdot_meas[2]" valueReference="20" description="Measured velocity of joint 2 &apos;joint2&apos; (prismatic)" causality="input" variability="continuous">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 22 -->
-    <ScalarVariable name="qdot_meas[3]" valueReference="21" description="Measured velocity of joint 3" causality="input" variability="continuous">
+    <ScalarVariable name="qdot_meas[3]" valueReference="21" description="Measured velocity of joint 3 &apos;joint3&apos; (prismatic)" causality="input" variability="continuous">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 23 -->
-    <ScalarVariable name="u[1]" valueReference="22" description="Control force of joint 1: -KP*(q_meas - q_ref) - KD*qdot_meas - KI*ups + g(q_meas)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="u[1]" valueReference="22" description="Control torque of joint 1 &apos;joint1&apos; (revolute): -KP*(q_meas - q_ref) - KD*qdot_meas - KI*ups + g(q_meas)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="u[2]" valueReference="23" description="Control force of joint 2: -KP*(q_meas - q_ref) - KD*qdot_meas - KI*ups + g(q_meas)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="u[2]" valueReference="23" description="Control force of joint 2 &apos;joint2&apos; (prismatic): -KP*(q_meas - q_ref) - KD*qdot_meas - KI*ups + g(q_meas)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="u[3]" valueReference="24" description="Control force of joint 3: -KP*(q_meas - q_ref) - KD*qdot_meas - KI*ups + g(q_meas)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="u[3]" valueReference="24" description="Control force of joint 3 &apos;joint3&apos; (prismatic): -KP*(q_meas - q_ref) - KD*qdot_meas - KI*ups + g(q_meas)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="ups[1]" valueReference="25" description="Integral of the measured position error of joint 1 (state)" causality="local" variability="continuous" initial="exact">
+    <ScalarVariable name="ups[1]" valueReference="25" description="Integral of the measured position error of joint 1 &apos;joint1&apos; (revolute); a state" causality="local" variability="continuous" initial="exact">
       <Real unit="rad.s" start="0"/>
     </ScalarVariable>
     <!-- index 27 -->
-    <ScalarVariable name="ups[2]" valueReference="26" description="Integral of the measured position error of joint 2 (state)" causality="local" variability="continuous" initial="exact">
+    <ScalarVariable name="ups[2]" valueReference="26" description="Integral of the measured position error of joint 2 &apos;joint2&apos; (prismatic); a state" causality="local" variability="continuous" initial="exact">
       <Real unit="m.s" start="0"/>
     </ScalarVariable>
     <!-- index 28 -->
-    <ScalarVariable name="ups[3]" valueReference="27" description="Integral of the measured position error of joint 3 (state)" causality="local" variability="continuous" initial="exact">
+    <ScalarVariable name="ups[3]" valueReference="27" description="Integral of the measured position error of joint 3 &apos;joint3&apos; (prismatic); a state" causality="local" variability="continuous" initial="exact">
       <Real unit="m.s" start="0"/>
     </ScalarVariable>
     <!-- index 29 -->

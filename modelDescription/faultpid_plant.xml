@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="faultpid robot plant (3-DOF cylindrical manipulator with fault channels)" guid="{7617a96a-afa9-08ae-f51d-923a21a06190}" description="3-DOF cylindrical robot (rotary, vertical prismatic, horizontal prismatic) of Milic, Kasac, Lukas (Sensors 2023) with position/velocity sensor and actuator fault channels" version="0.1.0" generationTool="faultpid 0.1.0 (fmi2-layer)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="faultpid robot plant (3-DOF cylindrical manipulator with fault channels)" guid="{053fbd5e-bba9-0856-953b-83e5d71ea114}" description="3-DOF cylindrical robot (rotary, vertical prismatic, horizontal prismatic) of Milic, Kasac, Lukas (Sensors 2023) with position/velocity sensor and actuator fault channels" version="0.1.0" generationTool="faultpid 0.1.0 (fmi2-layer)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="faultpid_plant" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="faultpid_plant" canHandleVariableCommunicationStepSize="true" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -200,27 +200,27 @@
       <Real unit="1" start="0"/>
     </ScalarVariable>
     <!-- index 36 -->
-    <ScalarVariable name="q0[1]" valueReference="35" description="Initial position of joint 1 (rotary joint)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="q0[1]" valueReference="35" description="Initial position of joint 1 &apos;joint1&apos; (revolute)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" start="0"/>
     </ScalarVariable>
     <!-- index 37 -->
-    <ScalarVariable name="q0[2]" valueReference="36" description="Initial position of joint 2 (prismatic joint)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="q0[2]" valueReference="36" description="Initial position of joint 2 &apos;joint2&apos; (prismatic)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 38 -->
-    <ScalarVariable name="q0[3]" valueReference="37" description="Initial position of joint 3 (prismatic joint)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="q0[3]" valueReference="37" description="Initial position of joint 3 &apos;joint3&apos; (prismatic)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0"/>
     </ScalarVariable>
     <!-- index 39 -->
-    <ScalarVariable name="qdot0[1]" valueReference="38" description="Initial velocity of joint 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="qdot0[1]" valueReference="38" description="Initial velocity of joint 1 &apos;joint1&apos; (revolute)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="0"/>
     </ScalarVariable>
     <!-- index 40 -->
-    <ScalarVariable name="qdot0[2]" valueReference="39" description="Initial velocity of joint 2" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="qdot0[2]" valueReference="39" description="Initial velocity of joint 2 &apos;joint2&apos; (prismatic)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="qdot0[3]" valueReference="40" description="Initial velocity of joint 3" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="qdot0[3]" valueReference="40" description="Initial velocity of joint 3 &apos;joint3&apos; (prismatic)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 42 -->
@@ -232,15 +232,15 @@
       <Integer start="1" min="1" max="2"/>
     </ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="u[1]" valueReference="43" description="Commanded generalised force on joint 1 (torque for the rotary joint)" causality="input" variability="continuous">
+    <ScalarVariable name="u[1]" valueReference="43" description="Commanded torque on joint 1 &apos;joint1&apos; (revolute)" causality="input" variability="continuous">
       <Real unit="N.m" start="0"/>
     </ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="u[2]" valueReference="44" description="Commanded generalised force on joint 2 (torque for the rotary joint)" causality="input" variability="continuous">
+    <ScalarVariable name="u[2]" valueReference="44" description="Commanded force on joint 2 &apos;joint2&apos; (prismatic)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
     <!-- index 46 -->
-    <ScalarVariable name="u[3]" valueReference="45" description="Commanded generalised force on joint 3 (torque for the rotary joint)" causality="input" variability="continuous">
+    <ScalarVariable name="u[3]" valueReference="45" description="Commanded force on joint 3 &apos;joint3&apos; (prismatic)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
     <!-- index 47 -->
@@ -280,51 +280,51 @@
       <Real unit="N" start="0"/>
     </ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="q[1]" valueReference="55" description="True position of joint 1 (state; starts at q0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[1]" valueReference="55" description="True position of joint 1 &apos;joint1&apos; (revolute); a state, starting at q0" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
     <!-- index 57 -->
-    <ScalarVariable name="q[2]" valueReference="56" description="True position of joint 2 (state; starts at q0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[2]" valueReference="56" description="True position of joint 2 &apos;joint2&apos; (prismatic); a state, starting at q0" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 58 -->
-    <ScalarVariable name="q[3]" valueReference="57" description="True position of joint 3 (state; starts at q0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q[3]" valueReference="57" description="True position of joint 3 &apos;joint3&apos; (prismatic); a state, starting at q0" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 59 -->
-    <ScalarVariable name="qdot[1]" valueReference="58" description="True velocity of joint 1 (state; starts at qdot0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="qdot[1]" valueReference="58" description="True velocity of joint 1 &apos;joint1&apos; (revolute); a state, starting at qdot0" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 60 -->
-    <ScalarVariable name="qdot[2]" valueReference="59" description="True velocity of joint 2 (state; starts at qdot0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="qdot[2]" valueReference="59" description="True velocity of joint 2 &apos;joint2&apos; (prismatic); a state, starting at qdot0" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 61 -->
-    <ScalarVariable name="qdot[3]" valueReference="60" description="True velocity of joint 3 (state; starts at qdot0)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="qdot[3]" valueReference="60" description="True velocity of joint 3 &apos;joint3&apos; (prismatic); a state, starting at qdot0" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 62 -->
-    <ScalarVariable name="q_meas[1]" valueReference="61" description="Position sensor reading of joint 1: q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_meas[1]" valueReference="61" description="Position sensor reading of joint 1 &apos;joint1&apos; (revolute): q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
     <!-- index 63 -->
-    <ScalarVariable name="q_meas[2]" valueReference="62" description="Position sensor reading of joint 2: q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_meas[2]" valueReference="62" description="Position sensor reading of joint 2 &apos;joint2&apos; (prismatic): q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="q_meas[3]" valueReference="63" description="Position sensor reading of joint 3: q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_meas[3]" valueReference="63" description="Position sensor reading of joint 3 &apos;joint3&apos; (prismatic): q + Fp*phi_p" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="qdot_meas[1]" valueReference="64" description="Velocity sensor reading of joint 1: qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="qdot_meas[1]" valueReference="64" description="Velocity sensor reading of joint 1 &apos;joint1&apos; (revolute): qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="qdot_meas[2]" valueReference="65" description="Velocity sensor reading of joint 2: qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="qdot_meas[2]" valueReference="65" description="Velocity sensor reading of joint 2 &apos;joint2&apos; (prismatic): qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="qdot_meas[3]" valueReference="66" description="Velocity sensor reading of joint 3: qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="qdot_meas[3]" valueReference="66" description="Velocity sensor reading of joint 3 &apos;joint3&apos; (prismatic): qdot + Fv*phi_v" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 68 -->
@@ -340,15 +340,15 @@
       <Real unit="m/s" derivative="58"/>
     </ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="der(qdot[1])" valueReference="70" description="Acceleration of joint 1" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(qdot[1])" valueReference="70" description="Acceleration of joint 1 &apos;joint1&apos; (revolute)" causality="local" variability="continuous" initial="calculated">
       <Real unit="rad/s2" derivative="59"/>
     </ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="der(qdot[2])" valueReference="71" description="Acceleration of joint 2" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(qdot[2])" valueReference="71" description="Acceleration of joint 2 &apos;joint2&apos; (prismatic)" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s2" derivative="60"/>
     </ScalarVariable>
     <!-- index 73 -->
-    <ScalarVariable name="der(qdot[3])" valueReference="72" description="Acceleration of joint 3" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(qdot[3])" valueReference="72" description="Acceleration of joint 3 &apos;joint3&apos; (prismatic)" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s2" derivative="61"/>
     </ScalarVariable>
   </ModelVariables>

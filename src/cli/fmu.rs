@@ -3,10 +3,16 @@
 //!
 //! Building drives `cargo build --release --locked -p faultpid-plant -p faultpid-pid` in the
 //! workspace this binary was built from (or `--workspace`), then for each FMU runs its `describe`
-//! binary (which generates `modelDescription.xml`, `resources/defaults.txt` and
-//! `documentation/index.html` from the model's own variable table) and zips those files with the
-//! cdylib, renamed to `binaries/linux64/<modelIdentifier>.so` (no `lib` prefix). Each `.fmu` is
-//! written atomically.
+//! binary (which generates `modelDescription.xml`, `resources/robot.json`,
+//! `resources/defaults.txt` and `documentation/index.html` from the model's own variable table)
+//! and zips those files with the cdylib, renamed to `binaries/linux64/<modelIdentifier>.so` (no
+//! `lib` prefix). Each `.fmu` is written atomically.
+//!
+//! `--config F` packages the FMUs for the configured robot: its description goes to
+//! `resources/robot.json` of both FMUs (the one `.so` per FMU reads it at `fmi2Instantiate` and
+//! sizes its variables to it), the case's start values (fault channels, initial state, internal
+//! step `h = τ`, set-point and gains) to `resources/defaults.txt` and the XML; the GUID covers
+//! both. Without `--config`, the paper's robot and default case.
 
 use super::fmu_reference::{self, ReferenceArgs};
 use super::fmu_score::{self, ScoreArgs};
@@ -47,6 +53,9 @@ pub struct BuildArgs {
     /// Workspace root holding fmu/ (default: the one this binary was built from).
     #[arg(long, value_name = "DIR")]
     workspace: Option<PathBuf>,
+    /// Package the FMUs for this configuration's robot and case (default: the paper's).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
 }
 
 /// The FMU packages of the workspace: (cargo package, describe binary, modelIdentifier).
@@ -161,12 +170,22 @@ pub(super) fn zip_entries(entries: &[(String, Vec<u8>)]) -> Result<Vec<u8>> {
     Ok(zip.finish()?.into_inner())
 }
 
-/// Run an FMU's describe binary: it renders modelDescription.xml, documentation/index.html and
-/// resources/defaults.txt into `out` (from the compiled defaults, then each `--defaults` file in
-/// order) and prints the GUID, which is returned.
-pub(super) fn run_describe(describe: &Path, out: &Path, defaults: &[&Path]) -> Result<String> {
+/// Run an FMU's describe binary: it renders modelDescription.xml, documentation/index.html,
+/// resources/robot.json and resources/defaults.txt into `out` (for the robot description in
+/// `resources`, a directory holding `robot.json`, else the paper's robot; start values from the
+/// model's defaults, then each `--defaults` file in order) and prints the GUID, which is
+/// returned.
+pub(super) fn run_describe(
+    describe: &Path,
+    out: &Path,
+    resources: Option<&Path>,
+    defaults: &[&Path],
+) -> Result<String> {
     let mut cmd = Command::new(describe);
     cmd.arg("--out").arg(out);
+    if let Some(r) = resources {
+        cmd.arg("--resources").arg(r);
+    }
     for d in defaults {
         cmd.arg("--defaults").arg(d);
     }
@@ -187,9 +206,68 @@ pub(super) fn run_describe(describe: &Path, out: &Path, defaults: &[&Path]) -> R
         .ok_or_else(|| anyhow!("{} printed no GUID", describe.display()))
 }
 
-fn package(describe: &Path, cdylib: &Path, id: &str, out_dir: &Path) -> Result<(PathBuf, String)> {
+/// What `fmu build` packages for: the robot description (`robot.json`) and the start values of
+/// each FMU (`name = value` lines, by modelIdentifier); `None` for the paper's defaults.
+#[derive(Debug, Clone)]
+pub(super) struct Packaging {
+    /// `resources/robot.json` of both FMUs.
+    pub(super) robot_json: String,
+    /// The plant's start values.
+    pub(super) plant_defaults: String,
+    /// The PID's start values.
+    pub(super) pid_defaults: String,
+}
+
+impl Packaging {
+    /// The packaging of a configuration: its robot and its case's start values (the parameters
+    /// an SSP parameter set of the case would carry, see [`fmu_tune::case_parameters`]).
+    pub(super) fn of(config: &faultpid::config::Config, origin: &str) -> Packaging {
+        let gains = [
+            config.controller.kp,
+            config.controller.kd,
+            config.controller.ki,
+        ];
+        let parameters = fmu_tune::case_parameters(config, &gains);
+        let text = |prefix: &str| {
+            let mut out = format!("# start values of {origin}\n");
+            for (name, value) in &parameters {
+                if let Some(var) = name.strip_prefix(prefix) {
+                    out.push_str(&format!("{var} = {value}\n"));
+                }
+            }
+            out
+        };
+        Packaging {
+            robot_json: fmu_tune::robot_json(config),
+            plant_defaults: text("plant."),
+            pid_defaults: text("pid."),
+        }
+    }
+}
+
+fn package(
+    describe: &Path,
+    cdylib: &Path,
+    id: &str,
+    out_dir: &Path,
+    packaging: Option<&Packaging>,
+) -> Result<(PathBuf, String)> {
     let staging = tempfile::tempdir()?;
-    let guid = run_describe(describe, staging.path(), &[])?;
+    let inputs = tempfile::tempdir()?;
+    let guid = match packaging {
+        None => run_describe(describe, staging.path(), None, &[])?,
+        Some(p) => {
+            std::fs::write(inputs.path().join("robot.json"), &p.robot_json)?;
+            let defaults = inputs.path().join("defaults.txt");
+            let text = if id == "faultpid_plant" {
+                &p.plant_defaults
+            } else {
+                &p.pid_defaults
+            };
+            std::fs::write(&defaults, text)?;
+            run_describe(describe, staging.path(), Some(inputs.path()), &[&defaults])?
+        }
+    };
     let binary = format!("binaries/linux64/{id}.so");
     std::fs::create_dir_all(staging.path().join("binaries/linux64"))?;
     std::fs::copy(cdylib, staging.path().join(&binary))
@@ -199,6 +277,7 @@ fn package(describe: &Path, cdylib: &Path, id: &str, out_dir: &Path) -> Result<(
         binary,
         "documentation/index.html".to_string(),
         "resources/defaults.txt".to_string(),
+        "resources/robot.json".to_string(),
     ];
     files.sort();
     let bytes = zip_dir(staging.path(), &files)?;
@@ -215,14 +294,26 @@ pub(super) fn default_workspace() -> PathBuf {
 
 fn build(args: BuildArgs) -> Result<()> {
     let workspace = args.workspace.unwrap_or_else(default_workspace);
-    for (path, guid) in build_into(&workspace, &args.out)? {
+    let packaging = match &args.config {
+        None => None,
+        Some(path) => {
+            let config = faultpid::config::Config::from_file(path)?;
+            Some(Packaging::of(&config, &path.display().to_string()))
+        }
+    };
+    for (path, guid) in build_into(&workspace, &args.out, packaging.as_ref())? {
         println!("wrote {} (GUID {guid})", path.display());
     }
     Ok(())
 }
 
-/// Build and package both FMUs of `workspace` into `out`; the paths written and their GUIDs.
-pub(super) fn build_into(workspace: &Path, out: &Path) -> Result<Vec<(PathBuf, String)>> {
+/// Build and package both FMUs of `workspace` into `out` (for `packaging`, else the paper's
+/// robot and case); the paths written and their GUIDs.
+pub(super) fn build_into(
+    workspace: &Path,
+    out: &Path,
+    packaging: Option<&Packaging>,
+) -> Result<Vec<(PathBuf, String)>> {
     if !workspace.join("fmu").is_dir() {
         bail!(
             "{} is not the faultpid workspace (no fmu/ directory); pass --workspace",
@@ -243,7 +334,8 @@ pub(super) fn build_into(workspace: &Path, out: &Path) -> Result<Vec<(PathBuf, S
             .as_ref()
             .ok_or_else(|| anyhow!("cargo reported no describe binary for {package_name}"))?;
         written.push(
-            package(describe, cdylib, id, out).with_context(|| format!("packaging {id}.fmu"))?,
+            package(describe, cdylib, id, out, packaging)
+                .with_context(|| format!("packaging {id}.fmu"))?,
         );
     }
     Ok(written)

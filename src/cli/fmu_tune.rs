@@ -291,9 +291,16 @@ pub fn tune_pid(source: &[u8], origin: &str, tuning: &Tuning, describe: &Path) -
     let work = tempfile::tempdir()?;
     let old = work.path().join("old-defaults.txt");
     std::fs::write(&old, defaults)?;
+    // The robot the FMU was packaged for (resources/robot.json) stays; it sizes the gains.
+    let resources = work.path().join("resources");
+    std::fs::create_dir_all(&resources)?;
+    std::fs::write(
+        resources.join("robot.json"),
+        entry(&entries, "resources/robot.json", origin)?,
+    )?;
     // The describe binary must be the one that packaged this FMU's binary.
     let check = work.path().join("check");
-    run_describe(describe, &check, &[&old])?;
+    run_describe(describe, &check, Some(&resources), &[&old])?;
     if std::fs::read(check.join("modelDescription.xml"))? != xml.as_bytes() {
         bail!(
             "{origin}: its modelDescription.xml differs from what {} renders from its own resources/defaults.txt: \
@@ -304,7 +311,7 @@ pub fn tune_pid(source: &[u8], origin: &str, tuning: &Tuning, describe: &Path) -
     let gains = work.path().join("gains.txt");
     std::fs::write(&gains, tuning.defaults_text())?;
     let staged = work.path().join("tuned");
-    let guid = run_describe(describe, &staged, &[&old, &gains])?;
+    let guid = run_describe(describe, &staged, Some(&resources), &[&old, &gains])?;
     let record = tuning.record(&untuned_guid, &guid);
     let mut replaced: Vec<(String, Vec<u8>)> = Vec::new();
     for rel in [
@@ -408,7 +415,7 @@ pub fn plan(out: &Path, from: Option<&Path>) -> Result<FmuPlan> {
             out.display()
         );
         let tmp = tempfile::tempdir()?;
-        super::fmu::build_into(&default_workspace(), tmp.path())?;
+        super::fmu::build_into(&default_workspace(), tmp.path(), None)?;
         (
             std::fs::read(tmp.path().join(PLANT_FMU))?,
             std::fs::read(tmp.path().join(PID_FMU))?,
@@ -425,11 +432,34 @@ pub fn plan(out: &Path, from: Option<&Path>) -> Result<FmuPlan> {
     })
 }
 
-/// A parameter value of the SSP parameter set.
+/// A parameter value of the SSP parameter set (and of a packaged FMU's defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum ParameterValue {
+pub(super) enum ParameterValue {
+    /// A Real parameter.
     Real(f64),
+    /// An Integer parameter.
     Integer(i32),
+}
+
+impl std::fmt::Display for ParameterValue {
+    /// The value as `resources/defaults.txt` writes it (exact: shortest round-trip form).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParameterValue::Real(v) => write!(f, "{v:?}"),
+            ParameterValue::Integer(v) => write!(f, "{v}"),
+        }
+    }
+}
+
+/// `resources/robot.json` of a configuration's robot: what both FMUs read at `fmi2Instantiate`.
+pub(super) fn robot_json(config: &Config) -> String {
+    let mut robot = serde_json::to_value(config.robot.cylindrical)
+        .expect("the robot constants serialise to JSON");
+    robot
+        .as_object_mut()
+        .expect("the constants are a JSON object")
+        .insert("model".into(), json!("cylindrical"));
+    serde_json::to_string_pretty(&robot).expect("JSON serialises") + "\n"
 }
 
 impl From<f64> for ParameterValue {
@@ -449,14 +479,18 @@ pub fn plant_integrator(method: Method) -> i32 {
     }
 }
 
-/// The parameters of the synthesised case as the two FMUs name them (`plant.…`, `pid.…`).
-fn case_parameters(tuning: &Tuning) -> Vec<(String, ParameterValue)> {
-    let c = &tuning.config;
+/// The parameters of a case with the gains `gains` (`[KP, KD, KI]`) as the two FMUs name them
+/// (`plant.…`, `pid.…`): the SSP parameter set of a synthesis, and the start values
+/// `faultpid fmu build --config` ships.
+pub(super) fn case_parameters(
+    c: &Config,
+    gains: &[[f64; DOF]; 3],
+) -> Vec<(String, ParameterValue)> {
     let r = c.robot.cylindrical;
     let mut p: Vec<(String, ParameterValue)> = Vec::new();
-    for (g, (_, name)) in GAIN_KEYS.iter().enumerate() {
-        for j in 0..DOF {
-            p.push((format!("pid.{name}[{}]", j + 1), tuning.gains[g][j].into()));
+    for (row, (_, name)) in gains.iter().zip(GAIN_KEYS) {
+        for (j, k) in row.iter().enumerate() {
+            p.push((format!("pid.{name}[{}]", j + 1), (*k).into()));
         }
     }
     for j in 0..DOF {
@@ -636,7 +670,7 @@ fn check_parameters(
 /// file is written atomically, the tuned PID FMU last. Returns the paths written.
 pub fn write_bundle(plan: &FmuPlan, tuning: &Tuning, phi_star: &[u8]) -> Result<Vec<PathBuf>> {
     let tuned = tune_pid(&plan.pid, &plan.pid_origin, tuning, &plan.describe)?;
-    let parameters = case_parameters(tuning);
+    let parameters = case_parameters(&tuning.config, &tuning.gains);
     check_parameters(&parameters, &plan.plant, &tuned.bytes)?;
     let ssv = ssv_xml(tuning, &parameters);
     let ssp = zip_entries(&[

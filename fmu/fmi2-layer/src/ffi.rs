@@ -11,6 +11,7 @@ use crate::instance::{Failure, FmiResult, Instance, Interface};
 use crate::logger::Logger;
 use crate::mode;
 use crate::model::Model;
+use crate::resources::Resources;
 use crate::types::*;
 use crate::xml;
 use std::ffi::{CStr, CString, c_char};
@@ -147,33 +148,36 @@ fn build_instance<M: Model>(
         }
     };
     let guid = guid.map_err(|e| format!("fmi2Instantiate: {e}"))?;
-    let mut info = M::info();
-    let mut resources = None;
-    if !resource_location.is_null() {
+    let resources = if resource_location.is_null() {
+        Resources::none()
+    } else {
         // SAFETY: non-null and NUL-terminated by the caller's contract.
         let uri = unsafe { c_str(resource_location, "fmuResourceLocation") }
             .map_err(|e| format!("fmi2Instantiate: {e}"))?;
-        let dir = defaults::resource_dir(uri).map_err(|e| format!("fmi2Instantiate: {e}"))?;
-        let file = dir.join(defaults::DEFAULTS_FILE);
-        if file.is_file() {
-            let text = std::fs::read_to_string(&file)
-                .map_err(|e| format!("fmi2Instantiate: cannot read {}: {e}", file.display()))?;
-            defaults::apply(&mut info, &text, &file.display().to_string())
-                .map_err(|e| format!("fmi2Instantiate: {e}"))?;
-        }
-        resources = Some(dir);
+        Resources::at(defaults::resource_dir(uri).map_err(|e| format!("fmi2Instantiate: {e}"))?)
+    };
+    // The model's own description first (e.g. the robot in resources/robot.json): it decides
+    // the variable table; then the shipped start values.
+    let setup = M::setup(&resources).map_err(|e| format!("fmi2Instantiate: {e}"))?;
+    let mut info = M::info(&setup);
+    if let Some(text) = resources
+        .read_optional(defaults::DEFAULTS_FILE)
+        .map_err(|e| format!("fmi2Instantiate: {e}"))?
+    {
+        let file = format!("resources/{}", defaults::DEFAULTS_FILE);
+        defaults::apply(&mut info, &text, &file).map_err(|e| format!("fmi2Instantiate: {e}"))?;
     }
-    let (description, expected) = xml::model_description::<M>(&info);
+    let (description, expected) = xml::model_description::<M>(&setup, &info);
     if guid != expected {
         return Err(format!(
-            "fmi2Instantiate: GUID mismatch: the importer passed {guid}, but the start values this binary loaded give {expected} (modelDescription.xml and resources/defaults.txt must come from the same packaging)"
+            "fmi2Instantiate: GUID mismatch: the importer passed {guid}, but the resources and start values this binary loaded give {expected} (modelDescription.xml and resources/ must come from the same packaging)"
         ));
     }
     // Importers unpack the whole FMU, so the model description normally sits next to resources/:
     // if it does, it must be exactly the one these start values generate (catches an XML whose
     // start values were edited by hand while its GUID was left alone).
     if let Some(xml_file) = resources
-        .as_deref()
+        .dir()
         .and_then(std::path::Path::parent)
         .map(|root| root.join("modelDescription.xml"))
         .filter(|f| f.is_file())
@@ -182,12 +186,12 @@ fn build_instance<M: Model>(
             .map_err(|e| format!("fmi2Instantiate: cannot read {}: {e}", xml_file.display()))?;
         if shipped != description {
             return Err(format!(
-                "fmi2Instantiate: {} differs from the model description this binary generates from resources/defaults.txt (edited by hand?); re-package the FMU with faultpid",
+                "fmi2Instantiate: {} differs from the model description this binary generates from resources/ (edited by hand?); re-package the FMU with faultpid",
                 xml_file.display()
             ));
         }
     }
-    Ok(Instance::new(logger, interface, info, expected))
+    Ok(Instance::new(logger, interface, setup, info, expected))
 }
 
 /// `fmi2Instantiate`: NULL (with a log message where a logger exists) on any invalid argument.

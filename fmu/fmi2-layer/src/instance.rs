@@ -60,6 +60,7 @@ pub struct Instance<M: Model> {
     pub logger: Logger,
     logging_on_at_start: bool,
     interface: Interface,
+    setup: M::Setup,
     info: ModelInfo,
     /// Value references of the state derivatives, in state order (looked up once).
     derivatives: Vec<u32>,
@@ -83,17 +84,25 @@ pub struct Instance<M: Model> {
 }
 
 impl<M: Model> Instance<M> {
-    /// A new instance in mode Instantiated; `info` carries the effective start values.
-    pub fn new(logger: Logger, interface: Interface, info: ModelInfo, guid: String) -> Self {
+    /// A new instance in mode Instantiated of the model set up as `setup`; `info` (its table)
+    /// carries the effective start values.
+    pub fn new(
+        logger: Logger,
+        interface: Interface,
+        setup: M::Setup,
+        info: ModelInfo,
+        guid: String,
+    ) -> Self {
         let defaults = info.start_values();
         let n = defaults.len();
-        let m = M::cs_memory_len();
+        let m = M::cs_memory_len(&setup);
         let logging_on_at_start = logger_on(&logger);
         Instance {
             magic: INSTANCE_MAGIC,
             logger,
             logging_on_at_start,
             interface,
+            setup,
             derivatives: info.derivatives(),
             info,
             guid,
@@ -207,7 +216,7 @@ impl<M: Model> Instance<M> {
             self.info
                 .check_integer_values(&self.values)
                 .map_err(|e| Failure::error(format!("invalid parameter: {e}")))?;
-            let model = M::configure(&self.values).map_err(Failure::error)?;
+            let model = M::configure(&self.setup, &self.values).map_err(Failure::error)?;
             model.initialize(&mut self.values);
             self.model = Some(model);
         }
@@ -488,7 +497,7 @@ impl<M: Model> Instance<M> {
             .check_integer_values(&s.values)
             .map_err(|e| Failure::error(format!("the saved state has invalid parameters: {e}")))?;
         let model = if s.mode.initialized() {
-            Some(M::configure(&s.values).map_err(|e| {
+            Some(M::configure(&self.setup, &s.values).map_err(|e| {
                 Failure::error(format!("the saved state has invalid parameters: {e}"))
             })?)
         } else {
@@ -563,7 +572,7 @@ impl<M: Model> Instance<M> {
             Failure::error(format!("fmi2DeSerializeFMUstate: invalid parameters: {e}"))
         })?;
         if s.mode.initialized() {
-            M::configure(&s.values).map_err(|e| {
+            M::configure(&self.setup, &s.values).map_err(|e| {
                 Failure::error(format!("fmi2DeSerializeFMUstate: invalid parameters: {e}"))
             })?;
         }

@@ -28,6 +28,7 @@ pub mod instance;
 pub mod logger;
 pub mod mode;
 pub mod model;
+pub mod resources;
 pub mod state;
 pub mod structure;
 pub mod types;
@@ -38,3 +39,4 @@ pub use model::{
     Causality, DefaultExperiment, Initial, Model, ModelInfo, Scalar, Unit, Variability, Variable,
     VariableType,
 };
+pub use resources::Resources;

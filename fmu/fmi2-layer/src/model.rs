@@ -3,6 +3,8 @@
 
 use num_dual::DualNum;
 
+pub use crate::resources::Resources;
+
 /// A real number or a dual number over `f64`: the model's equations are generic over it so the
 /// layer gets exact directional derivatives by evaluating them once with `num_dual::Dual64`.
 pub trait Scalar: DualNum<Primitive = f64> + Copy {}
@@ -270,6 +272,10 @@ pub struct ModelInfo {
     pub equations_html: String,
     /// Documentation HTML fragment on usage.
     pub usage_html: String,
+    /// What the GUID covers besides the XML: the model's description as read from its
+    /// resources, canonically serialised (for faultpid's FMUs the robot, `resources/robot.json`;
+    /// it holds masses and inertias the XML does not show). Empty when there is none.
+    pub fingerprint: String,
 }
 
 impl ModelInfo {
@@ -354,17 +360,37 @@ impl ModelInfo {
 
 /// A model core: variables and equations. Both FMI interfaces come from this one description.
 ///
+/// The variable table is a property of the *instance*, not of the type (as in the Reference
+/// FMUs, sizes are known at run time): at `fmi2Instantiate` the layer calls [`Model::setup`] with
+/// the FMU's resource directory, and everything else — [`Model::info`], [`Model::configure`],
+/// [`Model::cs_memory_len`] — derives from the [`Model::Setup`] it returns. The XML generator
+/// (`describe --resources DIR`) goes the same way, so binary and XML cannot disagree.
+///
 /// All values live in one array indexed by value reference; the model reads parameters, inputs
 /// and states from it and writes the calculated variables (outputs, derivatives) into it.
 /// Integer variables ([`VariableType::Integer`]) are in the same array as exact `f64`s; the
 /// layer has checked them against their min/max before [`Model::configure`] sees them.
 pub trait Model: Sized + Send + 'static {
-    /// The variable table and metadata (called once per instantiation and by the XML generator).
-    fn info() -> ModelInfo;
+    /// What the model read from its resources (e.g. the robot): fixes the variable table.
+    type Setup: Clone + Send + 'static;
+
+    /// Read the model's description from `resources` (its compiled default when there is no
+    /// resource directory). A missing or corrupt file is an error naming it; `fmi2Instantiate`
+    /// then logs it and returns NULL.
+    fn setup(resources: &Resources) -> Result<Self::Setup, String>;
+
+    /// The variable table and metadata of this setup, with its default start values (called
+    /// once per instantiation and by the XML generator).
+    fn info(setup: &Self::Setup) -> ModelInfo;
+
+    /// Files the model's resource directory must hold for this setup, `(name, content)`, written
+    /// by the generator into `resources/` (e.g. the canonical `robot.json`); [`Model::setup`] of
+    /// a directory holding them gives this setup back.
+    fn resource_files(setup: &Self::Setup) -> Vec<(String, String)>;
 
     /// Build the model from the parameter values in `values` (indexed by value reference),
     /// checking them; the error names the offending parameter.
-    fn configure(values: &[f64]) -> Result<Self, String>;
+    fn configure(setup: &Self::Setup, values: &[f64]) -> Result<Self, String>;
 
     /// Set the states that initialization computes from parameters (e.g. `q := q0`).
     fn initialize(&self, values: &mut [f64]);
@@ -374,7 +400,7 @@ pub trait Model: Sized + Send + 'static {
     fn calculate<D: Scalar>(&self, values: &mut [D]);
 
     /// Number of `f64` slots of the co-simulation solver memory (part of the FMU state).
-    fn cs_memory_len() -> usize;
+    fn cs_memory_len(setup: &Self::Setup) -> usize;
 
     /// Reset the co-simulation solver memory at the end of initialization.
     fn cs_reset(&self, memory: &mut [f64]);

@@ -51,8 +51,8 @@ fn other_integer(v: &Variable, x: f64) -> Option<f64> {
         .find(|&y| v.check_value(y).is_ok())
 }
 
-/// Compute the structure of model `M` with variable table `info`.
-pub fn detect<M: Model>(info: &ModelInfo) -> Structure {
+/// Compute the structure of model `M` set up as `setup`, with variable table `info`.
+pub fn detect<M: Model>(setup: &M::Setup, info: &ModelInfo) -> Structure {
     let base = probe_point(info);
     let states = &info.states;
     let is_input = |vr: u32| {
@@ -61,7 +61,7 @@ pub fn detect<M: Model>(info: &ModelInfo) -> Structure {
     };
 
     // Continuous time: knowns are the states and the inputs; parameters fixed at the probe.
-    let model = M::configure(&base).expect("the probe point is a valid parameter set");
+    let model = M::configure(setup, &base).expect("the probe point is a valid parameter set");
     let eval = |values: &[f64]| {
         let mut v = values.to_vec();
         model.calculate(&mut v);
@@ -92,7 +92,7 @@ pub fn detect<M: Model>(info: &ModelInfo) -> Structure {
     // it cannot change, so nothing depends on it).
     let init_eval = |values: &[f64]| {
         let mut v = values.to_vec();
-        let m = M::configure(&v).expect("the probe point is a valid parameter set");
+        let m = M::configure(setup, &v).expect("the probe point is a valid parameter set");
         m.initialize(&mut v);
         m.calculate(&mut v);
         v
@@ -178,12 +178,13 @@ pub fn detect<M: Model>(info: &ModelInfo) -> Structure {
 /// nonzero partial derivative must be a declared dependency, and every declared dependency must
 /// have a nonzero derivative at some point. Returns a description of the first mismatch.
 pub fn verify_with_duals<M: Model>(
+    setup: &M::Setup,
     info: &ModelInfo,
     points: usize,
     scale: f64,
 ) -> Result<(), String> {
     use num_dual::Dual64;
-    let s = detect::<M>(info);
+    let s = detect::<M>(setup, info);
     let base = probe_point(info);
     let lists: Vec<&(u32, Vec<u32>)> = s.outputs.iter().chain(&s.derivatives).collect();
     let knowns: Vec<u32> = (0..info.variables.len() as u32)
@@ -203,7 +204,7 @@ pub fn verify_with_duals<M: Model>(
                 *x += scale * k as f64 * (((i * 7 + k * 13) % 11) as f64 / 11.0 - 0.4);
             }
         }
-        let model = M::configure(&point).map_err(|e| format!("probe point invalid: {e}"))?;
+        let model = M::configure(setup, &point).map_err(|e| format!("probe point invalid: {e}"))?;
         for (ki, &known) in knowns.iter().enumerate() {
             let mut d: Vec<Dual64> = point.iter().map(|&x| Dual64::from(x)).collect();
             d[known as usize].eps = 1.0;

@@ -4,7 +4,8 @@
 //! bytes. The GUID is a 128-bit FNV-1a hash of the document rendered with an empty GUID, so any
 //! change of the XML — a start value, a unit, a description — changes the GUID, and the binary,
 //! which renders the same document from the start values it loaded, can check the GUID it is
-//! instantiated with. (FNV-1a is not cryptographic; it detects mismatches, not forgeries.)
+//! instantiated with. A model's resource-borne description (`ModelInfo::fingerprint`, e.g. the
+//! robot of `resources/robot.json`) is hashed with it, so the GUID covers it too. (FNV-1a is not cryptographic; it detects mismatches, not forgeries.)
 
 use crate::defaults::format_value;
 use crate::logger::CATEGORIES;
@@ -169,15 +170,21 @@ fn render(info: &ModelInfo, structure: &Structure, guid: &str) -> String {
     x
 }
 
-/// The model description of `M` with the start values in `info`, and its GUID.
-pub fn model_description<M: Model>(info: &ModelInfo) -> (String, String) {
+/// The model description of `M` (set up as `setup`) with the start values in `info`, and its
+/// GUID: the hash of the document with an empty GUID followed by `info.fingerprint` (what the
+/// model read from its resources), so a change of either changes the GUID.
+pub fn model_description<M: Model>(setup: &M::Setup, info: &ModelInfo) -> (String, String) {
     debug_assert!(info.variables[0].causality == Causality::Independent);
     if let Err(e) = info.check_types() {
         panic!("model {}: {e}", info.model_identifier);
     }
-    let structure = structure::detect::<M>(info);
+    let structure = structure::detect::<M>(setup, info);
     let blank = render(info, &structure, GUID_PLACEHOLDER);
-    let guid = guid_string(fnv1a_128(blank.as_bytes()));
+    let guid = guid_string(if info.fingerprint.is_empty() {
+        fnv1a_128(blank.as_bytes())
+    } else {
+        fnv1a_128(format!("{blank}\0{}", info.fingerprint).as_bytes())
+    });
     let xml = blank.replacen(GUID_PLACEHOLDER, &format!("guid=\"{guid}\""), 1);
     (xml, guid)
 }

@@ -4,7 +4,7 @@
 use fmi2_layer::model::{Causality, Initial, Variability};
 use fmi2_layer::types::*;
 use fmi2_layer::{
-    DefaultExperiment, Model, ModelInfo, Scalar, Variable, VariableType, ffi, units, xml,
+    DefaultExperiment, Model, ModelInfo, Resources, Scalar, Variable, VariableType, ffi, units, xml,
 };
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::sync::Mutex;
@@ -27,7 +27,14 @@ fn var(name: &str, c: Causality, i: Option<Initial>, start: Option<f64>) -> Vari
 }
 
 impl Model for Fragile {
-    fn info() -> ModelInfo {
+    type Setup = ();
+    fn setup(_: &Resources) -> Result<(), String> {
+        Ok(())
+    }
+    fn resource_files(_: &()) -> Vec<(String, String)> {
+        Vec::new()
+    }
+    fn info(_: &()) -> ModelInfo {
         ModelInfo {
             model_name: "fragile".into(),
             model_identifier: "fragile".into(),
@@ -46,9 +53,10 @@ impl Model for Fragile {
             states: vec![],
             equations_html: String::new(),
             usage_html: String::new(),
+            fingerprint: String::new(),
         }
     }
-    fn configure(_: &[f64]) -> Result<Self, String> {
+    fn configure(_: &(), _: &[f64]) -> Result<Self, String> {
         Ok(Fragile)
     }
     fn initialize(&self, _: &mut [f64]) {}
@@ -56,7 +64,7 @@ impl Model for Fragile {
         assert!(v[1].re() != 42.0, "x = 42 is not supported");
         v[2] = v[1] * 2.0;
     }
-    fn cs_memory_len() -> usize {
+    fn cs_memory_len(_: &()) -> usize {
         0
     }
     fn cs_reset(&self, _: &mut [f64]) {}
@@ -96,7 +104,7 @@ fn a_panic_becomes_fmi2fatal_and_a_log_message() {
         stepFinished: None,
         componentEnvironment: &*log as *const Log as *mut c_void,
     };
-    let guid = CString::new(xml::model_description::<Fragile>(&Fragile::info()).1).unwrap();
+    let guid = CString::new(xml::model_description::<Fragile>(&(), &Fragile::info(&())).1).unwrap();
     let name = CString::new("fragile").unwrap();
     unsafe {
         let c = ffi::instantiate::<Fragile>(

@@ -3,86 +3,168 @@
 //! The controller of SPEC §2 as an FMI 2.0 model core for [`fmi2_layer`], using the core
 //! library's [`faultpid::controller::FaultAwarePid`]:
 //! `u = −KP(q_meas − q_ref) − KD·qdot_meas − KI·ups + g(q_meas)`, `der(ups) = q_meas − q_ref`.
+//! The robot whose gravity it compensates is the one of `resources/robot.json` (the paper's by
+//! default), the same description the plant FMU carries; one binary serves 1 to 7 joints, the
+//! run-time `n` selecting the monomorphisation of the generic core [`PidCore`]`<R, N>` ([`Pid`]).
 //! It sees only the sensor readings, so gravity is compensated with the measured position
 //! (for the cylindrical robot `g` is constant and this equals `g(q)`). `u` has direct
 //! feedthrough: after inputs are set, outputs reflect them. In co-simulation the integral state
 //! is advanced exactly under the held inputs, `ups(t + H) = ups(t) + H·(q_meas − q_ref)`.
 
+#[path = "../../shared/robot_resource.rs"]
+pub mod robot_resource;
 mod table;
 
 use faultpid::controller::{FaultAwarePid, Gains};
-use faultpid::robot::{CylindricalParams, CylindricalRobot};
-use fmi2_layer::{Model, ModelInfo, Scalar};
+use faultpid::robot::{CylindricalRobot, Manipulator};
+use fmi2_layer::{Model, ModelInfo, Resources, Scalar};
 use nalgebra::SVector;
+use robot_resource::RobotDescription;
 pub use table::*;
 
-/// The configured controller.
-#[derive(Debug, Clone, Copy)]
-pub struct Pid {
-    /// Robot model used for gravity compensation (only m2, m3, g matter for it).
-    pub robot: CylindricalRobot,
+/// The configured controller of `N` joints for the robot model `R`.
+#[derive(Debug, Clone)]
+pub struct PidCore<R, const N: usize> {
+    /// Robot model used for gravity compensation.
+    pub robot: R,
     /// Gains.
-    pub gains: Gains<f64, 3>,
+    pub gains: Gains<f64, N>,
     /// Set-point.
-    pub q_ref: SVector<f64, 3>,
+    pub q_ref: SVector<f64, N>,
+    /// Value references.
+    pub layout: Layout,
 }
 
-fn vec3<D: Scalar>(v: &[D], at: usize) -> SVector<D, 3> {
-    SVector::<D, 3>::from_column_slice(&v[at..at + 3])
+fn vector<D: Scalar, const N: usize>(v: &[D], at: usize) -> SVector<D, N> {
+    SVector::<D, N>::from_column_slice(&v[at..at + N])
 }
 
-impl Pid {
-    fn controller(&self) -> FaultAwarePid<'_, CylindricalRobot, 3> {
+impl<R: Manipulator<N>, const N: usize> PidCore<R, N> {
+    /// The controller for `robot` with the gains and set-point in `v`; every gain must be > 0.
+    pub fn new(robot: R, layout: Layout, v: &[f64]) -> Result<Self, String> {
+        debug_assert_eq!(layout.n, N);
+        for (name, at, what) in [
+            ("KP", layout.kp(), "KP"),
+            ("KD", layout.kd(), "KD"),
+            ("KI", layout.ki(), "KI"),
+        ] {
+            for j in 0..N {
+                let k = v[at + j];
+                if !(k.is_finite() && k > 0.0) {
+                    return Err(format!(
+                        "invalid parameter: `{name}[{}]` must be > 0 (a gain of the positive diagonal {what}), got {k}",
+                        j + 1
+                    ));
+                }
+            }
+        }
+        Ok(PidCore {
+            robot,
+            gains: Gains::new(
+                vector(v, layout.kp()),
+                vector(v, layout.kd()),
+                vector(v, layout.ki()),
+            ),
+            q_ref: vector(v, layout.q_ref()),
+            layout,
+        })
+    }
+
+    fn controller(&self) -> FaultAwarePid<'_, R, N> {
         FaultAwarePid {
             robot: &self.robot,
             gains: self.gains,
             q_ref: self.q_ref,
         }
     }
+
+    fn calculate<D: Scalar>(&self, v: &mut [D]) {
+        let l = self.layout;
+        let q_meas = vector::<D, N>(v, l.q_meas());
+        let qdot_meas = vector::<D, N>(v, l.qdot_meas());
+        let ups = vector::<D, N>(v, l.ups());
+        let pid = self.controller();
+        let u = pid.torque(&self.gains.lift::<D>(), &q_meas, &qdot_meas, &ups);
+        let rate = pid.integrator_rate(&q_meas);
+        v[l.u()..l.u() + N].copy_from_slice(u.as_slice());
+        v[l.der_ups()..l.der_ups() + N].copy_from_slice(rate.as_slice());
+    }
+
+    fn cs_step(&self, v: &mut [f64], step: f64) {
+        let l = self.layout;
+        let rate = self
+            .controller()
+            .integrator_rate(&vector::<f64, N>(v, l.q_meas()));
+        for j in 0..N {
+            v[l.ups() + j] += step * rate[j];
+        }
+    }
+}
+
+/// The controller of an instance: the generic core monomorphised for the robot's joint count.
+#[derive(Debug, Clone)]
+pub enum Pid {
+    /// The paper's cylindrical robot.
+    Cylindrical(PidCore<CylindricalRobot, 3>),
+}
+
+/// Run `$body` with `$p` bound to the core of whichever variant `$pid` is.
+macro_rules! with_core {
+    ($pid:expr, $p:ident => $body:expr) => {
+        match $pid {
+            Pid::Cylindrical($p) => $body,
+        }
+    };
 }
 
 impl Model for Pid {
-    fn info() -> ModelInfo {
-        table::info()
+    type Setup = PidSetup;
+
+    fn setup(resources: &Resources) -> Result<PidSetup, String> {
+        Ok(PidSetup::new(robot_resource::load(resources)?))
     }
 
-    fn configure(v: &[f64]) -> Result<Self, String> {
-        let mut config = faultpid::config::Config::default();
-        let a = |at: usize| [v[at], v[at + 1], v[at + 2]];
-        config.controller.kp = a(KP);
-        config.controller.kd = a(KD);
-        config.controller.ki = a(KI);
-        config.controller.q_ref = a(Q_REF);
-        config.robot.cylindrical = CylindricalParams {
-            m2: v[M2],
-            m3: v[M3],
-            g: v[G],
-            ..config.robot.cylindrical
-        };
-        config
-            .validate()
-            .map_err(|e| format!("invalid parameter: {e}"))?;
-        Ok(Pid {
-            robot: config.robot(),
-            gains: config.gains(),
-            q_ref: vec3(v, Q_REF),
-        })
+    fn info(setup: &PidSetup) -> ModelInfo {
+        table::info(setup)
+    }
+
+    fn resource_files(setup: &PidSetup) -> Vec<(String, String)> {
+        vec![(
+            robot_resource::ROBOT_FILE.to_string(),
+            robot_resource::canonical_json(&setup.robot),
+        )]
+    }
+
+    fn configure(setup: &PidSetup, v: &[f64]) -> Result<Self, String> {
+        let l = setup.layout;
+        match &setup.robot {
+            RobotDescription::Cylindrical(p) => {
+                let at = l.robot();
+                let p = faultpid::robot::CylindricalParams {
+                    m2: v[at],
+                    m3: v[at + 1],
+                    g: v[at + 2],
+                    ..*p
+                };
+                RobotDescription::Cylindrical(p)
+                    .validate()
+                    .map_err(|e| format!("invalid parameter: {e}"))?;
+                Ok(Pid::Cylindrical(PidCore::new(
+                    CylindricalRobot::new(p),
+                    l,
+                    v,
+                )?))
+            }
+        }
     }
 
     fn initialize(&self, _v: &mut [f64]) {}
 
     fn calculate<D: Scalar>(&self, v: &mut [D]) {
-        let q_meas = vec3(v, Q_MEAS);
-        let qdot_meas = vec3(v, QDOT_MEAS);
-        let ups = vec3(v, UPS);
-        let pid = self.controller();
-        let u = pid.torque(&self.gains.lift::<D>(), &q_meas, &qdot_meas, &ups);
-        let rate = pid.integrator_rate(&q_meas);
-        v[U..U + 3].copy_from_slice(u.as_slice());
-        v[DER_UPS..DER_UPS + 3].copy_from_slice(rate.as_slice());
+        with_core!(self, p => p.calculate(v))
     }
 
-    fn cs_memory_len() -> usize {
+    fn cs_memory_len(_setup: &PidSetup) -> usize {
         0
     }
 
@@ -95,10 +177,7 @@ impl Model for Pid {
         _time: f64,
         step: f64,
     ) -> Result<(), String> {
-        let rate = self.controller().integrator_rate(&vec3(v, Q_MEAS));
-        for j in 0..3 {
-            v[UPS + j] += step * rate[j];
-        }
+        with_core!(self, p => p.cs_step(v, step));
         Ok(())
     }
 }

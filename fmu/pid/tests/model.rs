@@ -2,12 +2,24 @@
 //! the core controller; CS integration exact under held inputs.
 
 use faultpid_pid::*;
-use fmi2_layer::{Model, describe, structure};
+use fmi2_layer::{Model, ModelInfo, describe, structure};
+
+const L: Layout = Layout::cylindrical();
+const Q_MEAS: usize = L.q_meas();
+const U: usize = L.u();
+const UPS: usize = L.ups();
+const DER_UPS: usize = L.der_ups();
+
+fn paper() -> (PidSetup, ModelInfo) {
+    let setup = PidSetup::paper();
+    let info = Pid::info(&setup);
+    (setup, info)
+}
 
 #[test]
 fn committed_model_description_is_what_the_code_generates() {
     let committed = include_str!("../../../modelDescription/faultpid_pid.xml");
-    let generated = describe::default_model_description::<Pid>();
+    let generated = describe::default_model_description::<Pid>().unwrap();
     assert!(
         committed == generated,
         "modelDescription/faultpid_pid.xml is stale: run scripts/update-model-descriptions.sh"
@@ -15,41 +27,47 @@ fn committed_model_description_is_what_the_code_generates() {
 }
 
 #[test]
-fn value_reference_constants_match_the_table() {
-    let info = Pid::info();
-    assert_eq!(info.variables.len(), N_VARIABLES);
-    for (vr, name) in [
-        (KP, "KP[1]"),
-        (KD, "KD[1]"),
-        (KI, "KI[1]"),
-        (Q_REF, "q_ref[1]"),
-        (M2, "m2"),
-        (M3, "m3"),
-        (G, "g"),
-        (Q_MEAS, "q_meas[1]"),
-        (QDOT_MEAS, "qdot_meas[1]"),
-        (U, "u[1]"),
-        (UPS, "ups[1]"),
-        (DER_UPS, "der(ups[1])"),
-        (DER_UPS + 2, "der(ups[3])"),
+fn layout_matches_the_table_and_keeps_the_paper_robots_value_references() {
+    let (_, info) = paper();
+    assert_eq!(info.variables.len(), L.len());
+    // The value references of the 3-joint FMU before the table became a function of n.
+    for (vr, expected, name) in [
+        (L.kp(), 1, "KP[1]"),
+        (L.kd(), 4, "KD[1]"),
+        (L.ki(), 7, "KI[1]"),
+        (L.q_ref(), 10, "q_ref[1]"),
+        (L.robot(), 13, "m2"),
+        (L.robot() + 1, 14, "m3"),
+        (L.robot() + 2, 15, "g"),
+        (L.q_meas(), 16, "q_meas[1]"),
+        (L.qdot_meas(), 19, "qdot_meas[1]"),
+        (L.u(), 22, "u[1]"),
+        (L.ups(), 25, "ups[1]"),
+        (L.der_ups(), 28, "der(ups[1])"),
+        (L.der_ups() + 2, 30, "der(ups[3])"),
     ] {
+        assert_eq!(vr, expected, "{name}");
         assert_eq!(info.variables[vr].name, name, "vr {vr}");
     }
+    assert_eq!(L.len(), 31);
+    assert_eq!(Layout::new(6, 0).len(), 1 + 4 * 6 + 5 * 6);
 }
 
 #[test]
 fn declared_dependencies_match_dual_number_derivatives() {
-    structure::verify_with_duals::<Pid>(&Pid::info(), 5, 0.3).unwrap();
+    let (setup, info) = paper();
+    structure::verify_with_duals::<Pid>(&setup, &info, 5, 0.3).unwrap();
 }
 
 #[test]
 fn output_is_the_paper_law_and_cs_integrates_exactly() {
-    let mut v = Pid::info().start_values();
+    let (setup, info) = paper();
+    let mut v = info.start_values();
     // q_meas, qdot_meas, ups
     let inputs = [0.3, 0.05, 0.2, -0.1, 0.4, 0.02];
     v[Q_MEAS..Q_MEAS + 6].copy_from_slice(&inputs);
     v[UPS..UPS + 3].copy_from_slice(&[0.01, -0.02, 0.03]);
-    let pid = Pid::configure(&v).unwrap();
+    let pid = Pid::configure(&setup, &v).unwrap();
     pid.calculate(&mut v);
     let (kp, kd, ki) = (
         [120.0, 100.0, 50.0],
@@ -75,8 +93,8 @@ fn output_is_the_paper_law_and_cs_integrates_exactly() {
         assert_eq!(v[UPS + j], before[j] + 0.37 * (inputs[j] - q_ref[j]));
     }
     // Invalid parameters are rejected with the field.
-    let mut bad = Pid::info().start_values();
-    bad[KP + 1] = -5.0;
-    let e = Pid::configure(&bad).unwrap_err();
-    assert!(e.contains("kp"), "{e}");
+    let mut bad = info.start_values();
+    bad[L.kp() + 1] = -5.0;
+    let e = Pid::configure(&setup, &bad).unwrap_err();
+    assert!(e.contains("`KP[2]` must be > 0"), "{e}");
 }

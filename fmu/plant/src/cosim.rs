@@ -21,18 +21,22 @@
 //!   the method stays 4th order; the price of an off-grid point is three RK4 steps. With RK4
 //!   nothing restarts.
 //!
-//! **Solver memory** (part of the FMU state, [`MEMORY_LEN`] slots): the AB4 step count since the
-//! last (re)start and the derivative history `f₋₁, f₋₂, f₋₃`, evaluated with the inputs of their
+//! **Solver memory** (part of the FMU state, [`memory_len`]`(n)` slots): the AB4 step count since
+//! the last (re)start and the derivative history `f₋₁, f₋₂, f₋₃` (each `2n` numbers), evaluated with the inputs of their
 //! own step (as in the core's fixed-step simulation, where φ is sampled per grid point and held).
 //! With RK4 it is unused and stays zero (it is still saved and restored with the state).
 
-use crate::Plant;
+use crate::PlantCore;
 use faultpid::faults::FaultVector;
 use faultpid::integrators::{Startup, StepSplit, StepSystem, ab4::adams_weights, rk4};
+use faultpid::robot::Manipulator;
 use nalgebra::{SMatrix, SVector};
 
-/// Slots of the solver memory: the step count since the last restart, then `f₋₁, f₋₂, f₋₃`.
-pub const MEMORY_LEN: usize = 1 + 3 * 6;
+/// Slots of the solver memory for `n` joints: the step count since the last restart, then
+/// `f₋₁, f₋₂, f₋₃` (`2n` each).
+pub const fn memory_len(n: usize) -> usize {
+    1 + 3 * 2 * n
+}
 
 /// The co-simulation integrator: the value of the Integer parameter `integrator`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -66,66 +70,71 @@ impl Integrator {
     }
 }
 
-/// The plant state `[q, q']` as a 3×2 matrix.
-pub type PlantState = SMatrix<f64, 3, 2>;
+/// The plant state `[q, q']` as an n×2 matrix.
+pub type PlantState<const N: usize> = SMatrix<f64, N, 2>;
 
 /// The inputs held over a step.
 #[derive(Debug, Clone, Copy)]
-pub struct HeldInput {
+pub struct HeldInput<const N: usize> {
     /// Commanded force `u`.
-    pub u: SVector<f64, 3>,
+    pub u: SVector<f64, N>,
     /// Faults `[φp, φv, φa]`.
-    pub phi: FaultVector<f64, 3>,
+    pub phi: FaultVector<f64, N>,
 }
 
-impl StepSystem<3, 2> for Plant {
-    type Input = HeldInput;
+impl<R: Manipulator<N>, const N: usize> StepSystem<N, 2> for PlantCore<R, N> {
+    type Input = HeldInput<N>;
     #[inline]
-    fn derivative(&self, x: &PlantState, input: &HeldInput) -> PlantState {
+    fn derivative(&self, x: &PlantState<N>, input: &HeldInput<N>) -> PlantState<N> {
         let q = x.column(0).into_owned();
         let qdot = x.column(1).into_owned();
         let qddot = self.acceleration(&q, &qdot, &input.u, &input.phi);
-        PlantState::from_columns(&[qdot, qddot])
+        PlantState::<N>::from_columns(&[qdot, qddot])
     }
 }
 
-fn history(memory: &[f64], k: usize) -> PlantState {
-    PlantState::from_column_slice(&memory[1 + 6 * k..1 + 6 * (k + 1)])
+fn history<const N: usize>(memory: &[f64], k: usize) -> PlantState<N> {
+    PlantState::<N>::from_column_slice(&memory[1 + 2 * N * k..1 + 2 * N * (k + 1)])
 }
 
 /// One AB4 step of length `tau` (RK4 for the first three after a restart, then AB4).
-fn ab4_step(
-    plant: &Plant,
+fn ab4_step<R: Manipulator<N>, const N: usize>(
+    plant: &PlantCore<R, N>,
     memory: &mut [f64],
-    x: PlantState,
-    input: &HeldInput,
+    x: PlantState<N>,
+    input: &HeldInput<N>,
     tau: f64,
-) -> PlantState {
+) -> PlantState<N> {
     let count = memory[0] as usize;
     let f = plant.derivative(&x, input);
     let next = match adams_weights(count, Startup::Rk4) {
         None => rk4::step(plant, &x, input, tau, Some(f)),
         Some(w) => {
             let tw = w.map(|w| w * tau);
-            let h = [history(memory, 0), history(memory, 1), history(memory, 2)];
+            let h = [
+                history::<N>(memory, 0),
+                history::<N>(memory, 1),
+                history::<N>(memory, 2),
+            ];
             let known = x + h[0] * tw[1] + h[1] * tw[2] + h[2] * tw[3];
             known + f * tw[0]
         }
     };
-    memory.copy_within(1..1 + 12, 7);
-    memory[1..7].copy_from_slice(f.as_slice());
+    let slot = 2 * N;
+    memory.copy_within(1..1 + 2 * slot, 1 + slot);
+    memory[1..1 + slot].copy_from_slice(f.as_slice());
     memory[0] = (count + 1).min(3) as f64;
     next
 }
 
 /// One internal step of length `tau` with the plant's integrator.
-fn one_step(
-    plant: &Plant,
+fn one_step<R: Manipulator<N>, const N: usize>(
+    plant: &PlantCore<R, N>,
     memory: &mut [f64],
-    x: PlantState,
-    input: &HeldInput,
+    x: PlantState<N>,
+    input: &HeldInput<N>,
     tau: f64,
-) -> PlantState {
+) -> PlantState<N> {
     match plant.integrator {
         Integrator::Ab4 => ab4_step(plant, memory, x, input, tau),
         Integrator::Rk4 => rk4::step(plant, &x, input, tau, None),
@@ -134,13 +143,13 @@ fn one_step(
 
 /// Advance `x` over a communication step `step` with the inputs held, per the step rule above
 /// ([`StepSplit`], shared with the core).
-pub fn advance(
-    plant: &Plant,
+pub fn advance<R: Manipulator<N>, const N: usize>(
+    plant: &PlantCore<R, N>,
     memory: &mut [f64],
-    mut x: PlantState,
-    input: &HeldInput,
+    mut x: PlantState<N>,
+    input: &HeldInput<N>,
     step: f64,
-) -> Result<PlantState, String> {
+) -> Result<PlantState<N>, String> {
     let h = plant.h;
     let split = StepSplit::of(step, h);
     if split.steps > 1_000_000_000 {

@@ -1,7 +1,11 @@
 //! # faultpid_plant — the robot plant FMU
 //!
-//! The 3-DOF cylindrical robot of SPEC §1 with the sensor/actuator fault channels of SPEC §2, as
-//! an FMI 2.0 model core for [`fmi2_layer`]. The equations are the core library's
+//! The robot of `resources/robot.json` (the paper's 3-DOF cylindrical robot of SPEC §1 by
+//! default) with the sensor/actuator fault channels of SPEC §2, as an FMI 2.0 model core for
+//! [`fmi2_layer`]. One binary serves every robot of 1 to 7 joints: the joint count, kinds and
+//! names come from the robot description at `fmi2Instantiate` ([`PlantSetup`]), the variable
+//! table is sized to them ([`Layout`]), and the run-time `n` selects the monomorphisation of the
+//! generic core [`PlantCore`]`<R, N>` ([`Plant`]). The equations are the core library's
 //! ([`faultpid::robot::Manipulator::forward_dynamics`], [`faultpid::faults::FaultChannels`]), so
 //! the dynamics exist once in the project. States `q`, `q'`; inputs the commanded force `u` and
 //! the fault signals `φp, φv, φa`; outputs the true state and the sensor readings.
@@ -10,124 +14,197 @@
 //! parameter `integrator` selects: `1` (default) the core's AB4 (RK4 start-up), `2` the core's
 //! classical RK4 with the inputs held over each step (one-step, so the co-simulation is exactly
 //! the sampled-data loop of the master). See [`cosim`] for both and for the rule on communication
-//! steps that are not multiples of `h`. `integrator` is the layer's first Integer variable: it is
-//! stored in the same value array as the Reals (as an exact `f64`), set with
-//! `fmi2SetInteger` before initialization ends, and validated here in [`Model::configure`].
+//! steps that are not multiples of `h`. `integrator` is stored in the same value array as the
+//! Reals (as an exact `f64`), set with `fmi2SetInteger` before initialization ends, and
+//! validated here in [`Model::configure`].
 
 pub mod cosim;
+#[path = "../../shared/robot_resource.rs"]
+pub mod robot_resource;
 mod table;
 
 use faultpid::faults::{FaultChannels, FaultVector};
-use faultpid::robot::{CylindricalParams, CylindricalRobot, Manipulator};
-use fmi2_layer::{Model, ModelInfo, Scalar};
+use faultpid::robot::{CylindricalRobot, Manipulator};
+use fmi2_layer::{Model, ModelInfo, Resources, Scalar};
 use nalgebra::{SMatrix, SVector};
+use robot_resource::RobotDescription;
 pub use table::*;
 
-/// The configured plant: robot constants, fault channels, internal co-simulation step.
-#[derive(Debug, Clone, Copy)]
-pub struct Plant {
+/// The configured plant of `N` joints on the robot model `R`: robot, fault channels, internal
+/// co-simulation step and integrator, and where its variables are.
+#[derive(Debug, Clone)]
+pub struct PlantCore<R, const N: usize> {
     /// The robot.
-    pub robot: CylindricalRobot,
+    pub robot: R,
     /// Fault channels Fp, Fv, Fa.
-    pub channels: FaultChannels<3>,
+    pub channels: FaultChannels<N>,
     /// Internal step of co-simulation [s].
     pub h: f64,
     /// Co-simulation integrator (parameter `integrator`).
     pub integrator: cosim::Integrator,
+    /// Value references.
+    pub layout: Layout,
 }
 
-fn vec3<D: Scalar>(v: &[D], at: usize) -> SVector<D, 3> {
-    SVector::<D, 3>::from_column_slice(&v[at..at + 3])
+/// The `N` values at `at`.
+fn vector<D: Scalar, const N: usize>(v: &[D], at: usize) -> SVector<D, N> {
+    SVector::<D, N>::from_column_slice(&v[at..at + N])
 }
 
-fn matrix(v: &[f64], at: usize) -> SMatrix<f64, 3, 3> {
-    SMatrix::<f64, 3, 3>::from_fn(|i, j| v[at + 3 * i + j])
+/// The row-major `N×N` matrix at `at`.
+fn matrix<const N: usize>(v: &[f64], at: usize) -> SMatrix<f64, N, N> {
+    SMatrix::<f64, N, N>::from_fn(|i, j| v[at + N * i + j])
 }
 
-impl Plant {
+impl<R: Manipulator<N>, const N: usize> PlantCore<R, N> {
+    /// The plant on `robot` with the parameters in `v` (fault channels, `h`, `integrator`).
+    pub fn new(robot: R, layout: Layout, v: &[f64]) -> Result<Self, String> {
+        debug_assert_eq!(layout.n, N);
+        let h = v[layout.h()];
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!(
+                "invalid parameter: `h` must be > 0 (the internal co-simulation step), got {h}"
+            ));
+        }
+        Ok(PlantCore {
+            robot,
+            channels: FaultChannels::new(
+                matrix(v, layout.fp()),
+                matrix(v, layout.fv()),
+                matrix(v, layout.fa()),
+            ),
+            h,
+            integrator: cosim::Integrator::from_value(v[layout.integrator()])?,
+            layout,
+        })
+    }
+
     /// The fault vector `[φp, φv, φa]` of the inputs.
-    fn faults<D: Scalar>(v: &[D]) -> FaultVector<D, 3> {
-        FaultVector::<D, 3>::from_columns(&[vec3(v, PHI_P), vec3(v, PHI_V), vec3(v, PHI_A)])
+    fn faults<D: Scalar>(&self, v: &[D]) -> FaultVector<D, N> {
+        let l = &self.layout;
+        FaultVector::<D, N>::from_columns(&[
+            vector(v, l.phi_p()),
+            vector(v, l.phi_v()),
+            vector(v, l.phi_a()),
+        ])
     }
 
     /// Joint accelerations under the force `u` and faults `phi`.
     #[inline]
     pub fn acceleration<D: Scalar>(
         &self,
-        q: &SVector<D, 3>,
-        qdot: &SVector<D, 3>,
-        u: &SVector<D, 3>,
-        phi: &FaultVector<D, 3>,
-    ) -> SVector<D, 3> {
+        q: &SVector<D, N>,
+        qdot: &SVector<D, N>,
+        u: &SVector<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> SVector<D, N> {
         let applied = u + self.channels.actuator_fault(phi);
         self.robot.forward_dynamics(q, qdot, &applied)
     }
-}
-
-impl Model for Plant {
-    fn info() -> ModelInfo {
-        table::info()
-    }
-
-    fn configure(v: &[f64]) -> Result<Self, String> {
-        let mut config = faultpid::config::Config::default();
-        config.robot.cylindrical = CylindricalParams {
-            l2: v[L2],
-            l3: v[L3],
-            la: v[LA],
-            m2: v[M2],
-            m3: v[M3],
-            i1: v[I1],
-            g: v[G],
-        };
-        let rows = |at: usize| {
-            let m = matrix(v, at);
-            [0, 1, 2].map(|i| [0, 1, 2].map(|j| m[(i, j)]))
-        };
-        config.channels.fp = rows(FP);
-        config.channels.fv = rows(FV);
-        config.channels.fa = rows(FA);
-        config.initial.q0 = [v[Q0], v[Q0 + 1], v[Q0 + 2]];
-        config.initial.qdot0 = [v[QDOT0], v[QDOT0 + 1], v[QDOT0 + 2]];
-        config
-            .validate()
-            .map_err(|e| format!("invalid parameter: {e}"))?;
-        if !(v[H].is_finite() && v[H] > 0.0) {
-            return Err(format!(
-                "invalid parameter: `h` must be > 0 (the internal co-simulation step), got {}",
-                v[H]
-            ));
-        }
-        let integrator = cosim::Integrator::from_value(v[INTEGRATOR])?;
-        Ok(Plant {
-            robot: config.robot(),
-            channels: config.fault_channels(),
-            h: v[H],
-            integrator,
-        })
-    }
 
     fn initialize(&self, v: &mut [f64]) {
-        v.copy_within(Q0..Q0 + 3, Q);
-        v.copy_within(QDOT0..QDOT0 + 3, QDOT);
+        let l = &self.layout;
+        v.copy_within(l.q0()..l.q0() + N, l.q());
+        v.copy_within(l.qdot0()..l.qdot0() + N, l.qdot());
     }
 
     fn calculate<D: Scalar>(&self, v: &mut [D]) {
-        let q = vec3(v, Q);
-        let qdot = vec3(v, QDOT);
-        let u = vec3(v, U);
-        let phi = Self::faults(v);
+        let l = self.layout;
+        let q = vector::<D, N>(v, l.q());
+        let qdot = vector::<D, N>(v, l.qdot());
+        let u = vector::<D, N>(v, l.u());
+        let phi = self.faults(v);
         let q_meas = self.channels.measured_position(&q, &phi);
         let qdot_meas = self.channels.measured_velocity(&qdot, &phi);
         let qddot = self.acceleration(&q, &qdot, &u, &phi);
-        v[Q_MEAS..Q_MEAS + 3].copy_from_slice(q_meas.as_slice());
-        v[QDOT_MEAS..QDOT_MEAS + 3].copy_from_slice(qdot_meas.as_slice());
-        v[DER_Q..DER_Q + 3].copy_from_slice(qdot.as_slice());
-        v[DER_QDOT..DER_QDOT + 3].copy_from_slice(qddot.as_slice());
+        v[l.q_meas()..l.q_meas() + N].copy_from_slice(q_meas.as_slice());
+        v[l.qdot_meas()..l.qdot_meas() + N].copy_from_slice(qdot_meas.as_slice());
+        v[l.der_q()..l.der_q() + N].copy_from_slice(qdot.as_slice());
+        v[l.der_qdot()..l.der_qdot() + N].copy_from_slice(qddot.as_slice());
     }
 
-    fn cs_memory_len() -> usize {
-        cosim::MEMORY_LEN
+    /// The held inputs of the values `v`.
+    pub fn held_input(&self, v: &[f64]) -> cosim::HeldInput<N> {
+        cosim::HeldInput {
+            u: vector(v, self.layout.u()),
+            phi: self.faults(v),
+        }
+    }
+
+    fn cs_step(&self, memory: &mut [f64], v: &mut [f64], step: f64) -> Result<(), String> {
+        let l = self.layout;
+        let input = self.held_input(v);
+        let x = cosim::PlantState::<N>::from_columns(&[vector(v, l.q()), vector(v, l.qdot())]);
+        let x = cosim::advance(self, memory, x, &input, step)?;
+        let (q, qdot) = x.as_slice().split_at(N);
+        v[l.q()..l.q() + N].copy_from_slice(q);
+        v[l.qdot()..l.qdot() + N].copy_from_slice(qdot);
+        Ok(())
+    }
+}
+
+/// The plant of an instance: the generic core monomorphised for the robot's joint count.
+#[derive(Debug, Clone)]
+pub enum Plant {
+    /// The paper's cylindrical robot.
+    Cylindrical(PlantCore<CylindricalRobot, 3>),
+}
+
+/// Run `$body` with `$p` bound to the core of whichever variant `$plant` is.
+macro_rules! with_core {
+    ($plant:expr, $p:ident => $body:expr) => {
+        match $plant {
+            Plant::Cylindrical($p) => $body,
+        }
+    };
+}
+
+impl Model for Plant {
+    type Setup = PlantSetup;
+
+    fn setup(resources: &Resources) -> Result<PlantSetup, String> {
+        Ok(PlantSetup::new(robot_resource::load(resources)?))
+    }
+
+    fn info(setup: &PlantSetup) -> ModelInfo {
+        table::info(setup)
+    }
+
+    fn resource_files(setup: &PlantSetup) -> Vec<(String, String)> {
+        vec![(
+            robot_resource::ROBOT_FILE.to_string(),
+            robot_resource::canonical_json(&setup.robot),
+        )]
+    }
+
+    fn configure(setup: &PlantSetup, v: &[f64]) -> Result<Self, String> {
+        let l = setup.layout;
+        match &setup.robot {
+            RobotDescription::Cylindrical(_) => {
+                let at = l.robot();
+                let p = table::cylindrical_from(&v[at..at + CYLINDRICAL_PARAMETERS.len()]);
+                RobotDescription::Cylindrical(p)
+                    .validate()
+                    .map_err(|e| format!("invalid parameter: {e}"))?;
+                Ok(Plant::Cylindrical(PlantCore::new(
+                    CylindricalRobot::new(p),
+                    l,
+                    v,
+                )?))
+            }
+        }
+    }
+
+    fn initialize(&self, v: &mut [f64]) {
+        with_core!(self, p => p.initialize(v))
+    }
+
+    fn calculate<D: Scalar>(&self, v: &mut [D]) {
+        with_core!(self, p => p.calculate(v))
+    }
+
+    fn cs_memory_len(setup: &PlantSetup) -> usize {
+        cosim::memory_len(setup.layout.n)
     }
 
     fn cs_reset(&self, memory: &mut [f64]) {
@@ -141,16 +218,7 @@ impl Model for Plant {
         _time: f64,
         step: f64,
     ) -> Result<(), String> {
-        let input = cosim::HeldInput {
-            u: vec3(v, U),
-            phi: Self::faults(v),
-        };
-        let x = SMatrix::<f64, 3, 2>::from_columns(&[vec3(v, Q), vec3(v, QDOT)]);
-        let x = cosim::advance(self, memory, x, &input, step)?;
-        let (q, qdot) = x.as_slice().split_at(3);
-        v[Q..Q + 3].copy_from_slice(q);
-        v[QDOT..QDOT + 3].copy_from_slice(qdot);
-        Ok(())
+        with_core!(self, p => p.cs_step(memory, v, step))
     }
 }
 

@@ -14,6 +14,22 @@ use fmi2_layer::{Model, xml};
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::sync::Mutex;
 
+/// Value references of the paper's robot (the layout every test here uses).
+const L: Layout = Layout::cylindrical();
+const M2: usize = L.robot() + 3;
+const M3: usize = L.robot() + 4;
+const FA: usize = L.fa();
+const H: usize = L.h();
+const INTEGRATOR: usize = L.integrator();
+const U: usize = L.u();
+const PHI_P: usize = L.phi_p();
+const PHI_A: usize = L.phi_a();
+const Q: usize = L.q();
+const QDOT: usize = L.qdot();
+const Q_MEAS: usize = L.q_meas();
+const DER_Q: usize = L.der_q();
+const DER_QDOT: usize = L.der_qdot();
+
 type Log = Mutex<Vec<(i32, String)>>;
 
 unsafe extern "C" fn capture(
@@ -38,7 +54,10 @@ struct Fmu {
 }
 
 fn guid() -> String {
-    xml::model_description::<Plant>(&Plant::info()).1
+    {
+        let setup = PlantSetup::paper();
+        xml::model_description::<Plant>(&setup, &Plant::info(&setup)).1
+    }
 }
 
 fn callbacks(log: &Log) -> Box<fmi2CallbackFunctions> {
@@ -819,4 +838,84 @@ fn rk4_mode_state_round_trips_bit_exactly_and_differs_from_ab4() {
         fmi2Error
     );
     other.logged(fmi2Error, "`integrator`");
+}
+
+/// An unpacked FMU directory: the packaged files of the paper's plant (XML, resources/robot.json,
+/// resources/defaults.txt) under a fresh temporary directory; returns it and its resource URI.
+fn unpacked(tag: &str) -> (std::path::PathBuf, CString) {
+    let setup = PlantSetup::paper();
+    let package = fmi2_layer::describe::package::<Plant>(&setup, &Plant::info(&setup));
+    let dir = std::env::temp_dir().join(format!("faultpid-plant-ffi-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    fmi2_layer::describe::write_files(&dir, &package).unwrap();
+    let uri = CString::new(format!("file://{}/resources", dir.display())).unwrap();
+    (dir, uri)
+}
+
+fn instantiate_at(uri: &CString) -> (fmi2Component, Box<Log>, Box<fmi2CallbackFunctions>) {
+    let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
+    let functions = callbacks(&log);
+    let name = CString::new("res").unwrap();
+    let g = CString::new(guid()).unwrap();
+    let c = unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            g.as_ptr(),
+            uri.as_ptr(),
+            &*functions,
+            0,
+            0,
+        )
+    };
+    (c, log, functions)
+}
+
+/// `resources/robot.json` is read at fmi2Instantiate: the packaged file instantiates; a missing,
+/// corrupt or invalid one makes fmi2Instantiate return NULL with a logged error (no panic, no
+/// crash), as does a robot file whose content differs from what the GUID covers.
+#[test]
+fn missing_or_corrupt_robot_description_fails_instantiation_with_a_message() {
+    let (dir, uri) = unpacked("robot");
+    let (c, log, _f) = instantiate_at(&uri);
+    assert!(!c.is_null(), "{:?}", log.lock().unwrap());
+    unsafe { fmi2FreeInstance(c) };
+    let robot = dir.join("resources/robot.json");
+    let good = std::fs::read_to_string(&robot).unwrap();
+    for (content, needle) in [
+        (None, "resources/robot.json is missing"),
+        (
+            Some("{ not json"),
+            "resources/robot.json is not a valid description",
+        ),
+        (Some(""), "resources/robot.json is not a valid description"),
+        (Some("{\"model\": \"delta\"}"), "unknown variant `delta`"),
+        (Some("[1, 2, 3]"), "not a valid description"),
+        (
+            Some("{\"model\": \"cylindrical\", \"I1\": 0}"),
+            "cylindrical.I1 must be a finite number > 0",
+        ),
+        // Valid, but another robot than the one this FMU's GUID and XML were made for.
+        (
+            Some(good.replace("\"m3\": 1.0", "\"m3\": 1.25").leak()),
+            "GUID mismatch",
+        ),
+    ] {
+        match content {
+            None => std::fs::remove_file(&robot).unwrap(),
+            Some(text) => std::fs::write(&robot, text).unwrap(),
+        }
+        let (c, log, _f) = instantiate_at(&uri);
+        assert!(c.is_null(), "{content:?} instantiated");
+        let log = log.lock().unwrap();
+        assert_eq!(log.len(), 1, "{log:?}");
+        assert_eq!(log[0].0, fmi2Error, "{log:?}");
+        assert!(
+            log[0].1.starts_with("fmi2Instantiate: ") && log[0].1.contains(needle),
+            "{content:?}: expected `{needle}` in {:?}",
+            log[0].1
+        );
+        println!("{content:?} -> {}", log[0].1);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

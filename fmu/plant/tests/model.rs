@@ -1,13 +1,31 @@
 //! The plant's model description: committed XML = generated XML; dependencies = derivatives;
 //! value-reference constants = table positions; GUID changes whenever the XML does.
 
+use faultpid::robot::CylindricalRobot;
 use faultpid_plant::*;
-use fmi2_layer::{Model, defaults, describe, structure, xml};
+use fmi2_layer::{Model, ModelInfo, Resources, defaults, describe, structure, xml};
+
+const L: Layout = Layout::cylindrical();
+const FA: usize = L.fa();
+const INTEGRATOR: usize = L.integrator();
+
+fn paper() -> (PlantSetup, ModelInfo) {
+    let setup = PlantSetup::paper();
+    let info = Plant::info(&setup);
+    (setup, info)
+}
+
+/// The generic core of a plant on the paper's robot.
+fn core_of(p: Plant) -> PlantCore<CylindricalRobot, 3> {
+    match p {
+        Plant::Cylindrical(c) => c,
+    }
+}
 
 #[test]
 fn committed_model_description_is_what_the_code_generates() {
     let committed = include_str!("../../../modelDescription/faultpid_plant.xml");
-    let generated = describe::default_model_description::<Plant>();
+    let generated = describe::default_model_description::<Plant>().unwrap();
     assert!(
         committed == generated,
         "modelDescription/faultpid_plant.xml is stale: run scripts/update-model-descriptions.sh"
@@ -15,58 +33,62 @@ fn committed_model_description_is_what_the_code_generates() {
 }
 
 #[test]
-fn value_reference_constants_match_the_table() {
-    let info = Plant::info();
-    assert_eq!(info.variables.len(), N_VARIABLES);
-    for (vr, name) in [
-        (L2, "L2"),
-        (L3, "L3"),
-        (LA, "LA"),
-        (M2, "m2"),
-        (M3, "m3"),
-        (I1, "I1"),
-        (G, "g"),
-        (FP, "Fp[1,1]"),
-        (FV, "Fv[1,1]"),
-        (FA, "Fa[1,1]"),
-        (FA + 8, "Fa[3,3]"),
-        (Q0, "q0[1]"),
-        (QDOT0, "qdot0[1]"),
-        (H, "h"),
-        (INTEGRATOR, "integrator"),
-        (U, "u[1]"),
-        (PHI_P, "phi_p[1]"),
-        (PHI_V, "phi_v[1]"),
-        (PHI_A, "phi_a[1]"),
-        (Q, "q[1]"),
-        (QDOT, "qdot[1]"),
-        (Q_MEAS, "q_meas[1]"),
-        (QDOT_MEAS, "qdot_meas[1]"),
-        (DER_Q, "der(q[1])"),
-        (DER_QDOT, "der(qdot[1])"),
-        (DER_QDOT + 2, "der(qdot[3])"),
+fn layout_matches_the_table_and_keeps_the_paper_robots_value_references() {
+    let (_, info) = paper();
+    assert_eq!(info.variables.len(), L.len());
+    // The value references of the 3-joint FMU before the table became a function of n.
+    for (vr, expected, name) in [
+        (L.robot(), 1, "L2"),
+        (L.robot() + 6, 7, "g"),
+        (L.fp(), 8, "Fp[1,1]"),
+        (L.fv(), 17, "Fv[1,1]"),
+        (L.fa(), 26, "Fa[1,1]"),
+        (L.fa() + 8, 34, "Fa[3,3]"),
+        (L.q0(), 35, "q0[1]"),
+        (L.qdot0(), 38, "qdot0[1]"),
+        (L.h(), 41, "h"),
+        (L.integrator(), 42, "integrator"),
+        (L.u(), 43, "u[1]"),
+        (L.phi_p(), 46, "phi_p[1]"),
+        (L.phi_v(), 49, "phi_v[1]"),
+        (L.phi_a(), 52, "phi_a[1]"),
+        (L.q(), 55, "q[1]"),
+        (L.qdot(), 58, "qdot[1]"),
+        (L.q_meas(), 61, "q_meas[1]"),
+        (L.qdot_meas(), 64, "qdot_meas[1]"),
+        (L.der_q(), 67, "der(q[1])"),
+        (L.der_qdot(), 70, "der(qdot[1])"),
+        (L.der_qdot() + 2, 72, "der(qdot[3])"),
     ] {
+        assert_eq!(vr, expected, "{name}");
         assert_eq!(info.variables[vr].name, name, "vr {vr}");
     }
+    assert_eq!(L.len(), 73);
+    // Any n: the blocks tile the table without gaps (n = 7 without robot constants).
+    let l7 = Layout::new(7, 0);
+    assert_eq!(l7.fp(), 1);
+    assert_eq!(l7.q0(), 1 + 3 * 49);
+    assert_eq!(l7.len(), 1 + 3 * 49 + 2 * 7 + 2 + 4 * 7 + 4 * 7 + 2 * 7);
 }
 
 #[test]
 fn declared_dependencies_match_dual_number_derivatives() {
-    structure::verify_with_duals::<Plant>(&Plant::info(), 5, 0.3).unwrap();
+    let (setup, info) = paper();
+    structure::verify_with_duals::<Plant>(&setup, &info, 5, 0.3).unwrap();
 }
 
 #[test]
 fn guid_changes_with_any_start_value_and_defaults_file_round_trips() {
-    let info = Plant::info();
-    let (_, guid) = xml::model_description::<Plant>(&info);
+    let (setup, info) = paper();
+    let (_, guid) = xml::model_description::<Plant>(&setup, &info);
     let mut tuned = info.clone();
     defaults::apply(&mut tuned, "m3 = 1.25\n", "test").unwrap();
-    let (xml2, guid2) = xml::model_description::<Plant>(&tuned);
+    let (xml2, guid2) = xml::model_description::<Plant>(&setup, &tuned);
     assert_ne!(guid, guid2);
     assert!(xml2.contains(&format!("guid=\"{guid2}\"")));
     assert!(xml2.contains("start=\"1.25\""));
     // Rendering the defaults and reading them back reproduces the same start values exactly.
-    let mut back = Plant::info();
+    let mut back = Plant::info(&setup);
     defaults::apply(&mut back, &defaults::render(&tuned), "rendered").unwrap();
     assert_eq!(back, tuned);
     // Bad defaults files are rejected with the line.
@@ -78,7 +100,7 @@ fn guid_changes_with_any_start_value_and_defaults_file_round_trips() {
         ("m2 = 1\nm2 = 2\n", "twice"),
         ("m2 1\n", "expected"),
     ] {
-        let mut i = Plant::info();
+        let mut i = Plant::info(&setup);
         let e = defaults::apply(&mut i, text, "f").unwrap_err();
         assert!(e.contains(what) && e.contains("line"), "{text:?}: {e}");
     }
@@ -87,7 +109,7 @@ fn guid_changes_with_any_start_value_and_defaults_file_round_trips() {
 #[test]
 fn defaults_are_the_core_default_case() {
     let config = faultpid::config::Config::default();
-    let info = Plant::info();
+    let (_, info) = paper();
     let start = |name: &str| {
         info.variables[info.vr(name).unwrap() as usize]
             .start
@@ -120,7 +142,7 @@ fn defaults_are_the_core_default_case() {
 #[test]
 fn integrator_is_an_integer_parameter_with_bounds_in_xml_defaults_and_configure() {
     use fmi2_layer::{Causality, Variability, VariableType};
-    let info = Plant::info();
+    let (setup, info) = paper();
     let v = &info.variables[INTEGRATOR];
     assert_eq!(
         v.value_type,
@@ -133,7 +155,7 @@ fn integrator_is_an_integer_parameter_with_bounds_in_xml_defaults_and_configure(
         (v.causality, v.variability, v.unit.clone()),
         (Causality::Parameter, Variability::Fixed, None)
     );
-    let (xml, _) = xml::model_description::<Plant>(&info);
+    let (xml, _) = xml::model_description::<Plant>(&setup, &info);
     let element = xml
         .split("<ScalarVariable name=\"integrator\"")
         .nth(1)
@@ -147,11 +169,11 @@ fn integrator_is_an_integer_parameter_with_bounds_in_xml_defaults_and_configure(
     );
     assert!(defaults::render(&info).contains("\nintegrator = 1\n"));
     // The defaults file may choose 2, but nothing outside 1..=2 or non-integral.
-    let mut two = Plant::info();
+    let mut two = Plant::info(&setup);
     defaults::apply(&mut two, "integrator = 2\n", "f").unwrap();
     assert_eq!(two.variables[INTEGRATOR].start, Some(2.0));
     for bad in ["integrator = 3\n", "integrator = 0\n", "integrator = 1.5\n"] {
-        let e = defaults::apply(&mut Plant::info(), bad, "f").unwrap_err();
+        let e = defaults::apply(&mut Plant::info(&setup), bad, "f").unwrap_err();
         assert!(
             e.contains("`integrator`") && e.contains("line 1"),
             "{bad}: {e}"
@@ -160,17 +182,17 @@ fn integrator_is_an_integer_parameter_with_bounds_in_xml_defaults_and_configure(
     // configure reads it as f64 and names it.
     let mut values = info.start_values();
     assert_eq!(
-        Plant::configure(&values).unwrap().integrator,
+        core_of(Plant::configure(&setup, &values).unwrap()).integrator,
         cosim::Integrator::Ab4
     );
     values[INTEGRATOR] = 2.0;
     assert_eq!(
-        Plant::configure(&values).unwrap().integrator,
+        core_of(Plant::configure(&setup, &values).unwrap()).integrator,
         cosim::Integrator::Rk4
     );
     for bad in [0.0, 3.0, 1.5, f64::NAN] {
         values[INTEGRATOR] = bad;
-        let e = Plant::configure(&values).unwrap_err();
+        let e = Plant::configure(&setup, &values).unwrap_err();
         assert!(e.contains("`integrator`"), "{e}");
     }
 }
@@ -180,10 +202,11 @@ fn integrator_is_an_integer_parameter_with_bounds_in_xml_defaults_and_configure(
 #[test]
 fn rk4_mode_is_the_core_rk4_bit_for_bit() {
     use faultpid::integrators::rk4;
-    let mut values = Plant::info().start_values();
+    let (setup, info) = paper();
+    let mut values = info.start_values();
     values[INTEGRATOR] = 2.0;
     values[FA + 8] = 1.0;
-    let plant = Plant::configure(&values).unwrap();
+    let plant = core_of(Plant::configure(&setup, &values).unwrap());
     let input = cosim::HeldInput {
         u: nalgebra::Vector3::new(2.0, 9.81 * 3.5 + 1.0, 1.5),
         phi: faultpid::faults::FaultVector::<f64, 3>::from_columns(&[
@@ -192,8 +215,8 @@ fn rk4_mode_is_the_core_rk4_bit_for_bit() {
             nalgebra::Vector3::new(0.0, 0.0, 0.3),
         ]),
     };
-    let mut memory = vec![0.0; cosim::MEMORY_LEN];
-    let x0 = cosim::PlantState::zeros();
+    let mut memory = vec![0.0; cosim::memory_len(3)];
+    let x0 = cosim::PlantState::<3>::zeros();
     // H = 3h: three RK4 steps of h.
     let fmu = cosim::advance(&plant, &mut memory, x0, &input, 3e-3).unwrap();
     let mut core = x0;
@@ -211,15 +234,71 @@ fn rk4_mode_is_the_core_rk4_bit_for_bit() {
     assert_eq!(fmu, expected);
     assert!(memory.iter().all(|&m| m == 0.0), "memory unused in mode 2");
     // AB4 (mode 1) differs after its start-up.
-    let ab4 = Plant::configure(&{
-        let mut v = values.clone();
-        v[INTEGRATOR] = 1.0;
-        v
-    })
-    .unwrap();
-    let mut memory = vec![0.0; cosim::MEMORY_LEN];
+    let ab4 = core_of(
+        Plant::configure(&setup, &{
+            let mut v = values.clone();
+            v[INTEGRATOR] = 1.0;
+            v
+        })
+        .unwrap(),
+    );
+    let mut memory = vec![0.0; cosim::memory_len(3)];
     let a = cosim::advance(&ab4, &mut memory, x0, &input, 10e-3).unwrap();
-    let mut memory = vec![0.0; cosim::MEMORY_LEN];
+    let mut memory = vec![0.0; cosim::memory_len(3)];
     let r = cosim::advance(&plant, &mut memory, x0, &input, 10e-3).unwrap();
     assert_ne!(a, r);
+}
+
+/// The robot comes from `resources/robot.json`: the file the packaging writes gives the same
+/// setup back, its content is covered by the GUID, and a missing, corrupt or invalid file is an
+/// error naming it (fmi2Instantiate logs it and returns NULL, see tests/ffi.rs).
+#[test]
+fn robot_description_is_read_from_the_resources() {
+    let dir = tempfile_dir("robot");
+    let (setup, info) = paper();
+    let files = Plant::resource_files(&setup);
+    assert_eq!(files.len(), 1);
+    assert_eq!(files[0].0, "robot.json");
+    std::fs::write(dir.join("robot.json"), &files[0].1).unwrap();
+    let back = Plant::setup(&Resources::at(&dir)).unwrap();
+    assert_eq!(back, setup);
+    assert_eq!(Plant::info(&back), info);
+    // Another robot constant: other start values and another GUID.
+    let heavier = files[0].1.replace("\"m3\": 1.0", "\"m3\": 1.5");
+    assert_ne!(heavier, files[0].1);
+    std::fs::write(dir.join("robot.json"), &heavier).unwrap();
+    let other = Plant::setup(&Resources::at(&dir)).unwrap();
+    let other_info = Plant::info(&other);
+    assert_eq!(other_info.variables[L.robot() + 4].start, Some(1.5));
+    assert_ne!(
+        xml::model_description::<Plant>(&other, &other_info).1,
+        xml::model_description::<Plant>(&setup, &info).1
+    );
+    for (content, needle) in [
+        (None, "resources/robot.json is missing"),
+        (
+            Some("{\"model\": \"cylindrical\", \"L2\": "),
+            "not a valid description",
+        ),
+        (Some("{\"model\": \"scara\"}"), "not a valid description"),
+        (Some("{\"model\": \"cylindrical\", \"m2\": -1}"), "m2"),
+    ] {
+        match content {
+            None => std::fs::remove_file(dir.join("robot.json")).unwrap(),
+            Some(c) => std::fs::write(dir.join("robot.json"), c).unwrap(),
+        }
+        let e = Plant::setup(&Resources::at(&dir)).unwrap_err();
+        assert!(e.contains(needle), "{content:?}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn tempfile_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "faultpid-plant-{tag}-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
 }
