@@ -53,6 +53,7 @@ def test_archive_layout_and_committed_xml(model):
             f"binaries/linux64/{name}.so",
             "documentation/index.html",
             "resources/defaults.txt",
+            "resources/robot.json",
         ])
         assert not any("\\" in e or e.startswith((".", "/")) for e in entries)
         xml = z.read("modelDescription.xml").decode()
