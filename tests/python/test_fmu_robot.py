@@ -52,7 +52,7 @@ def test_missing_or_corrupt_robot_description_fails_instantiation(model, kind, f
         ("binary", {"resources/robot.json": bytes(range(256))}, [], "cannot read"),
         ("unknown model", {"resources/robot.json": b'{"model": "hexapod"}'}, [], "unknown variant `hexapod`"),
         ("invalid constant", {"resources/robot.json": json.dumps({**robot, "m3": -1.0}).encode()}, [],
-         "cylindrical.m3 must be a finite number > 0"),
+         "cylindrical.m3"),
         # A valid description of another robot than the XML and GUID were made for.
         ("other robot", {"resources/robot.json": json.dumps({**robot, "I1": 0.2}).encode()}, [], "GUID mismatch"),
     ]

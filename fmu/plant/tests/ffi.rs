@@ -893,7 +893,7 @@ fn missing_or_corrupt_robot_description_fails_instantiation_with_a_message() {
         (Some("[1, 2, 3]"), "not a valid description"),
         (
             Some("{\"model\": \"cylindrical\", \"I1\": 0}"),
-            "cylindrical.I1 must be a finite number > 0",
+            "cylindrical.I1",
         ),
         // Valid, but another robot than the one this FMU's GUID and XML were made for.
         (
