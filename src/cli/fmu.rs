@@ -222,11 +222,8 @@ impl Packaging {
     /// The packaging of a configuration: its robot and its case's start values (the parameters
     /// an SSP parameter set of the case would carry, see [`fmu_tune::case_parameters`]).
     pub(super) fn of(config: &faultpid::config::Config, origin: &str) -> Packaging {
-        let gains = [
-            config.controller.kp,
-            config.controller.kd,
-            config.controller.ki,
-        ];
+        let c = &config.controller;
+        let gains = [c.kp.to_vec(), c.kd.to_vec(), c.ki.to_vec()];
         let parameters = fmu_tune::case_parameters(config, &gains);
         let text = |prefix: &str| {
             let mut out = format!("# start values of {origin}\n");

@@ -51,8 +51,8 @@ pub struct TuneArgs {
 /// What the tuner takes from a synthesis result.
 #[derive(Debug, Clone)]
 pub struct Tuning {
-    /// `[KP1..3, KD1..3, KI1..3]`.
-    pub gains: [[f64; DOF]; 3],
+    /// `[KP, KD, KI]`, each with one gain per joint of the case's robot.
+    pub gains: Vec<Vec<f64>>,
     /// `attained`, `bound_not_attained` or `game_at_mu`.
     pub status: String,
     /// The result's sentence on what the numbers mean.
@@ -107,16 +107,25 @@ impl Tuning {
         let gains_v = v
             .get("gains")
             .ok_or_else(|| err("gains", "missing".into()))?;
-        let mut gains = [[0.0; DOF]; 3];
+        let config_v = v
+            .get("config")
+            .ok_or_else(|| err("config", "missing".into()))?;
+        let config: Config =
+            serde_json::from_value(config_v.clone()).map_err(|e| err("config", e.to_string()))?;
+        config
+            .validate()
+            .map_err(|e| err("config", e.to_string()))?;
+        let n = dof(&config);
+        let mut gains = vec![vec![0.0; n]; 3];
         for (g, (key, _)) in GAIN_KEYS.iter().enumerate() {
             let arr = gains_v
                 .get(key)
                 .and_then(Value::as_array)
                 .ok_or_else(|| err(&format!("gains.{key}"), "missing or not an array".into()))?;
-            if arr.len() != DOF {
+            if arr.len() != n {
                 return Err(err(
                     &format!("gains.{key}"),
-                    format!("expected {DOF} numbers, got {}", arr.len()),
+                    format!("expected {n} numbers (one per joint), got {}", arr.len()),
                 ));
             }
             for (j, x) in arr.iter().enumerate() {
@@ -136,14 +145,6 @@ impl Tuning {
             .get("mu")
             .and_then(Value::as_f64)
             .ok_or_else(|| err("mu", "missing or not a number".into()))?;
-        let config_v = v
-            .get("config")
-            .ok_or_else(|| err("config", "missing".into()))?;
-        let config: Config =
-            serde_json::from_value(config_v.clone()).map_err(|e| err("config", e.to_string()))?;
-        config
-            .validate()
-            .map_err(|e| err("config", e.to_string()))?;
         Ok(Tuning {
             gains,
             status: status.to_string(),
@@ -169,9 +170,9 @@ impl Tuning {
     /// The gains as `name = value` lines (`KP[1] = …`), the format of `resources/defaults.txt`.
     fn defaults_text(&self) -> String {
         let mut out = format!("# gains from {} (status {})\n", self.origin, self.status);
-        for (g, (_, name)) in GAIN_KEYS.iter().enumerate() {
-            for j in 0..DOF {
-                out.push_str(&format!("{name}[{}] = {}\n", j + 1, self.gains[g][j]));
+        for (row, (_, name)) in self.gains.iter().zip(GAIN_KEYS) {
+            for (j, k) in row.iter().enumerate() {
+                out.push_str(&format!("{name}[{}] = {k}\n", j + 1));
             }
         }
         out
@@ -179,7 +180,7 @@ impl Tuning {
 
     /// `resources/tuning.json`: the provenance of the gains.
     fn record(&self, untuned_guid: &str, guid: &str) -> Value {
-        let triple = |g: usize| self.gains[g].to_vec();
+        let triple = |g: usize| self.gains[g].clone();
         json!({
             "tool": format!("faultpid {}", env!("CARGO_PKG_VERSION")),
             "source": self.origin,
@@ -482,10 +483,7 @@ pub fn plant_integrator(method: Method) -> i32 {
 /// The parameters of a case with the gains `gains` (`[KP, KD, KI]`) as the two FMUs name them
 /// (`plant.…`, `pid.…`): the SSP parameter set of a synthesis, and the start values
 /// `faultpid fmu build --config` ships.
-pub(super) fn case_parameters(
-    c: &Config,
-    gains: &[[f64; DOF]; 3],
-) -> Vec<(String, ParameterValue)> {
+pub(super) fn case_parameters(c: &Config, gains: &[Vec<f64>]) -> Vec<(String, ParameterValue)> {
     let r = c.robot.cylindrical;
     let mut p: Vec<(String, ParameterValue)> = Vec::new();
     for (row, (_, name)) in gains.iter().zip(GAIN_KEYS) {
@@ -493,11 +491,8 @@ pub(super) fn case_parameters(
             p.push((format!("pid.{name}[{}]", j + 1), (*k).into()));
         }
     }
-    for j in 0..DOF {
-        p.push((
-            format!("pid.q_ref[{}]", j + 1),
-            c.controller.q_ref[j].into(),
-        ));
+    for (j, v) in c.controller.q_ref.iter().enumerate() {
+        p.push((format!("pid.q_ref[{}]", j + 1), (*v).into()));
     }
     p.push(("pid.m2".into(), r.m2.into()));
     p.push(("pid.m3".into(), r.m3.into()));
@@ -524,11 +519,11 @@ pub(super) fn case_parameters(
             }
         }
     }
-    for j in 0..DOF {
-        p.push((format!("plant.q0[{}]", j + 1), c.initial.q0[j].into()));
+    for (j, v) in c.initial.q0.iter().enumerate() {
+        p.push((format!("plant.q0[{}]", j + 1), (*v).into()));
     }
-    for j in 0..DOF {
-        p.push((format!("plant.qdot0[{}]", j + 1), c.initial.qdot0[j].into()));
+    for (j, v) in c.initial.qdot0.iter().enumerate() {
+        p.push((format!("plant.qdot0[{}]", j + 1), (*v).into()));
     }
     p.push((
         "plant.h".into(),
@@ -577,12 +572,19 @@ fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn names(prefix: &str) -> Vec<String> {
-    (1..=DOF).map(|j| format!("{prefix}[{j}]")).collect()
+/// The joint count of a configuration's robot.
+fn dof(_config: &Config) -> usize {
+    DOF
 }
 
-/// `SystemStructure.ssd`: plant and PID wired by name, fault inputs at system level.
-fn ssd_xml() -> String {
+fn names(prefix: &str, n: usize) -> Vec<String> {
+    (1..=n).map(|j| format!("{prefix}[{j}]")).collect()
+}
+
+/// `SystemStructure.ssd` for `n` joints: plant and PID wired by name, fault inputs at system
+/// level.
+fn ssd_xml(n: usize) -> String {
+    let names = |prefix: &str| names(prefix, n);
     let connectors = |kind: &str, vars: &[String]| -> String {
         vars.iter()
             .map(|n| {
@@ -674,7 +676,10 @@ pub fn write_bundle(plan: &FmuPlan, tuning: &Tuning, phi_star: &[u8]) -> Result<
     check_parameters(&parameters, &plan.plant, &tuned.bytes)?;
     let ssv = ssv_xml(tuning, &parameters);
     let ssp = zip_entries(&[
-        ("SystemStructure.ssd".to_string(), ssd_xml().into_bytes()),
+        (
+            "SystemStructure.ssd".to_string(),
+            ssd_xml(dof(&tuning.config)).into_bytes(),
+        ),
         (format!("resources/{SSV}"), ssv.clone().into_bytes()),
         (format!("resources/{PLANT_FMU}"), plan.plant.clone()),
         (format!("resources/{PID_FMU}"), tuned.bytes.clone()),
