@@ -28,8 +28,13 @@ fn var(name: &str, c: Causality, i: Option<Initial>, start: Option<f64>) -> Vari
 
 impl Model for Fragile {
     type Setup = ();
-    fn setup(_: &Resources) -> Result<(), String> {
-        Ok(())
+    fn setup(resources: &Resources) -> Result<(), String> {
+        // A stand-in for a bug in reading the model's description: `fragile.txt` = "panic".
+        match resources.read_optional("fragile.txt")?.as_deref() {
+            Some("panic") => panic!("cannot parse fragile.txt"),
+            Some("error") => Err("resources/fragile.txt says error".into()),
+            _ => Ok(()),
+        }
     }
     fn resource_files(_: &()) -> Vec<(String, String)> {
         Vec::new()
@@ -140,4 +145,70 @@ fn a_panic_becomes_fmi2fatal_and_a_log_message() {
         assert_eq!(ffi::do_step::<Fragile>(c, 0.0, 0.1, 0), fmi2Fatal);
         ffi::free_instance::<Fragile>(c);
     }
+}
+
+/// Reading the model's description at fmi2Instantiate: an error is logged and NULL returned; a
+/// panic while reading it is caught (logged as fatal, NULL), never unwound into the importer.
+#[test]
+fn a_failing_or_panicking_setup_fails_instantiation_with_a_message() {
+    let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
+    #[allow(clippy::missing_transmute_annotations)]
+    let logger: fmi2CallbackLogger = unsafe { std::mem::transmute(capture as *const c_void) };
+    let functions = fmi2CallbackFunctions {
+        logger: Some(logger),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: &*log as *const Log as *mut c_void,
+    };
+    let guid = CString::new(xml::model_description::<Fragile>(&(), &Fragile::info(&())).1).unwrap();
+    let name = CString::new("fragile").unwrap();
+    let dir = std::env::temp_dir().join(format!("fmi2-layer-fragile-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("resources")).unwrap();
+    let uri = CString::new(format!("file://{}/resources", dir.display())).unwrap();
+    for (content, status, needle) in [
+        (
+            "error",
+            fmi2Error,
+            "fmi2Instantiate: resources/fragile.txt says error",
+        ),
+        (
+            "panic",
+            fmi2Fatal,
+            "internal error (panic: cannot parse fragile.txt)",
+        ),
+    ] {
+        std::fs::write(dir.join("resources/fragile.txt"), content).unwrap();
+        let c = unsafe {
+            ffi::instantiate::<Fragile>(
+                name.as_ptr(),
+                1,
+                guid.as_ptr(),
+                uri.as_ptr(),
+                &functions,
+                0,
+                0,
+            )
+        };
+        assert!(c.is_null(), "{content}");
+        let last = log.lock().unwrap().last().cloned().unwrap();
+        assert_eq!(last.0, status, "{last:?}");
+        assert!(last.1.contains(needle), "{last:?}");
+    }
+    // Without the file it instantiates.
+    std::fs::remove_file(dir.join("resources/fragile.txt")).unwrap();
+    let c = unsafe {
+        ffi::instantiate::<Fragile>(
+            name.as_ptr(),
+            1,
+            guid.as_ptr(),
+            uri.as_ptr(),
+            &functions,
+            0,
+            0,
+        )
+    };
+    assert!(!c.is_null());
+    unsafe { ffi::free_instance::<Fragile>(c) };
+    std::fs::remove_dir_all(&dir).unwrap();
 }
