@@ -9,6 +9,13 @@
 //! only implements [`model::Model`]: its variable table and its equations, from which both model
 //! exchange and co-simulation are served. No global state: everything hangs off the instance.
 //!
+//! The variable table is an instance property (as in the Reference FMUs, sizes are known at run
+//! time): at `fmi2Instantiate` the layer hands the model its [`Resources`] (the directory of
+//! `fmuResourceLocation`), [`model::Model::setup`] reads the model's description from it (for
+//! faultpid's FMUs the robot, `resources/robot.json`), and the table, the parameters' meaning and
+//! the solver memory follow from that setup. A missing or corrupt description fails
+//! instantiation with a logged message; the GUID covers it ([`model::ModelInfo::fingerprint`]).
+//!
 //! Variables are Real or Integer ([`model::VariableType`]; Integers are `fixed` parameters, e.g.
 //! a structural choice): both live in the instance's one `f64` value array, so FMU state and its
 //! serialization need nothing type-specific. `fmi2Get/SetReal` and `fmi2Get/SetInteger` accept
