@@ -20,6 +20,11 @@ step "build faultpid and package the FMUs (faultpid fmu build)"
 cargo build --locked --release
 export FAULTPID_FMU_DIR=$PWD/target/fmu-test
 target/release/faultpid fmu build --out "$FAULTPID_FMU_DIR"
+# The same two .so files packaged for the 6-DOF UR5-class example robot (tests/python/test_fmu_robots.py).
+if [[ -f examples/ur5like.toml ]]; then
+  export FAULTPID_FMU_DIR_UR5LIKE=$PWD/target/fmu-test-ur5like
+  target/release/faultpid fmu build --config examples/ur5like.toml --out "$FAULTPID_FMU_DIR_UR5LIKE"
+fi
 
 step "cargo test (release, whole workspace)"
 cargo test --locked --release --workspace

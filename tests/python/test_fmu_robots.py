@@ -6,6 +6,7 @@ co-simulation against the core's AB4 (`faultpid fmu reference`) and in model exc
 against the adaptive reference, and the tuned gains' round trip (`faultpid fmu tune`)."""
 
 import json
+import os
 import pathlib
 import subprocess
 import zipfile
@@ -21,8 +22,12 @@ from fmu_helpers import Instance, max_abs_diff
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
-# name -> config file (None: the default build, the paper's robot)
+# name -> config file (None: the default build, the paper's robot). The 6-DOF UR5-class example
+# arrives with the URDF robots on main (examples/ur5like.toml); it is tested as soon as it exists.
 ROBOTS = {"paper": None}
+UR5LIKE = ROOT / "examples" / "ur5like.toml"
+if UR5LIKE.is_file():
+    ROBOTS["ur5like"] = UR5LIKE
 
 
 @pytest.fixture(scope="session", params=sorted(ROBOTS))
@@ -30,8 +35,11 @@ def robot(request, fmu_dir, faultpid_bin, tmp_path_factory):
     """(name, config or None, directory with both FMUs, n)."""
     name = request.param
     config = ROBOTS[name]
+    prebuilt = os.environ.get(f"FAULTPID_FMU_DIR_{name.upper()}")
     if config is None:
         out = fmu_dir
+    elif prebuilt:
+        out = pathlib.Path(prebuilt)  # scripts/test.sh builds it once
     else:
         out = tmp_path_factory.mktemp(f"fmu-{name}")
         subprocess.run([str(faultpid_bin), "fmu", "build", "--config", str(config), "--out", str(out)],
