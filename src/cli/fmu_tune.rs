@@ -27,7 +27,7 @@
 use super::fmu::{FMUS, cargo_build, default_workspace, run_describe, zip_entries};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
-use faultpid::config::{Config, DOF};
+use faultpid::config::Config;
 use faultpid::integrators::Method;
 use faultpid::output::write_atomically;
 use serde_json::{Value, json};
@@ -454,13 +454,9 @@ impl std::fmt::Display for ParameterValue {
 
 /// `resources/robot.json` of a configuration's robot: what both FMUs read at `fmi2Instantiate`.
 pub(super) fn robot_json(config: &Config) -> String {
-    let mut robot = serde_json::to_value(config.robot.cylindrical)
-        .expect("the robot constants serialise to JSON");
-    robot
-        .as_object_mut()
-        .expect("the constants are a JSON object")
-        .insert("model".into(), json!("cylindrical"));
-    serde_json::to_string_pretty(&robot).expect("JSON serialises") + "\n"
+    serde_json::to_string_pretty(&config.robot_description())
+        .expect("a robot description serialises to JSON")
+        + "\n"
 }
 
 impl From<f64> for ParameterValue {
@@ -494,24 +490,28 @@ pub(super) fn case_parameters(c: &Config, gains: &[Vec<f64>]) -> Vec<(String, Pa
     for (j, v) in c.controller.q_ref.iter().enumerate() {
         p.push((format!("pid.q_ref[{}]", j + 1), (*v).into()));
     }
-    p.push(("pid.m2".into(), r.m2.into()));
-    p.push(("pid.m3".into(), r.m3.into()));
-    p.push(("pid.g".into(), r.g.into()));
-    for (name, v) in [
-        ("L2", r.l2),
-        ("L3", r.l3),
-        ("LA", r.la),
-        ("m2", r.m2),
-        ("m3", r.m3),
-        ("I1", r.i1),
-        ("g", r.g),
-    ] {
-        p.push((format!("plant.{name}"), v.into()));
+    // Robot constants are FMU parameters only for the closed-form robot; a URDF robot's stay in
+    // resources/robot.json.
+    if c.robot.model == faultpid::config::RobotModel::Cylindrical {
+        p.push(("pid.m2".into(), r.m2.into()));
+        p.push(("pid.m3".into(), r.m3.into()));
+        p.push(("pid.g".into(), r.g.into()));
+        for (name, v) in [
+            ("L2", r.l2),
+            ("L3", r.l3),
+            ("LA", r.la),
+            ("m2", r.m2),
+            ("m3", r.m3),
+            ("I1", r.i1),
+            ("g", r.g),
+        ] {
+            p.push((format!("plant.{name}"), v.into()));
+        }
     }
     for (name, m) in [
-        ("Fp", c.channels.fp),
-        ("Fv", c.channels.fv),
-        ("Fa", c.channels.fa),
+        ("Fp", c.channels.fp.clone()),
+        ("Fv", c.channels.fv.clone()),
+        ("Fa", c.channels.fa.clone()),
     ] {
         for (i, row) in m.iter().enumerate() {
             for (j, v) in row.iter().enumerate() {
@@ -573,8 +573,8 @@ fn xml_escape(s: &str) -> String {
 }
 
 /// The joint count of a configuration's robot.
-fn dof(_config: &Config) -> usize {
-    DOF
+fn dof(config: &Config) -> usize {
+    config.dof()
 }
 
 fn names(prefix: &str, n: usize) -> Vec<String> {

@@ -5,9 +5,11 @@
 //! [`CylindricalRobot`], and [`ChainRobot`], any serial arm read from a URDF file at run time
 //! ([`chain`]).
 
+mod any;
 pub mod chain;
 mod cylindrical;
 
+pub use any::{MAX_DOF, Robot, RobotDescription};
 pub use chain::{BodyInfo, ChainModel, ChainRobot, ChainSelection, JointInfo, RobotError};
 pub use cylindrical::{CylindricalParams, CylindricalRobot, Table3Constants};
 

@@ -16,7 +16,7 @@ pub mod robot_resource;
 mod table;
 
 use faultpid::controller::{FaultAwarePid, Gains};
-use faultpid::robot::{CylindricalRobot, Manipulator};
+use faultpid::robot::{Manipulator, Robot};
 use fmi2_layer::{Model, ModelInfo, Resources, Scalar};
 use nalgebra::SVector;
 use robot_resource::RobotDescription;
@@ -101,21 +101,54 @@ impl<R: Manipulator<N>, const N: usize> PidCore<R, N> {
     }
 }
 
-/// The controller of an instance: the generic core monomorphised for the robot's joint count.
+/// The controller of an instance: the generic core monomorphised for the robot's joint count (the
+/// run-time n of `resources/robot.json` selects the variant).
+// One value per instance, built at initialization and never moved in a hot loop: the size
+// difference between the 1-joint and 7-joint variants costs nothing worth a box.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Pid {
-    /// The paper's cylindrical robot.
-    Cylindrical(PidCore<CylindricalRobot, 3>),
+    /// 1 joint.
+    D1(PidCore<Robot<1>, 1>),
+    /// 2 joints.
+    D2(PidCore<Robot<2>, 2>),
+    /// 3 joints.
+    D3(PidCore<Robot<3>, 3>),
+    /// 4 joints.
+    D4(PidCore<Robot<4>, 4>),
+    /// 5 joints.
+    D5(PidCore<Robot<5>, 5>),
+    /// 6 joints.
+    D6(PidCore<Robot<6>, 6>),
+    /// 7 joints.
+    D7(PidCore<Robot<7>, 7>),
 }
 
 /// Run `$body` with `$p` bound to the core of whichever variant `$pid` is.
 macro_rules! with_core {
     ($pid:expr, $p:ident => $body:expr) => {
         match $pid {
-            Pid::Cylindrical($p) => $body,
+            Pid::D1($p) => $body,
+            Pid::D2($p) => $body,
+            Pid::D3($p) => $body,
+            Pid::D4($p) => $body,
+            Pid::D5($p) => $body,
+            Pid::D6($p) => $body,
+            Pid::D7($p) => $body,
         }
     };
 }
+
+macro_rules! from_core {
+    ($($v:ident $n:literal),*) => {
+        $(impl From<PidCore<Robot<$n>, $n>> for Pid {
+            fn from(c: PidCore<Robot<$n>, $n>) -> Self {
+                Pid::$v(c)
+            }
+        })*
+    };
+}
+from_core!(D1 1, D2 2, D3 3, D4 4, D5 5, D6 6, D7 7);
 
 impl Model for Pid {
     type Setup = PidSetup;
@@ -137,7 +170,7 @@ impl Model for Pid {
 
     fn configure(setup: &PidSetup, v: &[f64]) -> Result<Self, String> {
         let l = setup.layout;
-        match &setup.robot {
+        let robot = match &setup.robot {
             RobotDescription::Cylindrical(p) => {
                 let at = l.robot();
                 let p = faultpid::robot::CylindricalParams {
@@ -146,16 +179,22 @@ impl Model for Pid {
                     g: v[at + 2],
                     ..*p
                 };
-                RobotDescription::Cylindrical(p)
+                let robot = RobotDescription::Cylindrical(p);
+                robot
                     .validate()
                     .map_err(|e| format!("invalid parameter: {e}"))?;
-                Ok(Pid::Cylindrical(PidCore::new(
-                    CylindricalRobot::new(p),
-                    l,
-                    v,
-                )?))
+                robot
             }
-        }
+            urdf => urdf.clone(),
+        };
+        faultpid::with_dof!(l.n, N => {
+            let model = robot.build::<N>().map_err(|e| format!("invalid robot: {e}"))?;
+            Ok(Pid::from(PidCore::<Robot<N>, N>::new(model, l, v)?))
+        }, else Err(format!(
+            "the robot has {} joints; the FMU serves 1 to {}",
+            l.n,
+            robot_resource::MAX_DOF
+        )))
     }
 
     fn initialize(&self, _v: &mut [f64]) {}

@@ -118,6 +118,7 @@ impl PidSetup {
         let joints = Joints::of(&robot);
         let robot_parameters = match robot {
             RobotDescription::Cylindrical(_) => CYLINDRICAL_PARAMETERS.len(),
+            RobotDescription::Urdf(_) => 0,
         };
         PidSetup {
             layout: Layout::new(joints.n(), robot_parameters),
@@ -148,6 +149,8 @@ pub fn info(setup: &PidSetup) -> ModelInfo {
             c.ki.to_vec(),
             c.q_ref.to_vec(),
         ),
+        // Neutral defaults; `faultpid fmu build --config` ships the configured case.
+        RobotDescription::Urdf(_) => (vec![1.0; n], vec![1.0; n], vec![1.0; n], vec![0.0; n]),
     };
     let pos = joints.position_units();
     let vel = joints.velocity_units();
@@ -187,6 +190,7 @@ pub fn info(setup: &PidSetup) -> ModelInfo {
                 vars.push(Variable::real_parameter(*name, *description, unit, value));
             }
         }
+        RobotDescription::Urdf(_) => {}
     }
     for j in 0..n {
         vars.push(Variable::real(
@@ -258,6 +262,19 @@ pub fn info(setup: &PidSetup) -> ModelInfo {
         RobotDescription::Cylindrical(_) => (
             "Decentralised PID with gravity compensation for the 3-DOF cylindrical robot, computed from the (possibly faulty) sensor readings".to_string(),
             CYLINDRICAL_EQUATIONS.to_string(),
+        ),
+        RobotDescription::Urdf(_) => (
+            format!(
+                "Decentralised PID with gravity compensation for the {n}-DOF serial chain of resources/robot.json (joints {}), computed from the (possibly faulty) sensor readings",
+                joints.names.join(", ")
+            ),
+            "<pre>
+u         = -KP*(q_meas - q_ref) - KD*qdot_meas - KI*ups + g(q_meas)
+der(ups)  = q_meas - q_ref,        ups(0) = 0
+</pre>
+<p>g(q) is the gravity vector of the robot in resources/robot.json (the plant FMU's robot),
+evaluated at the measured position.</p>"
+                .to_string(),
         ),
     };
     ModelInfo {

@@ -24,7 +24,7 @@ pub mod robot_resource;
 mod table;
 
 use faultpid::faults::{FaultChannels, FaultVector};
-use faultpid::robot::{CylindricalRobot, Manipulator};
+use faultpid::robot::{Manipulator, Robot};
 use fmi2_layer::{Model, ModelInfo, Resources, Scalar};
 use nalgebra::{SMatrix, SVector};
 use robot_resource::RobotDescription;
@@ -143,21 +143,54 @@ impl<R: Manipulator<N>, const N: usize> PlantCore<R, N> {
     }
 }
 
-/// The plant of an instance: the generic core monomorphised for the robot's joint count.
+/// The plant of an instance: the generic core monomorphised for the robot's joint count (the
+/// run-time n of `resources/robot.json` selects the variant).
+// One value per instance, built at initialization and never moved in a hot loop: the size
+// difference between the 1-joint and 7-joint variants costs nothing worth a box.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Plant {
-    /// The paper's cylindrical robot.
-    Cylindrical(PlantCore<CylindricalRobot, 3>),
+    /// 1 joint.
+    D1(PlantCore<Robot<1>, 1>),
+    /// 2 joints.
+    D2(PlantCore<Robot<2>, 2>),
+    /// 3 joints.
+    D3(PlantCore<Robot<3>, 3>),
+    /// 4 joints.
+    D4(PlantCore<Robot<4>, 4>),
+    /// 5 joints.
+    D5(PlantCore<Robot<5>, 5>),
+    /// 6 joints.
+    D6(PlantCore<Robot<6>, 6>),
+    /// 7 joints.
+    D7(PlantCore<Robot<7>, 7>),
 }
 
 /// Run `$body` with `$p` bound to the core of whichever variant `$plant` is.
 macro_rules! with_core {
     ($plant:expr, $p:ident => $body:expr) => {
         match $plant {
-            Plant::Cylindrical($p) => $body,
+            Plant::D1($p) => $body,
+            Plant::D2($p) => $body,
+            Plant::D3($p) => $body,
+            Plant::D4($p) => $body,
+            Plant::D5($p) => $body,
+            Plant::D6($p) => $body,
+            Plant::D7($p) => $body,
         }
     };
 }
+
+macro_rules! from_core {
+    ($($v:ident $n:literal),*) => {
+        $(impl From<PlantCore<Robot<$n>, $n>> for Plant {
+            fn from(c: PlantCore<Robot<$n>, $n>) -> Self {
+                Plant::$v(c)
+            }
+        })*
+    };
+}
+from_core!(D1 1, D2 2, D3 3, D4 4, D5 5, D6 6, D7 7);
 
 impl Model for Plant {
     type Setup = PlantSetup;
@@ -179,20 +212,26 @@ impl Model for Plant {
 
     fn configure(setup: &PlantSetup, v: &[f64]) -> Result<Self, String> {
         let l = setup.layout;
-        match &setup.robot {
+        let robot = match &setup.robot {
             RobotDescription::Cylindrical(_) => {
                 let at = l.robot();
                 let p = table::cylindrical_from(&v[at..at + CYLINDRICAL_PARAMETERS.len()]);
-                RobotDescription::Cylindrical(p)
+                let robot = RobotDescription::Cylindrical(p);
+                robot
                     .validate()
                     .map_err(|e| format!("invalid parameter: {e}"))?;
-                Ok(Plant::Cylindrical(PlantCore::new(
-                    CylindricalRobot::new(p),
-                    l,
-                    v,
-                )?))
+                robot
             }
-        }
+            urdf => urdf.clone(),
+        };
+        faultpid::with_dof!(l.n, N => {
+            let model = robot.build::<N>().map_err(|e| format!("invalid robot: {e}"))?;
+            Ok(Plant::from(PlantCore::<Robot<N>, N>::new(model, l, v)?))
+        }, else Err(format!(
+            "the robot has {} joints; the FMU serves 1 to {}",
+            l.n,
+            robot_resource::MAX_DOF
+        )))
     }
 
     fn initialize(&self, v: &mut [f64]) {

@@ -174,6 +174,7 @@ impl PlantSetup {
         let joints = Joints::of(&robot);
         let robot_parameters = match robot {
             RobotDescription::Cylindrical(_) => CYLINDRICAL_PARAMETERS.len(),
+            RobotDescription::Urdf(_) => 0,
         };
         PlantSetup {
             layout: Layout::new(joints.n(), robot_parameters),
@@ -219,17 +220,15 @@ fn starts(setup: &PlantSetup) -> Starts {
         tf: config.horizon.tf,
     };
     match setup.robot {
-        RobotDescription::Cylindrical(_) => {
-            let rows = |m: [[f64; 3]; 3]| m.iter().map(|r| r.to_vec()).collect();
-            Starts {
-                fp: rows(config.channels.fp),
-                fv: rows(config.channels.fv),
-                fa: rows(config.channels.fa),
-                q0: config.initial.q0.to_vec(),
-                qdot0: config.initial.qdot0.to_vec(),
-                ..default
-            }
-        }
+        RobotDescription::Cylindrical(_) => Starts {
+            fp: config.channels.fp.clone(),
+            fv: config.channels.fv.clone(),
+            fa: config.channels.fa.clone(),
+            q0: config.initial.q0.to_vec(),
+            qdot0: config.initial.qdot0.to_vec(),
+            ..default
+        },
+        RobotDescription::Urdf(_) => default,
     }
 }
 
@@ -253,6 +252,7 @@ pub fn info(setup: &PlantSetup) -> ModelInfo {
                 vars.push(Variable::real_parameter(*name, *description, unit, value));
             }
         }
+        RobotDescription::Urdf(_) => {}
     }
     for (name, rows, what, units_of) in [
         (
@@ -433,6 +433,14 @@ pub fn info(setup: &PlantSetup) -> ModelInfo {
             "3-DOF cylindrical robot (rotary, vertical prismatic, horizontal prismatic) of Milic, Kasac, Lukas (Sensors 2023) with position/velocity sensor and actuator fault channels".to_string(),
             CYLINDRICAL_EQUATIONS.to_string(),
         ),
+        RobotDescription::Urdf(_) => (
+            format!("faultpid robot plant ({n}-DOF serial chain from a URDF, with fault channels)"),
+            format!(
+                "{n}-DOF serial manipulator (joints {}) read from resources/robot.json, with position/velocity sensor and actuator fault channels",
+                joints.names.join(", ")
+            ),
+            CHAIN_EQUATIONS.to_string(),
+        ),
     };
     ModelInfo {
         model_name,
@@ -451,6 +459,17 @@ pub fn info(setup: &PlantSetup) -> ModelInfo {
         fingerprint: robot_resource::canonical_json(&setup.robot),
     }
 }
+
+const CHAIN_EQUATIONS: &str =
+    "<p>The serial chain of <code>resources/robot.json</code> (reduced from a URDF to its
+movable joints; masses, inertias, axes and joint damping are in that file, covered by the GUID).
+M, C and g are computed by the core library's recursive Newton-Euler / composite-rigid-body
+algorithms.</p>
+<pre>
+M(q)*der(qdot) + C(q,qdot)*qdot + g(q) + D*qdot = u + Fa*phi_a,   der(q) = qdot
+q_meas    = q    + Fp*phi_p
+qdot_meas = qdot + Fv*phi_v
+</pre>";
 
 const CYLINDRICAL_EQUATIONS: &str =
     "<p>Joints: q[1] rotary [rad], q[2] vertical prismatic [m], q[3] horizontal prismatic [m].</p>

@@ -1,7 +1,7 @@
 //! The plant's model description: committed XML = generated XML; dependencies = derivatives;
 //! value-reference constants = table positions; GUID changes whenever the XML does.
 
-use faultpid::robot::CylindricalRobot;
+use faultpid::robot::Robot;
 use faultpid_plant::*;
 use fmi2_layer::{Model, ModelInfo, Resources, defaults, describe, structure, xml};
 
@@ -16,9 +16,10 @@ fn paper() -> (PlantSetup, ModelInfo) {
 }
 
 /// The generic core of a plant on the paper's robot.
-fn core_of(p: Plant) -> PlantCore<CylindricalRobot, 3> {
+fn core_of(p: Plant) -> PlantCore<Robot<3>, 3> {
     match p {
-        Plant::Cylindrical(c) => c,
+        Plant::D3(c) => c,
+        other => panic!("the paper's robot has 3 joints, got {other:?}"),
     }
 }
 
