@@ -98,3 +98,55 @@ fn output_is_the_paper_law_and_cs_integrates_exactly() {
     let e = Pid::configure(&setup, &bad).unwrap_err();
     assert!(e.contains("`KP[2]` must be > 0"), "{e}");
 }
+
+/// For a URDF robot the PID compensates the gravity of the same robot description
+/// (`resources/robot.json`): with `q_ref = q_meas` and no velocity or integral, `u = g(q_meas)`
+/// of the core's chain model, for the 6-DOF UR5-class example.
+#[test]
+fn ur5like_gravity_compensation_is_the_descriptions_gravity() {
+    use faultpid::robot::{ChainModel, ChainSelection, Manipulator, RobotDescription};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/ur5like.urdf");
+    let robot = RobotDescription::Urdf(std::sync::Arc::new(
+        ChainModel::from_urdf_file(&path, &ChainSelection::default()).unwrap(),
+    ));
+    let setup = PidSetup::new(robot.clone());
+    let info = Pid::info(&setup);
+    let l = setup.layout;
+    assert_eq!((l.n, l.robot_parameters, info.states.len()), (6, 0, 6));
+    assert!(info.vr("m2").is_none());
+    assert!(
+        info.variables[l.kp()]
+            .description
+            .contains("'shoulder_pan_joint'")
+    );
+    let mut v = info.start_values();
+    let q = [0.3, -1.1, 0.7, 0.2, -0.4, 0.9];
+    v[l.q_meas()..l.q_meas() + 6].copy_from_slice(&q);
+    v[l.q_ref()..l.q_ref() + 6].copy_from_slice(&q);
+    v[l.qdot_meas()..l.qdot_meas() + 6].fill(0.0);
+    v[l.ups()..l.ups() + 6].fill(0.0);
+    let pid = Pid::configure(&setup, &v).unwrap();
+    pid.calculate(&mut v);
+    let g = robot
+        .build::<6>()
+        .unwrap()
+        .gravity(&nalgebra::SVector::<f64, 6>::from_column_slice(&q));
+    for j in 0..6 {
+        assert_eq!(v[l.u() + j], g[j], "u[{}]", j + 1);
+    }
+    assert!(g.norm() > 1.0, "gravity acts on the UR5-class arm: {g}");
+    // Known limit (README, left to do): the ModelStructure is detected at one probe point, where
+    // roundoff-level partials of the chain's gravity (joint 1's axis is vertical, so its torque is
+    // zero up to rounding) do not change any bit; they show up at other points. Any undeclared
+    // partial must be at rounding level.
+    if let Err(e) = structure::verify_with_duals::<Pid>(&setup, &info, 3, 0.3) {
+        println!("ur5like PID dependency check: {e}");
+        let size: f64 = e
+            .split(" = ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|x| x.parse().ok())
+            .unwrap_or(f64::INFINITY);
+        assert!(size.abs() < 1e-12, "{e}");
+    }
+}
