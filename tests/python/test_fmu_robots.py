@@ -25,7 +25,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 # name -> config file (None: the default build, the paper's robot). The 6-DOF UR5-class example
 # arrives with the URDF robots on main (examples/ur5like.toml); it is tested as soon as it exists.
 ROBOTS = {"paper": None}
-UR5LIKE = ROOT / "examples" / "ur5like.toml"
+UR5LIKE = pathlib.Path(os.environ.get("FAULTPID_UR5LIKE_CONFIG", ROOT / "examples" / "ur5like.toml"))
 if UR5LIKE.is_file():
     ROBOTS["ur5like"] = UR5LIKE
 
