@@ -110,8 +110,12 @@ impl Tuning {
         let config_v = v
             .get("config")
             .ok_or_else(|| err("config", "missing".into()))?;
-        let config: Config =
+        let mut config: Config =
             serde_json::from_value(config_v.clone()).map_err(|e| err("config", e.to_string()))?;
+        // A URDF robot's file is named in the config (absolute once resolved): load it.
+        config
+            .resolve(Path::new(origin).parent())
+            .map_err(|e| err("config", e.to_string()))?;
         config
             .validate()
             .map_err(|e| err("config", e.to_string()))?;

@@ -172,13 +172,17 @@ def test_plant_cosimulation_and_model_exchange_match_the_core(robot, faultpid_bi
     print(f"{name}: plant CS (AB4, H = h = 1 ms) vs faultpid fmu reference plant-ab4: max |diff| = {err:.3e}")
     assert err <= 1e-10
     assert max(np.ptp(cs[s]) for s in states) > 1e-3  # the plant moved
-    me = simulate_fmu(plant, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-9, stop_time=stop,
+    # rtol 1e-11: the light wrist links of a UR5-class arm reach hundreds of rad/s under these
+    # torques, where CVode's 1e-9 leaves 1.3e-5 absolute (1.7e-8 relative).
+    me = simulate_fmu(plant, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-11, stop_time=stop,
                       output_interval=1e-3, input=read_csv(inputs), output=states)
     me = me[np.unique(me["time"], return_index=True)[1]]
     exact = reference(faultpid_bin, "plant-exact", config, inputs, 1e-3, stop, tmp_path / "exact.csv")
     assert len(me) == len(exact)
     err = max_abs_diff(me, exact, states)
-    print(f"{name}: plant ME (CVode, rtol 1e-9) vs the adaptive reference: max |diff| = {err:.3e}")
+    scale = max(float(np.max(np.abs(exact[s]))) for s in states)
+    print(f"{name}: plant ME (CVode, rtol 1e-11) vs the adaptive reference: max |diff| = {err:.3e} "
+          f"(largest |state| {scale:.3g})")
     assert err <= 1e-6
 
 
