@@ -11,8 +11,11 @@ use nalgebra::Matrix3;
 
 fn run(config: &Config) -> Trajectory<3> {
     let case = config.case::<3>();
-    case.simulate(&mut config.fault_process::<3>().expect("valid faults"), |_| {})
-        .expect("simulation succeeds")
+    case.simulate(
+        &mut config.fault_process::<3>().expect("valid faults"),
+        |_| {},
+    )
+    .expect("simulation succeeds")
 }
 
 fn with_faults(faults: Vec<FaultSpec>) -> Config {

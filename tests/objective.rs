@@ -59,7 +59,11 @@ fn cost_terms_add_up_and_the_fault_energy_is_tau_sum_phi_squared() {
 fn terminal_weight_adds_the_final_error_quadratic() {
     let mut c = Config::default();
     let base = c.case::<3>().cost(&simulate(&c));
-    c.objective.qf = vec![vec![2.0, 0.0, 0.0], vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0]];
+    c.objective.qf = vec![
+        vec![2.0, 0.0, 0.0],
+        vec![0.0, 1.0, 0.0],
+        vec![0.0, 0.0, 1.0],
+    ];
     let trajectory = simulate(&c);
     let with = c.case::<3>().cost(&trajectory);
     let e = trajectory.states.last().unwrap().column(0).into_owned();
@@ -72,8 +76,16 @@ fn terminal_weight_adds_the_final_error_quadratic() {
 fn weights_scale_their_terms() {
     let mut c = Config::default();
     let base = c.case::<3>().cost(&simulate(&c));
-    c.objective.q = vec![vec![10.0, 0.0, 0.0], vec![0.0, 10.0, 0.0], vec![0.0, 0.0, 10.0]];
-    c.objective.r = vec![vec![0.5, 0.0, 0.0], vec![0.0, 0.5, 0.0], vec![0.0, 0.0, 0.5]];
+    c.objective.q = vec![
+        vec![10.0, 0.0, 0.0],
+        vec![0.0, 10.0, 0.0],
+        vec![0.0, 0.0, 10.0],
+    ];
+    c.objective.r = vec![
+        vec![0.5, 0.0, 0.0],
+        vec![0.0, 0.5, 0.0],
+        vec![0.0, 0.0, 0.5],
+    ];
     let scaled = c.case::<3>().cost(&simulate(&c));
     assert!((scaled.state - 10.0 * base.state).abs() <= 1e-12 * base.state);
     assert!((scaled.control - 0.5 * base.control).abs() <= 1e-12 * base.control);

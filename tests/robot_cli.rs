@@ -32,7 +32,10 @@ fn numbers(v: &serde_json::Value) -> Vec<f64> {
 fn simulate_j(config: Option<&Path>) -> String {
     let dir = tempfile::tempdir().unwrap();
     let mut cmd = faultpid();
-    cmd.arg("simulate").arg("--no-plots").arg("--out").arg(dir.path());
+    cmd.arg("simulate")
+        .arg("--no-plots")
+        .arg("--out")
+        .arg(dir.path());
     if let Some(c) = config {
         cmd.arg("--config").arg(c);
     }
@@ -84,7 +87,10 @@ fn robot_json_of_the_cylindrical_urdf_equals_the_closed_form() {
                 assert!(e <= 1e-12, "{key} at q = {q}: closed {x}, URDF {y}");
             }
         }
-        assert_eq!(urdf["joints"], serde_json::json!(["joint1", "joint2", "joint3"]));
+        assert_eq!(
+            urdf["joints"],
+            serde_json::json!(["joint1", "joint2", "joint3"])
+        );
     }
     println!("cylindrical URDF vs closed form, worst relative difference {worst:.2e}");
 }
@@ -168,7 +174,11 @@ fn bad_robot_input_names_the_file_and_the_element() {
         "[robot]\nmodel = \"urdf\"\nurdf = \"nowhere.urdf\"\n",
     )
     .unwrap();
-    assert_rejected(&["simulate"], Some(&missing), &["robot.urdf", "nowhere.urdf"]);
+    assert_rejected(
+        &["simulate"],
+        Some(&missing),
+        &["robot.urdf", "nowhere.urdf"],
+    );
 
     // `model = "urdf"` without a file.
     let no_file = d.join("nofile.toml");

@@ -23,11 +23,31 @@ fn config(startup: Startup, steps: usize, tf: f64) -> Config {
     c.horizon.steps = steps;
     c.horizon.tf = tf;
     c.integrator.startup = startup;
-    c.channels.fa = vec![vec![1.0, 0.0, 0.0], vec![0.0, 0.5, 0.0], vec![0.0, 0.0, 2.0]];
-    c.channels.fp = vec![vec![1.0, 0.2, 0.0], vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 0.7]];
-    c.objective.q = vec![vec![3.0, 0.0, 0.0], vec![0.0, 2.0, 0.5], vec![0.0, 0.5, 1.0]];
-    c.objective.r = vec![vec![1.0, 0.1, 0.0], vec![0.1, 0.5, 0.0], vec![0.0, 0.0, 2.0]];
-    c.objective.qf = vec![vec![1.0, 0.0, 0.0], vec![0.0, 4.0, 0.0], vec![0.0, 0.0, 2.0]];
+    c.channels.fa = vec![
+        vec![1.0, 0.0, 0.0],
+        vec![0.0, 0.5, 0.0],
+        vec![0.0, 0.0, 2.0],
+    ];
+    c.channels.fp = vec![
+        vec![1.0, 0.2, 0.0],
+        vec![0.0, 1.0, 0.0],
+        vec![0.0, 0.0, 0.7],
+    ];
+    c.objective.q = vec![
+        vec![3.0, 0.0, 0.0],
+        vec![0.0, 2.0, 0.5],
+        vec![0.0, 0.5, 1.0],
+    ];
+    c.objective.r = vec![
+        vec![1.0, 0.1, 0.0],
+        vec![0.1, 0.5, 0.0],
+        vec![0.0, 0.0, 2.0],
+    ];
+    c.objective.qf = vec![
+        vec![1.0, 0.0, 0.0],
+        vec![0.0, 4.0, 0.0],
+        vec![0.0, 0.0, 2.0],
+    ];
     c
 }
 

@@ -62,7 +62,9 @@ fn run_with<const N: usize>(args: &BenchArgs, config: &Config) -> Result<()> {
             .robot
             .urdf
             .as_ref()
-            .map_or("the paper's cylindrical robot".to_string(), |p| p.display().to_string())
+            .map_or("the paper's cylindrical robot".to_string(), |p| p
+                .display()
+                .to_string())
     );
 
     // Bare right-hand side: evaluated along the nominal trajectory's states.

@@ -127,11 +127,7 @@ fn load_case(args: &ScoreArgs) -> Result<(Config, f64)> {
     Ok((config, mu))
 }
 
-fn read_run<const N: usize>(
-    path: &Path,
-    config: &Config,
-    faults: Option<&Path>,
-) -> Result<Run<N>> {
+fn read_run<const N: usize>(path: &Path, config: &Config, faults: Option<&Path>) -> Result<Run<N>> {
     let origin = path.display().to_string();
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -263,7 +259,13 @@ fn signals<const N: usize>(run: &Run<N>, config: &Config) -> Signals<N> {
 }
 
 /// Score a run against a case at μ.
-fn score<const N: usize>(run: &Run<N>, config: &Config, mu: f64, source: &str, label: &str) -> Score {
+fn score<const N: usize>(
+    run: &Run<N>,
+    config: &Config,
+    mu: f64,
+    source: &str,
+    label: &str,
+) -> Score {
     let (q_hat, applied, effort) = signals(run, config);
     let mut weights = config.weights();
     weights.mu = mu;

@@ -27,7 +27,7 @@
 use super::fmu::{FMUS, cargo_build, default_workspace, run_describe, zip_entries};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
-use faultpid::config::{Config, DOF};
+use faultpid::config::Config;
 use faultpid::integrators::Method;
 use faultpid::output::write_atomically;
 use serde_json::{Value, json};
@@ -51,8 +51,8 @@ pub struct TuneArgs {
 /// What the tuner takes from a synthesis result.
 #[derive(Debug, Clone)]
 pub struct Tuning {
-    /// `[KP1..3, KD1..3, KI1..3]`.
-    pub gains: [[f64; DOF]; 3],
+    /// `[KP, KD, KI]`, each with one gain per joint of the case's robot.
+    pub gains: Vec<Vec<f64>>,
     /// `attained`, `bound_not_attained` or `game_at_mu`.
     pub status: String,
     /// The result's sentence on what the numbers mean.
@@ -107,16 +107,29 @@ impl Tuning {
         let gains_v = v
             .get("gains")
             .ok_or_else(|| err("gains", "missing".into()))?;
-        let mut gains = [[0.0; DOF]; 3];
+        let config_v = v
+            .get("config")
+            .ok_or_else(|| err("config", "missing".into()))?;
+        let mut config: Config =
+            serde_json::from_value(config_v.clone()).map_err(|e| err("config", e.to_string()))?;
+        // A URDF robot's file is named in the config (absolute once resolved): load it.
+        config
+            .resolve(Path::new(origin).parent())
+            .map_err(|e| err("config", e.to_string()))?;
+        config
+            .validate()
+            .map_err(|e| err("config", e.to_string()))?;
+        let n = dof(&config);
+        let mut gains = vec![vec![0.0; n]; 3];
         for (g, (key, _)) in GAIN_KEYS.iter().enumerate() {
             let arr = gains_v
                 .get(key)
                 .and_then(Value::as_array)
                 .ok_or_else(|| err(&format!("gains.{key}"), "missing or not an array".into()))?;
-            if arr.len() != DOF {
+            if arr.len() != n {
                 return Err(err(
                     &format!("gains.{key}"),
-                    format!("expected {DOF} numbers, got {}", arr.len()),
+                    format!("expected {n} numbers (one per joint), got {}", arr.len()),
                 ));
             }
             for (j, x) in arr.iter().enumerate() {
@@ -136,14 +149,6 @@ impl Tuning {
             .get("mu")
             .and_then(Value::as_f64)
             .ok_or_else(|| err("mu", "missing or not a number".into()))?;
-        let config_v = v
-            .get("config")
-            .ok_or_else(|| err("config", "missing".into()))?;
-        let config: Config =
-            serde_json::from_value(config_v.clone()).map_err(|e| err("config", e.to_string()))?;
-        config
-            .validate()
-            .map_err(|e| err("config", e.to_string()))?;
         Ok(Tuning {
             gains,
             status: status.to_string(),
@@ -169,9 +174,9 @@ impl Tuning {
     /// The gains as `name = value` lines (`KP[1] = …`), the format of `resources/defaults.txt`.
     fn defaults_text(&self) -> String {
         let mut out = format!("# gains from {} (status {})\n", self.origin, self.status);
-        for (g, (_, name)) in GAIN_KEYS.iter().enumerate() {
-            for j in 0..DOF {
-                out.push_str(&format!("{name}[{}] = {}\n", j + 1, self.gains[g][j]));
+        for (row, (_, name)) in self.gains.iter().zip(GAIN_KEYS) {
+            for (j, k) in row.iter().enumerate() {
+                out.push_str(&format!("{name}[{}] = {k}\n", j + 1));
             }
         }
         out
@@ -179,7 +184,7 @@ impl Tuning {
 
     /// `resources/tuning.json`: the provenance of the gains.
     fn record(&self, untuned_guid: &str, guid: &str) -> Value {
-        let triple = |g: usize| self.gains[g].to_vec();
+        let triple = |g: usize| self.gains[g].clone();
         json!({
             "tool": format!("faultpid {}", env!("CARGO_PKG_VERSION")),
             "source": self.origin,
@@ -291,9 +296,16 @@ pub fn tune_pid(source: &[u8], origin: &str, tuning: &Tuning, describe: &Path) -
     let work = tempfile::tempdir()?;
     let old = work.path().join("old-defaults.txt");
     std::fs::write(&old, defaults)?;
+    // The robot the FMU was packaged for (resources/robot.json) stays; it sizes the gains.
+    let resources = work.path().join("resources");
+    std::fs::create_dir_all(&resources)?;
+    std::fs::write(
+        resources.join("robot.json"),
+        entry(&entries, "resources/robot.json", origin)?,
+    )?;
     // The describe binary must be the one that packaged this FMU's binary.
     let check = work.path().join("check");
-    run_describe(describe, &check, &[&old])?;
+    run_describe(describe, &check, Some(&resources), &[&old])?;
     if std::fs::read(check.join("modelDescription.xml"))? != xml.as_bytes() {
         bail!(
             "{origin}: its modelDescription.xml differs from what {} renders from its own resources/defaults.txt: \
@@ -304,7 +316,7 @@ pub fn tune_pid(source: &[u8], origin: &str, tuning: &Tuning, describe: &Path) -
     let gains = work.path().join("gains.txt");
     std::fs::write(&gains, tuning.defaults_text())?;
     let staged = work.path().join("tuned");
-    let guid = run_describe(describe, &staged, &[&old, &gains])?;
+    let guid = run_describe(describe, &staged, Some(&resources), &[&old, &gains])?;
     let record = tuning.record(&untuned_guid, &guid);
     let mut replaced: Vec<(String, Vec<u8>)> = Vec::new();
     for rel in [
@@ -408,7 +420,7 @@ pub fn plan(out: &Path, from: Option<&Path>) -> Result<FmuPlan> {
             out.display()
         );
         let tmp = tempfile::tempdir()?;
-        super::fmu::build_into(&default_workspace(), tmp.path())?;
+        super::fmu::build_into(&default_workspace(), tmp.path(), None)?;
         (
             std::fs::read(tmp.path().join(PLANT_FMU))?,
             std::fs::read(tmp.path().join(PID_FMU))?,
@@ -425,11 +437,30 @@ pub fn plan(out: &Path, from: Option<&Path>) -> Result<FmuPlan> {
     })
 }
 
-/// A parameter value of the SSP parameter set.
+/// A parameter value of the SSP parameter set (and of a packaged FMU's defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum ParameterValue {
+pub(super) enum ParameterValue {
+    /// A Real parameter.
     Real(f64),
+    /// An Integer parameter.
     Integer(i32),
+}
+
+impl std::fmt::Display for ParameterValue {
+    /// The value as `resources/defaults.txt` writes it (exact: shortest round-trip form).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParameterValue::Real(v) => write!(f, "{v:?}"),
+            ParameterValue::Integer(v) => write!(f, "{v}"),
+        }
+    }
+}
+
+/// `resources/robot.json` of a configuration's robot: what both FMUs read at `fmi2Instantiate`.
+pub(super) fn robot_json(config: &Config) -> String {
+    serde_json::to_string_pretty(&config.robot_description())
+        .expect("a robot description serialises to JSON")
+        + "\n"
 }
 
 impl From<f64> for ParameterValue {
@@ -449,35 +480,37 @@ pub fn plant_integrator(method: Method) -> i32 {
     }
 }
 
-/// The parameters of the synthesised case as the two FMUs name them (`plant.…`, `pid.…`).
-fn case_parameters(tuning: &Tuning) -> Vec<(String, ParameterValue)> {
-    let c = &tuning.config;
+/// The parameters of a case with the gains `gains` (`[KP, KD, KI]`) as the two FMUs name them
+/// (`plant.…`, `pid.…`): the SSP parameter set of a synthesis, and the start values
+/// `faultpid fmu build --config` ships.
+pub(super) fn case_parameters(c: &Config, gains: &[Vec<f64>]) -> Vec<(String, ParameterValue)> {
     let r = c.robot.cylindrical;
     let mut p: Vec<(String, ParameterValue)> = Vec::new();
-    for (g, (_, name)) in GAIN_KEYS.iter().enumerate() {
-        for j in 0..DOF {
-            p.push((format!("pid.{name}[{}]", j + 1), tuning.gains[g][j].into()));
+    for (row, (_, name)) in gains.iter().zip(GAIN_KEYS) {
+        for (j, k) in row.iter().enumerate() {
+            p.push((format!("pid.{name}[{}]", j + 1), (*k).into()));
         }
     }
-    for j in 0..DOF {
-        p.push((
-            format!("pid.q_ref[{}]", j + 1),
-            c.controller.q_ref[j].into(),
-        ));
+    for (j, v) in c.controller.q_ref.iter().enumerate() {
+        p.push((format!("pid.q_ref[{}]", j + 1), (*v).into()));
     }
-    p.push(("pid.m2".into(), r.m2.into()));
-    p.push(("pid.m3".into(), r.m3.into()));
-    p.push(("pid.g".into(), r.g.into()));
-    for (name, v) in [
-        ("L2", r.l2),
-        ("L3", r.l3),
-        ("LA", r.la),
-        ("m2", r.m2),
-        ("m3", r.m3),
-        ("I1", r.i1),
-        ("g", r.g),
-    ] {
-        p.push((format!("plant.{name}"), v.into()));
+    // Robot constants are FMU parameters only for the closed-form robot; a URDF robot's stay in
+    // resources/robot.json.
+    if c.robot.model == faultpid::config::RobotModel::Cylindrical {
+        p.push(("pid.m2".into(), r.m2.into()));
+        p.push(("pid.m3".into(), r.m3.into()));
+        p.push(("pid.g".into(), r.g.into()));
+        for (name, v) in [
+            ("L2", r.l2),
+            ("L3", r.l3),
+            ("LA", r.la),
+            ("m2", r.m2),
+            ("m3", r.m3),
+            ("I1", r.i1),
+            ("g", r.g),
+        ] {
+            p.push((format!("plant.{name}"), v.into()));
+        }
     }
     for (name, m) in [
         ("Fp", c.channels.fp.clone()),
@@ -490,11 +523,11 @@ fn case_parameters(tuning: &Tuning) -> Vec<(String, ParameterValue)> {
             }
         }
     }
-    for j in 0..DOF {
-        p.push((format!("plant.q0[{}]", j + 1), c.initial.q0[j].into()));
+    for (j, v) in c.initial.q0.iter().enumerate() {
+        p.push((format!("plant.q0[{}]", j + 1), (*v).into()));
     }
-    for j in 0..DOF {
-        p.push((format!("plant.qdot0[{}]", j + 1), c.initial.qdot0[j].into()));
+    for (j, v) in c.initial.qdot0.iter().enumerate() {
+        p.push((format!("plant.qdot0[{}]", j + 1), (*v).into()));
     }
     p.push((
         "plant.h".into(),
@@ -543,12 +576,19 @@ fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn names(prefix: &str) -> Vec<String> {
-    (1..=DOF).map(|j| format!("{prefix}[{j}]")).collect()
+/// The joint count of a configuration's robot.
+fn dof(config: &Config) -> usize {
+    config.dof()
 }
 
-/// `SystemStructure.ssd`: plant and PID wired by name, fault inputs at system level.
-fn ssd_xml() -> String {
+fn names(prefix: &str, n: usize) -> Vec<String> {
+    (1..=n).map(|j| format!("{prefix}[{j}]")).collect()
+}
+
+/// `SystemStructure.ssd` for `n` joints: plant and PID wired by name, fault inputs at system
+/// level.
+fn ssd_xml(n: usize) -> String {
+    let names = |prefix: &str| names(prefix, n);
     let connectors = |kind: &str, vars: &[String]| -> String {
         vars.iter()
             .map(|n| {
@@ -636,11 +676,14 @@ fn check_parameters(
 /// file is written atomically, the tuned PID FMU last. Returns the paths written.
 pub fn write_bundle(plan: &FmuPlan, tuning: &Tuning, phi_star: &[u8]) -> Result<Vec<PathBuf>> {
     let tuned = tune_pid(&plan.pid, &plan.pid_origin, tuning, &plan.describe)?;
-    let parameters = case_parameters(tuning);
+    let parameters = case_parameters(&tuning.config, &tuning.gains);
     check_parameters(&parameters, &plan.plant, &tuned.bytes)?;
     let ssv = ssv_xml(tuning, &parameters);
     let ssp = zip_entries(&[
-        ("SystemStructure.ssd".to_string(), ssd_xml().into_bytes()),
+        (
+            "SystemStructure.ssd".to_string(),
+            ssd_xml(dof(&tuning.config)).into_bytes(),
+        ),
         (format!("resources/{SSV}"), ssv.clone().into_bytes()),
         (format!("resources/{PLANT_FMU}"), plan.plant.clone()),
         (format!("resources/{PID_FMU}"), tuned.bytes.clone()),

@@ -245,7 +245,10 @@ fn kind_name(kind: JointKind) -> &'static str {
 fn print_text(r: &RobotReport) {
     match &r.urdf {
         Some(p) => println!("robot: {} ({} joints, URDF)", p.display(), r.dof),
-        None => println!("robot: the paper's cylindrical robot ({} joints, closed form)", r.dof),
+        None => println!(
+            "robot: the paper's cylindrical robot ({} joints, closed form)",
+            r.dof
+        ),
     }
     if let Some(g) = r.gravity {
         println!("gravity: {g:?} m/s²");
@@ -258,7 +261,9 @@ fn print_text(r: &RobotReport) {
         };
         let axis = j.axis.map_or(String::new(), |a| format!(" axis {a:?}"));
         let effort = j.effort.map_or(String::new(), |e| format!(" effort ≤ {e}"));
-        let velocity = j.velocity.map_or(String::new(), |v| format!(" velocity ≤ {v}"));
+        let velocity = j
+            .velocity
+            .map_or(String::new(), |v| format!(" velocity ≤ {v}"));
         let damping = if j.damping != 0.0 {
             format!(" damping {}", j.damping)
         } else {

@@ -431,7 +431,10 @@ fn run_with<const N: usize>(
         let plots = !args.no_plots && *stem == "kstar";
         write_evaluation(dir, &config, k, ev, stem, plots, &mut written)?;
     }
-    let rows: Vec<_> = evaluations.iter().map(|(ev, _, _)| ev.report.clone()).collect();
+    let rows: Vec<_> = evaluations
+        .iter()
+        .map(|(ev, _, _)| ev.report.clone())
+        .collect();
     let table = comparison_table(&rows);
     let table_path = dir.join("comparison.md");
     write_atomically(&table_path, table.as_bytes())?;

@@ -89,9 +89,13 @@ fn fill_engineering(c: &mut Config, n: usize) {
         };
         let w = K0_OMEGA;
         let k = &mut c.controller;
-        set_if_empty(&mut k.kp, || inertia.iter().map(|m| 3.0 * w * w * m).collect());
+        set_if_empty(&mut k.kp, || {
+            inertia.iter().map(|m| 3.0 * w * w * m).collect()
+        });
         set_if_empty(&mut k.kd, || inertia.iter().map(|m| 3.0 * w * m).collect());
-        set_if_empty(&mut k.ki, || inertia.iter().map(|m| w * w * w * m).collect());
+        set_if_empty(&mut k.ki, || {
+            inertia.iter().map(|m| w * w * w * m).collect()
+        });
     }
     set_if_empty(&mut c.channels.fp, || diagonal(&vec![0.01; n]));
     set_if_empty(&mut c.channels.fv, || diagonal(&vec![0.1; n]));

@@ -124,7 +124,10 @@ impl Checker {
         if m.len() != n {
             self.fail(
                 field,
-                format!("has {} rows, but the robot has {n} joints (an {n}×{n} matrix)", m.len()),
+                format!(
+                    "has {} rows, but the robot has {n} joints (an {n}×{n} matrix)",
+                    m.len()
+                ),
             );
             return false;
         }
@@ -133,7 +136,10 @@ impl Checker {
             if row.len() != n {
                 self.fail(
                     &format!("{field}[{i}]"),
-                    format!("has {} entries, but the robot has {n} joints (an {n}×{n} matrix)", row.len()),
+                    format!(
+                        "has {} entries, but the robot has {n} joints (an {n}×{n} matrix)",
+                        row.len()
+                    ),
                 );
                 return false;
             }
@@ -192,9 +198,24 @@ pub(super) fn check(config: &Config) -> Result<(), ConfigError> {
 
     let k = &config.controller;
     c.vector("controller.q_ref", &k.q_ref, n);
-    c.positive_vector("controller.kp", &k.kp, n, "a gain of the positive diagonal KP");
-    c.positive_vector("controller.kd", &k.kd, n, "a gain of the positive diagonal KD");
-    c.positive_vector("controller.ki", &k.ki, n, "a gain of the positive diagonal KI");
+    c.positive_vector(
+        "controller.kp",
+        &k.kp,
+        n,
+        "a gain of the positive diagonal KP",
+    );
+    c.positive_vector(
+        "controller.kd",
+        &k.kd,
+        n,
+        "a gain of the positive diagonal KD",
+    );
+    c.positive_vector(
+        "controller.ki",
+        &k.ki,
+        n,
+        "a gain of the positive diagonal KI",
+    );
 
     c.matrix("channels.Fp", &config.channels.fp, n);
     c.matrix("channels.Fv", &config.channels.fv, n);

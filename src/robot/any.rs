@@ -214,7 +214,11 @@ impl<const N: usize> Manipulator<N> for Robot<N> {
     }
 
     #[inline(always)]
-    fn coriolis_matrix<D: Real>(&self, q: &SVector<D, N>, qdot: &SVector<D, N>) -> SMatrix<D, N, N> {
+    fn coriolis_matrix<D: Real>(
+        &self,
+        q: &SVector<D, N>,
+        qdot: &SVector<D, N>,
+    ) -> SMatrix<D, N, N> {
         match self {
             Robot::Cylindrical(r) => from33(&r.coriolis_matrix(&to3(q), &to3(qdot))),
             Robot::Chain(r) => r.coriolis_matrix(q, qdot),

@@ -358,7 +358,9 @@ pub fn comparison_table(rows: &[EvaluationReport]) -> String {
     out.push_str(&line("Proposition 1 holds", &|r| {
         r.proposition1
             .as_ref()
-            .map_or("- (no bounds for this robot)".into(), |p| p.all_hold.to_string())
+            .map_or("- (no bounds for this robot)".into(), |p| {
+                p.all_hold.to_string()
+            })
     }));
     out
 }
