@@ -226,8 +226,8 @@ class Reference:
 
     def sample(self, rng, n):
         """n states: q within the joint limits (±π if a joint has none or lower ≥ upper, or is
-        continuous), q̇ within ± the velocity limit (2 rad/s or 0.5 m/s if none), u within ± the
-        effort limit (± max(1, 2‖g(q)‖∞) if none)."""
+        continuous), q̇ within ± the velocity limit (2 rad/s or 0.5 m/s if none), u = g(q) plus up
+        to ± 20 % of the effort limit (± max(0.5, ‖g(q)‖∞) if none): realistic joint torques."""
         m = self.model
         lo, hi, vmax, umax = [], [], [], []
         for name, typ in zip(self.names, self.types):
@@ -246,8 +246,8 @@ class Reference:
             q = rng.uniform(lo, hi)
             qdot = rng.uniform(-1.0, 1.0, self.nv) * vmax
             g = self.from_pin(pin.computeGeneralizedGravity(m, self.data, self.q_pin(q)))
-            scale = np.where(np.isnan(umax), max(1.0, 2.0 * np.max(np.abs(g))), umax)
-            states.append((q, qdot, rng.uniform(-1.0, 1.0, self.nv) * scale))
+            scale = np.where(np.isnan(umax), max(0.5, np.max(np.abs(g))), 0.2 * np.asarray(umax))
+            states.append((q, qdot, g + rng.uniform(-1.0, 1.0, self.nv) * scale))
         return states
 
 
@@ -344,8 +344,8 @@ def test_robot_dynamics_match_pinocchio(faultpid_bin, tmp_path, case):
     elapsed = time.perf_counter() - t0
 
     check_static(default, ref, case)
-    worst = dict.fromkeys(("M", "nle", "g", "qddot"), (0.0, None))
-    runs = [(None, default, None)] + [(k, out, s) for k, (out, s) in enumerate(zip(outs, states))]
+    worst = dict.fromkeys(("M", "nle", "g", "qddot"), (-1.0, "default"))
+    runs = [("default", default, None)] + [(k, out, s) for k, (out, s) in enumerate(zip(outs, states))]
     for k, out, given in runs:
         q, qdot, u = (np.asarray(out[key], dtype=float) for key in ("q", "qdot", "u"))
         assert q.shape == qdot.shape == u.shape == (ref.nv,), f"state {k}: q, qdot, u lengths"
@@ -356,12 +356,12 @@ def test_robot_dynamics_match_pinocchio(faultpid_bin, tmp_path, case):
         expect = ref.dynamics(q, qdot, u)
         for key in worst:
             e = rel_err(out[key], expect[key])
-            if e >= worst[key][0]:
+            if e > worst[key][0]:
                 worst[key] = (e, k)
     print(f"\n{case.id}: {len(runs)} faultpid processes in {elapsed:.2f} s ({1e3 * elapsed / len(runs):.1f} ms each); "
           + ", ".join(f"max rel err {key} {e:.1e} (state {k})" for key, (e, k) in worst.items()))
     for key, (e, k) in worst.items():
-        assert e <= TOL, f"{key}: relative error {e:.3e} > {TOL} at state {k} ({'default' if k is None else states[k]})"
+        assert e <= TOL, f"{key}: relative error {e:.3e} > {TOL} at state {k} ({'as reported' if k == 'default' else states[k]})"
 
 
 # ----------------------------------------------------------------------------------------------
