@@ -85,7 +85,6 @@ impl Default for Config {
     }
 }
 
-
 /// A gain bound: one number for every gain, or `3n` (`[KP; KD; KI]`, joint order).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(
@@ -220,7 +219,6 @@ pub struct InitialConfig {
     pub qdot0: Vector,
 }
 
-
 /// Set-point and PID gains.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
@@ -239,7 +237,6 @@ pub struct ControllerConfig {
     pub ki: Vector,
 }
 
-
 /// Fault channel matrices (rows).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
@@ -254,7 +251,6 @@ pub struct ChannelConfig {
     #[serde(rename = "Fa", default, skip_serializing_if = "Vec::is_empty")]
     pub fa: Matrix,
 }
-
 
 /// Horizon and grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -323,7 +319,6 @@ pub struct ObjectiveConfig {
     /// Fault penalty μ used when `simulate` reports `J_μ` (default 0: `J` is then the performance).
     pub mu: f64,
 }
-
 
 /// The `n×n` identity as file rows.
 pub fn identity(n: usize) -> Matrix {
