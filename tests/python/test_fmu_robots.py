@@ -164,8 +164,11 @@ def test_plant_cosimulation_and_model_exchange_match_the_core(robot, faultpid_bi
     inputs = write_inputs(tmp_path / "in.csv", n)
     states = names("q", n) + names("qdot", n)
     plant = str(out / "faultpid_plant.fmu")
+    # AB4 explicitly: a case tuned for the sampled game (the UR5-class example) defaults the
+    # plant to integrator = 2 (RK4 with held inputs), which `plant-rk4` checks elsewhere.
     cs = simulate_fmu(plant, fmi_type="CoSimulation", stop_time=stop, output_interval=1e-3,
-                      input=read_csv(inputs), output=states + names("q_meas", n))
+                      input=read_csv(inputs), output=states + names("q_meas", n),
+                      start_values={"integrator": 1})
     ref = reference(faultpid_bin, "plant-ab4", config, inputs, 1e-3, stop, tmp_path / "ab4.csv")
     assert len(cs) == len(ref) == 501
     err = max_abs_diff(cs, ref, states)

@@ -66,8 +66,9 @@ class Case:
 
 
 ERD_CASES = [
-    Case("ur5", "erd:ur_description/urdf/ur5_robot.urdf", n_joints=6, joint_type="revolute"),
-    Case("ur5-gravity", "erd:ur_description/urdf/ur5_robot.urdf", gravity=(1.5, -2.0, -9.5), n_joints=6),
+    # The UR5 tree has several leaves (base, ee_link, tool0): a URDF tree needs its tip named.
+    Case("ur5", "erd:ur_description/urdf/ur5_robot.urdf", tip="tool0", n_joints=6, joint_type="revolute"),
+    Case("ur5-gravity", "erd:ur_description/urdf/ur5_robot.urdf", tip="tool0", gravity=(1.5, -2.0, -9.5), n_joints=6),
     # base below the root and tip above the leaf: shoulder_pan_joint (above base) and wrist_3_joint
     # (below tip) are held at 0 and merged into the universe and into wrist_2's body.
     Case("ur5-subchain", "erd:ur_description/urdf/ur5_robot.urdf", base="shoulder_link", tip="wrist_2_link",
@@ -317,8 +318,12 @@ def check_static(out, ref, case):
         axis = np.asarray(d["axis"], dtype=float)
         assert np.allclose(axis / np.linalg.norm(axis), x["axis"] / np.linalg.norm(x["axis"]), rtol=0, atol=1e-12), ctx
         keys = ["effort", "velocity", "damping", "friction"] + ([] if x["type"] == "continuous" else ["lower", "upper"])
+        # faultpid reads an all-zero <limit> (lower = upper = effort = velocity = 0) as "not given".
+        unlimited = all(x[k] in (None, 0.0) for k in ("lower", "upper", "effort", "velocity"))
         for key in keys:
-            if x[key] is not None:
+            if unlimited and key in ("lower", "upper", "effort", "velocity"):
+                assert d[key] is None, (ctx, key, d[key])
+            elif x[key] is not None:
                 assert d[key] is not None and abs(float(d[key]) - x[key]) <= 1e-12 * max(1.0, abs(x[key])), (ctx, key, d[key], x[key])
     # The oracle's own consistency: Pinocchio's damping is the URDF's.
     assert np.allclose(ref.from_pin(ref.model.damping), [ref.urdf_joints[n]["damping"] for n in ref.names], rtol=0, atol=1e-15)
