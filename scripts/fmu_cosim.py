@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """A small fmpy co-simulation master: the robot plant FMU and the fault-aware PID FMU in a loop,
-optionally with fault signals from an fmpy input CSV (columns time, phi_p[1], ..., phi_a[3]) —
-e.g. the worst-case faults phi_star.csv of `faultpid synthesize`.
+optionally with fault signals from an fmpy input CSV (columns time, phi_p[1], ..., phi_a[n]) —
+e.g. the worst-case faults phi_star.csv of `faultpid synthesize`. The joint count n is read from
+the plant's model description (its inputs u[1..n]), so the FMUs of any robot
+(`faultpid fmu build --config F`) run unchanged.
 
 Coupling scheme `feedthrough` (the default), at every communication point t_k = k*H (k = 0..K):
   1. apply the fault signals phi(t_k) to the plant (fmpy's Input, value after a step);
@@ -46,11 +48,9 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.simulation import Input
 from fmpy.util import read_csv
 
-JOINTS = (1, 2, 3)
-
-
-def names(prefix):
-    return [f"{prefix}[{j}]" for j in JOINTS]
+def names(prefix, n=3):
+    """`prefix[1]` … `prefix[n]`, as the FMUs name their per-joint variables."""
+    return [f"{prefix}[{j}]" for j in range(1, n + 1)]
 
 
 class Component:
@@ -68,6 +68,7 @@ class Component:
             instanceName=instance_name,
         )
         self.fmu.instantiate()
+        self.joints = sum(1 for v in self.md.modelVariables if v.name.startswith("u["))
 
     def refs(self, variable_names):
         missing = [n for n in variable_names if n not in self.vr]
@@ -101,7 +102,13 @@ class Component:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-COLUMNS = ["time"] + names("q") + names("qdot") + names("q_meas") + names("qdot_meas") + names("u") + names("ups")
+def columns(n=3):
+    """The columns of a co-simulation result for n joints."""
+    return (["time"] + names("q", n) + names("qdot", n) + names("q_meas", n) + names("qdot_meas", n)
+            + names("u", n) + names("ups", n))
+
+
+COLUMNS = columns()
 
 
 COUPLINGS = ("feedthrough", "jacobi")
@@ -127,7 +134,7 @@ def read_parameters(ssv, skip=()):
 
 def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start=None, pid_start=None,
                coupling="feedthrough"):
-    """Run the coupled simulation; returns a numpy structured array with COLUMNS."""
+    """Run the coupled simulation; returns a numpy structured array with `columns(n)`."""
     if coupling not in COUPLINGS:
         raise ValueError(f"coupling {coupling!r}: expected one of {COUPLINGS}")
     steps = int(round(stop / step))
@@ -135,7 +142,10 @@ def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start
         raise ValueError(f"stop time {stop} is not a multiple of the step {step}")
     plant = Component(plant_fmu, "plant")
     pid = Component(pid_fmu, "pid")
+    n = plant.joints
     try:
+        if pid.joints != n:
+            raise ValueError(f"{plant_fmu} has {n} joints, {pid_fmu} has {pid.joints}")
         for c, start in ((plant, plant_start or {}), (pid, pid_start or {})):
             c.fmu.setupExperiment(startTime=0.0, stopTime=stop)
             if start:
@@ -151,16 +161,17 @@ def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start
             if not line.startswith('Warning: missing input for variable "u['):
                 print(line)
         if coupling == "jacobi":
-            return _jacobi(plant, pid, step, steps, fault_input)
+            return _jacobi(plant, pid, step, steps, fault_input, n)
         rows = []
+        readings_names = names("q_meas", n) + names("qdot_meas", n)
         for k in range(steps + 1):
             t = k * step
             fault_input.apply(t, continuous=True, discrete=True, after_event=True)
-            readings = plant.get(names("q_meas") + names("qdot_meas"))
-            pid.set(names("q_meas") + names("qdot_meas"), readings)
-            u = pid.get(names("u"))
-            plant.set(names("u"), u)
-            rows.append([t] + plant.get(names("q") + names("qdot")) + readings + u + pid.get(names("ups")))
+            readings = plant.get(readings_names)
+            pid.set(readings_names, readings)
+            u = pid.get(names("u", n))
+            plant.set(names("u", n), u)
+            rows.append([t] + plant.get(names("q", n) + names("qdot", n)) + readings + u + pid.get(names("ups", n)))
             if k == steps:
                 break
             h = (k + 1) * step - t
@@ -169,34 +180,35 @@ def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start
     finally:
         plant.close()
         pid.close()
-    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in COLUMNS])
+    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in columns(n)])
 
 
-def _jacobi(plant, pid, step, steps, fault_input):
+def _jacobi(plant, pid, step, steps, fault_input, n):
     """fmpy.ssp's scheme (see the module docs): inputs from the previous exchange, then step all."""
-    readings = names("q_meas") + names("qdot_meas")
-    faults = [n for g in ("phi_p", "phi_v", "phi_a") for n in names(g)]
-    u, pid_in = [0.0] * 3, [0.0] * 6
-    plant_faults = [0.0] * 9
-    plant.set(names("u"), u)
+    readings = names("q_meas", n) + names("qdot_meas", n)
+    faults = [name for g in ("phi_p", "phi_v", "phi_a") for name in names(g, n)]
+    u, pid_in = [0.0] * n, [0.0] * (2 * n)
+    plant_faults = [0.0] * (3 * n)
+    plant.set(names("u", n), u)
     plant.set(faults, plant_faults)
-    rows = [[0.0] + plant.get(names("q") + names("qdot")) + plant.get(readings) + pid.get(names("u"))
-            + pid.get(names("ups"))]
+    rows = [[0.0] + plant.get(names("q", n) + names("qdot", n)) + plant.get(readings) + pid.get(names("u", n))
+            + pid.get(names("ups", n))]
     for k in range(steps):
         t = k * step
-        plant.set(names("u"), u)
+        plant.set(names("u", n), u)
         plant.set(faults, plant_faults)
         pid.set(readings, pid_in)
         h = (k + 1) * step - t
         plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         pid.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         pid_in = plant.get(readings)
-        u = pid.get(names("u"))
+        u = pid.get(names("u", n))
         # The system inputs sampled at t_k reach the plant's connectors after the step.
         fault_input.apply(t, continuous=True, discrete=True, after_event=True)
         plant_faults = plant.get(faults)
-        rows.append([(k + 1) * step] + plant.get(names("q") + names("qdot")) + pid_in + u + pid.get(names("ups")))
-    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in COLUMNS])
+        rows.append([(k + 1) * step] + plant.get(names("q", n) + names("qdot", n)) + pid_in + u
+                    + pid.get(names("ups", n)))
+    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in columns(n)])
 
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -263,10 +275,11 @@ def main(argv=None):
         write_csv(result, args.out)
         print(f"wrote {args.out} ({len(result)} rows)")
     last = result[-1]
+    joints = sum(1 for c in result.dtype.names if c.startswith("u["))
     print("t = %g: q = [%s], u = [%s]" % (
         last["time"],
-        ", ".join(f"{last[n]:.6f}" for n in names("q")),
-        ", ".join(f"{last[n]:.4f}" for n in names("u")),
+        ", ".join(f"{last[c]:.6f}" for c in names("q", joints)),
+        ", ".join(f"{last[c]:.4f}" for c in names("u", joints)),
     ))
     if args.score:
         import tempfile

@@ -7,7 +7,9 @@
 #     game the FMUs run (out/main/synthesis-<case>/; the paper case also under SPEC's AB4,
 #     out/main/synthesis-paper-ab4/), and writes each k* into a tuned PID FMU with the SSP and the
 #     worst-case faults φ* (out/main/tuned-<case>/);
-#  4. co-simulates the FMUs through fmpy (nominal, under φ*, μ* probes) for K0, the paper's gains and
+#  4. simulates every example robot of examples/ with its default gains and synthesises the 2-link
+#     arm (out/main/robot-<name>/, synthesis-planar2/, tuned-planar2/);
+#  5. co-simulates the FMUs through fmpy (nominal, under φ*, μ* probes) for K0, the paper's gains and
 #     k*, scores every run against the Rust engine, and writes out/main/report.md (with plots) and
 #     out/main/report.json.
 # The Python environment (.venv: pinned fmpy, numpy) is created by scripts/setup-python.sh.
@@ -46,6 +48,20 @@ for case in paper engineering; do
   "$faultpid" synthesize --case "$case" --method sampled --out "$out/synthesis-$case" \
     --fmu-out "$out/tuned-$case" --fmu-from "$out/fmu"
 done
+
+# The example robots of examples/ (URDF files the project writes, docs/your-own-robot.md): each
+# simulated with its default gains K0; the 2-link arm also synthesised, tuned FMUs and all (the
+# 6-DOF synthesis does not fit the main job's time yet: see the README's benchmarks).
+for config in examples/*.toml; do
+  name=$(basename "$config" .toml)
+  echo "== robot $name: faultpid robot, simulate with K0"
+  "$faultpid" robot --config "$config" --json > /dev/null
+  "$faultpid" simulate --config "$config" --no-plots --out "$out/robot-$name"
+done
+echo "== synthesis: examples/planar2.toml (2-link arm), tuned FMUs"
+"$faultpid" fmu build --config examples/planar2.toml --out "$out/fmu-planar2"
+"$faultpid" synthesize --config examples/planar2.toml --out "$out/synthesis-planar2" \
+  --fmu-out "$out/tuned-planar2" --fmu-from "$out/fmu-planar2"
 
 echo "== report: co-simulation of the FMUs against the Rust engine"
 scripts/setup-python.sh

@@ -281,6 +281,7 @@ def markdown(report, out):
     for c in report["cases"]:
         lines.append(case_markdown(c, out))
     lines += spec_ab4_markdown(out)
+    lines += robots_markdown(report.get("robots", []))
     return "\n".join(lines) + "\n"
 
 
@@ -301,6 +302,65 @@ def spec_ab4_markdown(out):
             "instead, whose J the co-simulation reproduces.", ""]
 
 
+def robot_rows(out):
+    """The example robots of `examples/` as the main job ran them: `robot-<name>/` (simulate with the
+    robot's K0, nominal) and, for those synthesised, `synthesis-<name>/` + `tuned-<name>/` (the tuned
+    FMUs co-simulated here under φ* and nominally, J scored by `faultpid fmu score`)."""
+    rows = []
+    for sim in sorted(out.glob("robot-*/summary.json")):
+        name = sim.parent.name.removeprefix("robot-")
+        s = json.loads(sim.read_text())
+        row = {"robot": name, "joints": len(s["final_error"]), "J_K0_nominal": s["J"],
+               "settling_K0": s["settling_time_2pct"], "limit_violations_K0": len(s.get("limit_violations", []))}
+        result = out / f"synthesis-{name}" / "result.json"
+        tuned = out / f"tuned-{name}"
+        if result.exists() and (tuned / "faultpid_pid.fmu").exists():
+            r = json.loads(result.read_text())
+            plant_start, pid_start = master.read_parameters(tuned / "faultpid_loop.ssv")
+            integ = r["integrator"]
+            scores = {}
+            for label, faults in (("nominal", None), ("worst", tuned / "phi_star.csv")):
+                run = master.cosimulate(tuned / "faultpid_plant.fmu", tuned / "faultpid_pid.fmu", step=integ["tau"],
+                                        stop=integ["tf"], faults=faults, plant_start=plant_start,
+                                        pid_start=pid_start)
+                csv = tuned / f"cosim-{label}.csv"
+                master.write_csv(run, csv)
+                scores[label] = master.score(csv, result, faults=faults, label=label)
+            row.update({
+                "status": r["status"], "mu_min": r["mu_min"], "J_star": r["J_star"],
+                "J_star_fmu": scores["worst"]["cost"]["J"],
+                "J_star_relative_gap": (scores["worst"]["cost"]["J"] - r["J_star"]) / abs(r["J_star"]),
+                "gains": r["gains"], "synthesis_seconds": r["timings"]["total"],
+                "settling_kstar_nominal_fmu": scores["nominal"]["performance"]["settling_time_2pct"],
+                "settling_kstar_worst_fmu": scores["worst"]["performance"]["settling_time_2pct"],
+            })
+        rows.append(row)
+    return rows
+
+
+def robots_markdown(rows):
+    if not rows:
+        return []
+    lines = ["## Example robots (`examples/*.toml`)", "",
+             "Each URDF example simulated with its default gains K0 (`robot-<name>/`), and the synthesis where "
+             "the main job runs it (`synthesis-<name>/`, tuned FMUs in `tuned-<name>/`, co-simulated through "
+             "fmpy at H = τ with the bundle's parameter set).", "",
+             "| robot | joints | J(K0, 0) | settling K0 [s] | limits violated (K0) | synthesis | μ_min | J* engine | "
+             "J* FMU (gap) | settling k* nominal / φ* (FMU) [s] | time [s] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if "status" in r:
+            syn = [r["status"], fmt(r["mu_min"], ".6f"), f"{r['J_star']:.6f}",
+                   f"{r['J_star_fmu']:.6f} ({r['J_star_relative_gap']:+.1e})",
+                   f"{settling(r['settling_kstar_nominal_fmu'])} / {settling(r['settling_kstar_worst_fmu'])}",
+                   f"{r['synthesis_seconds']:.0f}"]
+        else:
+            syn = ["not run (time)", "-", "-", "-", "-", "-"]
+        lines.append("| " + " | ".join([r["robot"], str(r["joints"]), f"{r['J_K0_nominal']:.6f}",
+                                        settling(r["settling_K0"]), str(r["limit_violations_K0"])] + syn) + " |")
+    return lines + [""]
+
+
 def fmt_list(v):
     return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
 
@@ -312,7 +372,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     out = pathlib.Path(args.out)
     faultpid = master.faultpid_binary()
-    report = {"cases": [Case(out, case, faultpid).run() for case in args.cases]}
+    report = {"cases": [Case(out, case, faultpid).run() for case in args.cases], "robots": robot_rows(out)}
     (out / "report.json").write_text(json.dumps(report, indent=2) + "\n")
     (out / "report.md").write_text(markdown(report, out))
     for c in report["cases"]:
@@ -321,6 +381,12 @@ def main(argv=None):
               f"FMU {c['J_star_fmu']:.6f} ({c['J_star_relative_gap']:+.2e}); mu*(k*) Lanczos "
               f"{k['mu_star']['lanczos']:.6g}, FMU {fmt(k['mu_star'].get('fmu'), '.6g')}; nominal settling FMU "
               f"[{settling(k['fmu']['nominal']['performance']['settling_time_2pct'])}]")
+    for r in report["robots"]:
+        extra = ""
+        if "status" in r:
+            extra = (f"; synthesis {r['status']}, mu_min {fmt(r['mu_min'], '.6f')}, J* {r['J_star']:.6f}, "
+                     f"FMU {r['J_star_fmu']:.6f} ({r['J_star_relative_gap']:+.2e})")
+        print(f"robot {r['robot']} ({r['joints']} joints): J(K0, 0) {r['J_K0_nominal']:.6f}{extra}")
     print(f"wrote {out / 'report.md'} and {out / 'report.json'}")
     return 0
 

@@ -131,11 +131,10 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         let q: SVector<D, N> = x.column(0) + q_ref;
         let qdot: SVector<D, N> = x.column(1).into_owned();
         let q_measured = held.error_measured + q_ref;
-        let gravity_mismatch = self.robot.gravity(&q_measured) - self.robot.gravity(&q);
-        let force = held.effort + gravity_mismatch + self.channels.actuator_fault(phi)
-            - self.robot.coriolis_force(&q, &qdot)
-            - self.robot.damping_force(&qdot);
-        let qddot = self.robot.solve_inertia(&q, &force);
+        let command = held.effort + self.channels.actuator_fault(phi);
+        let qddot = self
+            .robot
+            .forward_dynamics_compensated(&q, &qdot, &q_measured, &command);
         LoopState::<D, N>::from_columns(&[qdot, qddot, held.error_measured])
     }
 }

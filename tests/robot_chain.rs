@@ -122,6 +122,10 @@ fn property1_and_coriolis_force_for_every_example() {
             "ur5like",
             property1(&robot::<6>(example("ur5like.urdf")), 3),
         ),
+        (
+            "iiwa7like",
+            property1(&robot::<7>(example("iiwa7like.urdf")), 4),
+        ),
     ];
     for (name, (skew, cq)) in results {
         println!(

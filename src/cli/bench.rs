@@ -16,7 +16,7 @@ use std::time::Instant;
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 pub enum BenchTarget {
     /// The synthesis: time per exact Newton iteration at N = 500 … 8000, and the default case
-    /// end to end.
+    /// end to end; with `--config`, that robot's Newton iteration and stage-derivative costs.
     Synth,
 }
 
@@ -45,7 +45,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// Run `faultpid bench`.
 pub fn run(args: BenchArgs) -> Result<()> {
     if let Some(BenchTarget::Synth) = args.target {
-        return super::bench_synth::run();
+        let config = match args.config.as_deref() {
+            Some(path) => Some(super::args::load_config(Some(path))?),
+            None => None,
+        };
+        return super::bench_synth::run(config.as_ref());
     }
     let mut config = super::args::load_config(args.config.as_deref())?;
     config.horizon.steps = args.steps;
@@ -53,19 +57,21 @@ pub fn run(args: BenchArgs) -> Result<()> {
     faultpid::with_dof!(config.dof(), N => run_with::<N>(&args, &config), else Err(super::args::unsupported_dof(config.dof())))
 }
 
+/// The robot a benchmark runs: its URDF file, or the paper's robot.
+pub(super) fn robot_label(config: &Config) -> String {
+    config
+        .robot
+        .urdf
+        .as_ref()
+        .map_or("the paper's cylindrical robot".to_string(), |p| {
+            p.display().to_string()
+        })
+}
+
 /// The simulation benchmark for an `N`-joint robot.
 fn run_with<const N: usize>(args: &BenchArgs, config: &Config) -> Result<()> {
     let repeat = args.repeat.max(3);
-    println!(
-        "robot: {} ({N} joints)",
-        config
-            .robot
-            .urdf
-            .as_ref()
-            .map_or("the paper's cylindrical robot".to_string(), |p| p
-                .display()
-                .to_string())
-    );
+    println!("robot: {} ({N} joints)", robot_label(config));
 
     // Bare right-hand side: evaluated along the nominal trajectory's states.
     let case = config.case::<N>();
@@ -126,25 +132,28 @@ fn run_with<const N: usize>(args: &BenchArgs, config: &Config) -> Result<()> {
         (FixedStep::Rk4, "RK4 step", 4),
         (FixedStep::Sampled, "sampled step (RK4, held PID)", 4),
     ] {
-        let per_step = median(
-            (0..repeat)
-                .map(|_| {
-                    let start = Instant::now();
-                    integrate_fixed(
-                        &system,
-                        x0,
-                        case.grid,
-                        scheme,
-                        |_, _, _| phi,
-                        |_, _, x, _| {
-                            black_box(x);
-                        },
-                    )
-                    .expect("the nominal case did not diverge above");
-                    start.elapsed().as_nanos() as f64 / args.steps as f64
-                })
-                .collect(),
-        );
+        let mut times = Vec::with_capacity(repeat);
+        for _ in 0..repeat {
+            let start = Instant::now();
+            let run = integrate_fixed(
+                &system,
+                x0,
+                case.grid,
+                scheme,
+                |_, _, _| phi,
+                |_, _, x, _| {
+                    black_box(x);
+                },
+            );
+            if let Err(e) = run {
+                anyhow::bail!(
+                    "{label}: the nominal loop diverged ({e:?}) at τ = {} s",
+                    case.grid.tau()
+                );
+            }
+            times.push(start.elapsed().as_nanos() as f64 / args.steps as f64);
+        }
+        let per_step = median(times);
         println!(
             "{:<34} {:>10.1} {:>12.2}   ({evals} f per step)",
             label,

@@ -1,12 +1,18 @@
 //! `faultpid bench synth`: time per exact Newton iteration of the inner problem at N = 500 … 8000
 //! (τ = 1 ms fixed, so the horizon grows with N and the cost must grow linearly), and the
-//! end-to-end synthesis of the default case. A benchmark, not a test: it asserts nothing.
+//! end-to-end synthesis of the default case. With `--config F`: the Newton iteration of that
+//! robot's game at its own horizon, and the cost of one stage derivative (Jacobian, contracted
+//! Hessian) of the inner and the outer problem. A benchmark, not a test: it asserts nothing.
 
 use anyhow::{Result, anyhow};
 use faultpid::config::Config;
+use faultpid::robot::Robot;
+use faultpid::synthesis::Solver;
 use faultpid::synthesis::model::build;
 use faultpid::synthesis::report::solver;
 use faultpid::synthesis::riccati::{backward, forward};
+use faultpid::synthesis::stage::{Contraction, Point, StageDerivatives, StageEngine};
+use nalgebra::DVector;
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -14,15 +20,15 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Medians over 7 runs of one exact Newton iteration's parts [ms]: model, Riccati, step,
+/// Medians over `runs` runs of one exact Newton iteration's parts [ms]: model, Riccati, step,
 /// rollout, total — for `config` at fault penalty `mu`, φ = 0, the initial gains.
-fn newton_iteration(config: &Config, mu: f64) -> Result<Vec<f64>> {
-    let s = solver::<3>(config, mu);
-    let k = config.gains::<3>();
+fn newton_iteration<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<Vec<f64>> {
+    let s = solver::<N>(config, mu);
+    let k = config.gains::<N>();
     let phi = s.game.zero_faults();
     let roll = s.game.rollout(&k, &phi)?;
     let mut parts = vec![Vec::new(); 5];
-    for _ in 0..7 {
+    for _ in 0..runs {
         let t0 = Instant::now();
         let model = build(&s.game, &s.inner_engine, &k, &phi, &roll.states);
         let t1 = Instant::now();
@@ -51,8 +57,89 @@ fn print_row(label: &str, tf: f64, m: &[f64]) {
     );
 }
 
-/// Run the synthesis benchmark.
-pub fn run() -> Result<()> {
+/// Median µs of one stage's Jacobians and of its contracted Hessian, over the first stages of
+/// the rollout under the initial gains (unit contraction weights: the cost does not depend on
+/// them).
+fn stage_costs<const N: usize>(
+    s: &Solver<Robot<N>, N>,
+    engine: &StageEngine<Robot<N>, N>,
+    config: &Config,
+) -> Result<(f64, f64)> {
+    let k = config.gains::<N>();
+    let phi = s.game.zero_faults();
+    let roll = s.game.rollout(&k, &phi)?;
+    let layout = engine.layout();
+    let w = Contraction {
+        c_g: DVector::from_element(layout.n(), 1.0),
+        c_f: DVector::from_element(layout.n(), 1.0),
+        omega: DVector::from_element(N, 1.0),
+    };
+    let mut out = StageDerivatives::new(layout);
+    let stages = s.game.steps().min(50);
+    let (mut first, mut second) = (Vec::new(), Vec::new());
+    for (i, (x, phi_i)) in roll.states.iter().zip(&phi).take(stages).enumerate() {
+        let p = Point {
+            x: *x,
+            k,
+            phi: *phi_i,
+        };
+        let t0 = Instant::now();
+        engine.first_order(s.game.kind(i), &p, &mut out);
+        let t1 = Instant::now();
+        engine.second_order(s.game.kind(i), &p, &w, &mut out);
+        let t2 = Instant::now();
+        std::hint::black_box(&out);
+        first.push((t1 - t0).as_secs_f64() * 1e6);
+        second.push((t2 - t1).as_secs_f64() * 1e6);
+    }
+    Ok((median(first), median(second)))
+}
+
+/// `bench synth --config F` for an `N`-joint robot.
+fn run_config<const N: usize>(config: &Config) -> Result<()> {
+    // μ = 2 μ*(K0), where the bracket search starts: the inner problem is concave there.
+    let (mu_star, _) = solver::<N>(config, 0.0)
+        .mu_star(&config.gains::<N>())
+        .ok_or_else(|| anyhow!("the nominal loop diverges under K0"))?;
+    let mu = 2.0 * mu_star;
+    let s = solver::<N>(config, mu);
+    println!(
+        "robot: {} ({N} joints), method {:?}, N = {}, τ = {} s, {} fault inputs per stage",
+        super::bench::robot_label(config),
+        config.integrator.method,
+        config.horizon.steps,
+        s.game.tau(),
+        s.game.faults_per_stage()
+    );
+    println!(
+        "one stage derivative (median over the first 50 stages, µs): inputs, Jacobians, contracted Hessian"
+    );
+    for (label, engine) in [
+        ("inner (x, φ)", &s.inner_engine),
+        ("outer (x, k, φ)", &s.outer_engine),
+    ] {
+        let (jac, hess) = stage_costs::<N>(&s, engine, config)?;
+        println!(
+            "{label:>16} {:>6} {jac:>12.1} {hess:>14.1}",
+            engine.layout().ny()
+        );
+    }
+    // Beyond 3 joints one iteration takes seconds to minutes: one run, not a median.
+    let runs = if N <= 3 { 7 } else { 1 };
+    println!(
+        "exact Newton iteration of the inner problem (K0, φ = 0, μ = 2 μ*(K0) = {mu:.6}), median of {runs} [ms]\n{:>6} {:>10} {:>12} {:>12} {:>12} {:>12} {:>12}",
+        "N", "tf [s]", "model", "Riccati", "step", "rollout", "total"
+    );
+    let m = newton_iteration::<N>(config, mu, runs)?;
+    print_row(&config.horizon.steps.to_string(), config.horizon.tf, &m);
+    Ok(())
+}
+
+/// Run the synthesis benchmark: the built-in cases, or with `config` that robot's game.
+pub fn run(config: Option<&Config>) -> Result<()> {
+    if let Some(config) = config {
+        return faultpid::with_dof!(config.dof(), N => run_config::<N>(config), else Err(super::args::unsupported_dof(config.dof())));
+    }
     println!(
         "exact Newton iteration of the inner problem (paper case, K0, τ = 1 ms, φ = 0, μ = 3e5), median of 7"
     );
@@ -66,7 +153,7 @@ pub fn run() -> Result<()> {
         config.horizon.steps = steps;
         config.horizon.tf = steps as f64 * 1e-3;
         config.validate()?;
-        let m = newton_iteration(&config, 3e5)?;
+        let m = newton_iteration::<3>(&config, 3e5, 7)?;
         per_stage.push(m[4] / steps as f64 * 1e3);
         print_row(&steps.to_string(), config.horizon.tf, &m);
     }
@@ -83,7 +170,7 @@ pub fn run() -> Result<()> {
         "\nthe same for the engineering case's game (sampled: RK4 stages, actuator faults; K0, μ = 3e5)"
     );
     let engineering = Config::engineering();
-    let m = newton_iteration(&engineering, 3e5)?;
+    let m = newton_iteration::<3>(&engineering, 3e5, 7)?;
     print_row(
         &engineering.horizon.steps.to_string(),
         engineering.horizon.tf,

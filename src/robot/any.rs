@@ -250,6 +250,22 @@ impl<const N: usize> Manipulator<N> for Robot<N> {
     }
 
     #[inline(always)]
+    fn forward_dynamics_compensated<D: Real>(
+        &self,
+        q: &SVector<D, N>,
+        qdot: &SVector<D, N>,
+        q_c: &SVector<D, N>,
+        u: &SVector<D, N>,
+    ) -> SVector<D, N> {
+        match self {
+            Robot::Cylindrical(r) => {
+                from3(&r.forward_dynamics_compensated(&to3(q), &to3(qdot), &to3(q_c), &to3(u)))
+            }
+            Robot::Chain(r) => r.forward_dynamics_compensated(q, qdot, q_c, u),
+        }
+    }
+
+    #[inline(always)]
     fn damping_force<D: Real>(&self, qdot: &SVector<D, N>) -> SVector<D, N> {
         match self {
             Robot::Cylindrical(_) => SVector::zeros(),

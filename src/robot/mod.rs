@@ -100,4 +100,21 @@ pub trait Manipulator<const N: usize>: Send + Sync {
         let rhs = u - self.coriolis_force(q, qdot) - self.gravity(q) - self.damping_force(qdot);
         self.solve_inertia(q, &rhs)
     }
+
+    /// Joint acceleration under a command with gravity compensation evaluated at another position
+    /// `q_c` (the faulty reading): `q'' = M(q)⁻¹ (u + g(q_c) − g(q) − C(q, q') q' − D q')`. What the
+    /// closed loop integrates. The default forms `g(q_c) − g(q)` first (exactly zero for a robot
+    /// whose gravity does not depend on `q`); a robot whose terms share work (the URDF chain's
+    /// transforms) overrides it.
+    fn forward_dynamics_compensated<D: Real>(
+        &self,
+        q: &SVector<D, N>,
+        qdot: &SVector<D, N>,
+        q_c: &SVector<D, N>,
+        u: &SVector<D, N>,
+    ) -> SVector<D, N> {
+        let gravity_mismatch = self.gravity(q_c) - self.gravity(q);
+        let force = u + gravity_mismatch - self.coriolis_force(q, qdot) - self.damping_force(qdot);
+        self.solve_inertia(q, &force)
+    }
 }

@@ -239,4 +239,17 @@ impl<const N: usize> Manipulator<N> for ChainRobot<N> {
         let rhs = u - nle - self.damping_force(qdot);
         Self::solve_with(self.mass_matrix_with(&xs), &rhs)
     }
+
+    /// [`forward_dynamics`](Manipulator::forward_dynamics) under `u + g(q_c)`: one gravity RNEA
+    /// at `q_c`, then the transforms at `q` shared by one RNEA and the CRBA (not the default's
+    /// three RNEAs and four sets of transforms).
+    fn forward_dynamics_compensated<D: Real>(
+        &self,
+        q: &SVector<D, N>,
+        qdot: &SVector<D, N>,
+        q_c: &SVector<D, N>,
+        u: &SVector<D, N>,
+    ) -> SVector<D, N> {
+        self.forward_dynamics(q, qdot, &(u + self.gravity(q_c)))
+    }
 }
