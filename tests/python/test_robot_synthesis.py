@@ -15,7 +15,6 @@ Then:
     says the same.
 """
 
-import json
 import pathlib
 import subprocess
 
@@ -24,26 +23,13 @@ import pinocchio as pin
 import pytest
 from fmpy.util import read_csv
 
+from conftest import Tuned
 from fmu_helpers import load_master
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 CONFIG = ROOT / "examples" / "planar2.toml"
 URDF = ROOT / "examples" / "planar2.urdf"
 master = load_master()
-
-
-class Bundle:
-    """The synthesis directory, the tuned bundle and result.json of one run."""
-
-    def __init__(self, synthesis, tuned):
-        self.synthesis = synthesis
-        self.tuned = tuned
-        self.result_path = synthesis / "result.json"
-        self.result = json.loads(self.result_path.read_text())
-        self.plant = tuned / "faultpid_plant.fmu"
-        self.pid = tuned / "faultpid_pid.fmu"
-        self.ssv = tuned / "faultpid_loop.ssv"
-        self.phi_star = tuned / "phi_star.csv"
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +43,7 @@ def planar2(faultpid_bin, tmp_path_factory):
         capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     print(done.stdout.splitlines()[-1] if done.stdout else "")
-    return Bundle(base / "synthesis", base / "tuned")
+    return Tuned("planar2", base / "synthesis", base / "tuned")
 
 
 def cosimulate(b, faults):
@@ -100,7 +86,7 @@ def test_planar2_tuned_fmus_reproduce_j_star_under_phi_star(planar2):
     b = planar2
     r = b.result
     run = cosimulate(b, b.phi_star)
-    csv = b.tuned / "cosim-worst.csv"
+    csv = b.fmu / "cosim-worst.csv"
     master.write_csv(run, csv)
     j = master.score(csv, b.result_path, faults=b.phi_star)["cost"]["J"]
     rel = (j - r["J_star"]) / abs(r["J_star"])
