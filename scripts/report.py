@@ -17,7 +17,10 @@ Per case and gain set k ∈ {K0, paper, k*}:
     values, k* is what the tuned PID FMU carries (no gain start values). Runs: nominal, under φ*
     (the worst case of k*), and under ±ε·d with d the direction of μ*(k) (unit energy, from the
     synthesis' Lanczos), whose second difference (P(εd) + P(−εd) − 2P(0))/(2ε²) of the performance
-    part P = J₀ estimates μ*(k) through the FMUs.
+    part P = J₀ through the FMUs is, up to O(ε²), the Rayleigh quotient of that same Lanczos vector,
+    i.e. Lanczos' own value: a consistency check of the FMU wrapping, not an independent estimate
+    of μ*(k). Lanczos' value is a lower bound of μ*(k) when it did not converge
+    (`mu_star_lanczos.converged` of result.json), and the report says "≥" then.
   * Engine side: the synthesis' trajectories and `faultpid simulate` of the same faults.
   * Every run is scored by `faultpid fmu score` (one implementation of J_μ and the metrics).
 """
@@ -38,6 +41,32 @@ SETS = [("K0", "k0", 0), ("paper", "paper", 1), ("k*", "kstar", 2)]
 CHANNELS = [f"phi_{g}[{j}]" for g in "pva" for j in (1, 2, 3)]
 GAIN_NAMES = [f"{g}[{j}]" for g in ("KP", "KD", "KI") for j in (1, 2, 3)]
 EPS = 0.1  # amplitude of the μ* probe: fault energy ε² = 0.01
+
+
+def lanczos_state(record):
+    """The Lanczos state next to a μ* (`mu_star_lanczos`: {iterations, residual, relative_residual,
+    tolerance, converged}); results written before it was an object carry [iterations, residual]
+    (convergence not recorded) or nothing (None)."""
+    s = record.get("mu_star_lanczos")
+    if isinstance(s, dict):
+        return s
+    if isinstance(s, (list, tuple)) and len(s) == 2:
+        return {"iterations": s[0], "residual": s[1], "converged": None}
+    return None
+
+
+def mu_star_text(value, state, spec=".6g"):
+    """μ* as the report prints it: the value when Lanczos converged, "≥ value (…)" when it is only
+    a lower bound, "value (convergence not recorded)" for an old result."""
+    if value is None:
+        return "–"
+    if state is None or state.get("converged") is None:
+        return f"{value:{spec}} (convergence not recorded)"
+    if state["converged"]:
+        return format(value, spec)
+    rel = state.get("relative_residual")
+    rel = "" if rel is None else f", relative residual {rel:.1e}"
+    return f"≥ {value:{spec}} (Lanczos not converged after {state['iterations']} iterations{rel})"
 
 
 def gain_start(g):
@@ -116,8 +145,10 @@ class Case:
         fmu["worst"] = self.score(csv, faults=self.phi_star, label=f"{label} FMU co-simulation, φ* of k*",
                                   plots=plots / f"{stem}_worst", compare=engine_worst)
         engine["worst"] = self.score(engine_worst, faults=self.phi_star)
-        # μ*(k): second difference of the performance part along the direction of μ*(k).
-        mu_star = {"lanczos": comparison["mu_star"]}
+        # μ*(k): second difference of the performance part along the direction of μ*(k) — the
+        # Rayleigh quotient of Lanczos' own vector, so a consistency check of the FMUs (and of the
+        # engine's simulate path), not a second estimate of μ*(k).
+        mu_star = {"lanczos": comparison["mu_star"], "lanczos_state": lanczos_state(comparison)}
         if (self.synth / "directions" / f"{stem}_mu_star.csv").is_file():
             p0_fmu = fmu["nominal"]["cost"]["J"]
             p0_eng = engine["nominal"]["cost"]["J"]
@@ -127,7 +158,7 @@ class Case:
                 name = "probe_plus" if sign > 0 else "probe_minus"
                 p_fmu.append(self.score(self.cosim(stem, k, faults, name), faults=faults, mu=0)["cost"]["J"])
                 p_eng.append(self.score(self.simulate(stem, k, faults, name), faults=faults, mu=0)["cost"]["J"])
-            mu_star["fmu"] = (sum(p_fmu) - 2 * p0_fmu) / (2 * EPS ** 2)
+            mu_star["fmu"] = (sum(p_fmu) - 2 * p0_fmu) / (2 * EPS ** 2)  # Rayleigh quotient via the FMUs
             mu_star["engine_second_difference"] = (sum(p_eng) - 2 * p0_eng) / (2 * EPS ** 2)
         return {
             "label": label,
@@ -238,7 +269,9 @@ def case_markdown(c, out):
     row("V_μ(k) = max_φ J_μ(k, φ)", lambda s: "", lambda s: "not concave (V = ∞)" if s["V"] is None else f"{s['V']:.6f}")
     row("worst-case J: J_μ(k, φ*) [φ* of k*]", lambda s: f"{s['fmu']['worst']['cost']['J']:.6f}",
         lambda s: f"{s['engine']['worst']['cost']['J']:.6f}")
-    row("μ*(k)", lambda s: fmt(s["mu_star"].get("fmu"), ".6g"), lambda s: fmt(s["mu_star"]["lanczos"], ".6g"))
+    row("μ*(k) (FMU: Rayleigh quotient of the Lanczos direction; engine: Lanczos)",
+        lambda s: fmt(s["mu_star"].get("fmu"), ".6g"),
+        lambda s: mu_star_text(s["mu_star"]["lanczos"], s["mu_star"].get("lanczos_state")))
     row("J(k, 0)", lambda s: f"{s['fmu']['nominal']['cost']['J']:.6f}",
         lambda s: f"{s['engine']['nominal']['cost']['J']:.6f}")
     for which, title in (("nominal", "nominal"), ("worst", "under φ*")):
@@ -274,8 +307,12 @@ def markdown(report, out):
         "* *worst-case J* is J_μ(k, φ*) with φ* the certified worst case of k* at the case's μ. For k* it is "
         "V_μ(k*); for K0 and the paper's gains the inner maximum is not concave at that μ (V_μ = ∞), so this is "
         "only how they fare under k*'s worst case.",
-        "* *μ\\*(k)*: engine = Lanczos on the exact Hessian; FMU = the second difference of J₀ through the FMUs "
-        f"along the Lanczos direction, (J₀(εd) + J₀(−εd) − 2J₀(0))/(2ε²), ε = {EPS} (fault energy ε²).",
+        "* *μ\\*(k)*: engine = Lanczos on the exact Hessian (\"≥\": Lanczos stopped at its iteration cap "
+        "before its residual tolerance, so the value is a lower bound of μ\\*(k) — the largest Ritz value never "
+        "exceeds λ_max); FMU = the second difference of J₀ through the FMUs along the Lanczos direction d, "
+        f"(J₀(εd) + J₀(−εd) − 2J₀(0))/(2ε²), ε = {EPS} (fault energy ε²). That is, up to O(ε²), the Rayleigh "
+        "quotient of Lanczos' own vector — Lanczos' value again, computed through the FMUs: a consistency check "
+        "of the FMU wrapping, not an independent estimate of μ\\*(k).",
         "* settling: last entry into the ±2 % band of each joint's step (\"no\": outside at t_f).", "",
     ]
     for c in report["cases"]:
@@ -297,7 +334,8 @@ def spec_ab4_markdown(out):
     mu_min = "none (bound not attained)" if r["mu_min"] is None else f"{r['mu_min']:.6f}"
     return ["## The paper case under SPEC §3's AB4 (for the record, no FMUs)", "",
             f"`synthesis-paper-ab4/`: status `{r['status']}`, μ_min {mu_min}, reported μ = {r['mu']:.6g}, "
-            f"J_μ(k*, φ*) = {r['J_star']:.6f}, μ*(k*) = {r['mu_star']:.6g}; k*: KP {fmt_list(g['kp'])}, "
+            f"J_μ(k*, φ*) = {r['J_star']:.6f}, μ*(k*): {mu_star_text(r['mu_star'], lanczos_state(r))}; "
+            f"k*: KP {fmt_list(g['kp'])}, "
             f"KD {fmt_list(g['kd'])}, KI {fmt_list(g['ki'])}. The FMUs above are tuned with the sampled-data game "
             "instead, whose J the co-simulation reproduces.", ""]
 
@@ -379,7 +417,8 @@ def main(argv=None):
         k = c["gain_sets"][2]
         print(f"{c['case']}: status {c['status']}, mu {c['mu']:.6g}; J_mu(k*, phi*) synthesis {c['J_star']:.6f}, "
               f"FMU {c['J_star_fmu']:.6f} ({c['J_star_relative_gap']:+.2e}); mu*(k*) Lanczos "
-              f"{k['mu_star']['lanczos']:.6g}, FMU {fmt(k['mu_star'].get('fmu'), '.6g')}; nominal settling FMU "
+              f"{mu_star_text(k['mu_star']['lanczos'], k['mu_star'].get('lanczos_state'))}, FMU (Rayleigh quotient, "
+              f"consistency check) {fmt(k['mu_star'].get('fmu'), '.6g')}; nominal settling FMU "
               f"[{settling(k['fmu']['nominal']['performance']['settling_time_2pct'])}]")
     for r in report["robots"]:
         extra = ""

@@ -31,12 +31,5 @@ cargo test --locked --release --workspace
 
 step "pytest tests/python"
 export FAULTPID_BIN=${FAULTPID_BIN:-$PWD/target/release/faultpid}
-set +e
-.venv/bin/python -m pytest tests/python -q
-rc=$?
-set -e
-if [[ $rc -eq 5 ]]; then
-  echo "pytest collected no tests (exit 5): nothing to run in tests/python, not a failure" >&2
-  rc=0
-fi
-exit $rc
+# Every exit status but 0 fails, including 5 (no tests collected: the suite went missing).
+exec .venv/bin/python -m pytest tests/python -q

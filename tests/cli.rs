@@ -20,6 +20,9 @@ fn print_default_round_trips_to_the_built_in_case() {
     assert_eq!(parsed, Config::default());
 }
 
+/// `faultpid simulate` on the default (paper) case writes `summary.json` whose J is the SPEC's
+/// check value 143.975 (given to three decimals: absolute 5e-4), with every cost and performance
+/// key, the 2001-row trajectory CSV, PNG and SVG plots, and the config it ran.
 #[test]
 fn simulate_writes_csv_json_and_plots_of_the_default_case() {
     let dir = tempfile::tempdir().unwrap();
@@ -31,8 +34,13 @@ fn simulate_writes_csv_json_and_plots_of_the_default_case() {
         .success();
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // The SPEC's check value 143.975 is given to three decimals: absolute 5e-4.
     let j = summary["J"].as_f64().unwrap();
-    assert!((j - 143.975).abs() / 143.975 < 5e-4, "J = {j}");
+    println!(
+        "summary.json J = {j:.6}: J − 143.975 = {:+.6} (bound ±5e-4)",
+        j - 143.975
+    );
+    assert!((j - 143.975).abs() <= 5e-4, "J = {j}");
     assert_eq!(summary["integrator"]["method"], "ab4");
     assert_eq!(summary["integrator"]["startup"], "rk4");
     assert_eq!(summary["stability_guard"]["fired"], false);

@@ -9,8 +9,14 @@
 //! only evaluates f at the grid point, where the held u *is* the controller's output, so the plant
 //! part is the same. This test models the scheme at loop level with each difference switched on or
 //! off: with both off it must be the monolithic loop (the synthesis' J) to rounding; with both on
-//! it is what the FMU co-simulation with the plant's AB4 integrator gives (137.970881 for K0 in the
-//! paper case, measured through fmpy); the start-up accounts for nearly all of the gap.
+//! it must be what the FMU co-simulation with the plant's AB4 integrator gives; the start-up
+//! accounts for nearly all of the gap.
+//!
+//! The co-simulation figure is an external oracle, measured through fmpy:
+//! `scripts/fmu_cosim.py --plant faultpid_plant.fmu --pid faultpid_pid.fmu --step 1e-3 --stop 2
+//! --out cosim.csv` with the FMUs of `faultpid fmu build` (plant `integrator = 1`, AB4 with RK4
+//! start-up, the default; H = τ = 1 ms), scored by `faultpid fmu score --config <the default
+//! config> --csv cosim.csv`: J(K0, 0) = 137.97088098568892 for the paper case (README: 137.970881).
 
 use faultpid::closed_loop::LoopState;
 use faultpid::config::{BuiltInCase, Config};
@@ -70,6 +76,16 @@ fn cosim_model_j(config: &Config, held_startup: bool, exact_ups: bool) -> f64 {
     acc.finish(&x).total
 }
 
+/// J(K0, 0) of the paper case through the fmpy co-simulation of the plant (AB4) and PID FMUs,
+/// H = τ (see the module doc for how it was measured).
+const PAPER_FMPY_COSIM_J: f64 = 137.970_880_985_688_92;
+
+/// The loop-level model of the co-simulation: with neither difference it is the monolithic AB4
+/// loop to 1e-12 relative (same arithmetic, rounding only); with both it reproduces the fmpy
+/// co-simulation's J for the paper case to 1e-12 relative (FMUs and model are the same
+/// algorithm, possibly in a different operation order: rounding level, measured 2e-16, while dropping either difference moves
+/// J by ≥ 5e-4 absolute, 4e-6 relative); the held-u start-up is ≥ 99 % of the gap and υ's rule
+/// ≤ 1 % (both cases).
 #[test]
 fn the_gap_is_the_start_up_and_the_integral_rule() {
     for (name, mut config) in [
@@ -95,6 +111,18 @@ fn the_gap_is_the_start_up_and_the_integral_rule() {
             (startup_only - mono) / (cosim - mono)
         );
         assert!((both_off - mono).abs() <= 1e-12 * mono, "{name}");
+        if name == "paper" {
+            let diff = cosim - PAPER_FMPY_COSIM_J;
+            println!(
+                "paper: model with both differences {cosim:.14} vs fmpy co-simulation {PAPER_FMPY_COSIM_J:.14}: \
+                 difference {diff:+.3e} ({:.2e} relative; bound 1e-12 relative)",
+                diff.abs() / PAPER_FMPY_COSIM_J
+            );
+            assert!(
+                diff.abs() <= 1e-12 * PAPER_FMPY_COSIM_J,
+                "the model is not the fmpy co-simulation: {cosim} vs {PAPER_FMPY_COSIM_J}"
+            );
+        }
         // The start-up is nearly all of it for K0 (whose first millisecond moves joint 1 at
         // ~280 rad/s²); υ's rule is a small rest.
         assert!(

@@ -504,3 +504,303 @@ fn reference_and_ab4_agree_under_time_varying_and_state_dependent_faults() {
         "the error must shrink with τ: {errors:?}"
     );
 }
+
+/// A dropout on a velocity channel acts on the velocity reading the controller sees, `q̄'₂ = q̇₂ +
+/// φv₂` (`Fv = I`): inside each window `[0.2 + 0.5k, 0.3 + 0.5k)`, k = 0, 1, 2, the reading is held
+/// at the true velocity of the window's first grid sample (`freeze`) or reads 0 (`zero`); outside
+/// them φ = 0 and the reading is the true velocity, bit for bit. The reading is checked twice:
+/// from φ by the formula, and as the loop's own `qdot_measured` (what the PID is fed).
+/// Tolerance: the reading is `q̇ + (target − q̇)`, which rounds to `target` within 2 ulps of
+/// `max(|q̇|, |target|)`; 4 ulps are allowed. Each window is checked to matter: the true velocity
+/// moves away from the held value by > 1e-4 m/s (freeze) or is > 1e-4 m/s (zero) somewhere in it.
+#[test]
+fn velocity_dropout_freezes_or_zeroes_the_velocity_reading_in_each_window() {
+    use faultpid::faults::scenario::DropoutMode;
+    for mode in [DropoutMode::Freeze, DropoutMode::Zero] {
+        let c = with_faults(vec![FaultSpec::Dropout {
+            channel: "v2".into(),
+            mode,
+            start: 0.2,
+            duration: 0.1,
+            period: Some(0.5),
+            count: 3,
+        }]);
+        let t = run(&c);
+        let case = c.case::<3>();
+        let q_ref = case.closed_loop.q_ref;
+        let window = |time: f64| {
+            (0..3).find(|k| {
+                let s = 0.2 + 0.5 * *k as f64;
+                time >= s && time < s + 0.1
+            })
+        };
+        let ulps = |a: f64, b: f64| 4.0 * f64::EPSILON * a.abs().max(b.abs());
+        let mut frozen: Option<(usize, f64)> = None;
+        let mut moved = [0.0_f64; 3];
+        let mut windows_seen = std::collections::BTreeSet::new();
+        for (i, time) in t.times.iter().enumerate() {
+            let (_, qdot) = true_state(&q_ref, &t.states[i]);
+            let reading = qdot[1] + t.faults[i][(1, 1)];
+            let measured = case.signals_at(&t, i).qdot_measured;
+            assert_eq!(measured[1], reading, "the loop reads q̇ + φv at t = {time}");
+            assert_eq!((measured[0], measured[2]), (qdot[0], qdot[2]));
+            match window(*time) {
+                None => {
+                    assert_eq!(t.faults[i][(1, 1)], 0.0, "outside windows at t = {time}");
+                    assert_eq!(measured[1], qdot[1]);
+                }
+                Some(k) => {
+                    windows_seen.insert(k);
+                    match mode {
+                        DropoutMode::Zero => {
+                            assert!(reading.abs() <= ulps(qdot[1], 0.0), "t = {time}");
+                            moved[k] = moved[k].max(qdot[1].abs());
+                        }
+                        DropoutMode::Freeze => {
+                            if frozen.map(|(w, _)| w) != Some(k) {
+                                // First sample of the window: the reading is the true value.
+                                assert!((reading - qdot[1]).abs() <= ulps(qdot[1], qdot[1]));
+                                frozen = Some((k, qdot[1]));
+                            }
+                            let held = frozen.unwrap().1;
+                            assert!(
+                                (reading - held).abs() <= ulps(qdot[1], held),
+                                "t = {time}: reading {reading}, held {held}"
+                            );
+                            moved[k] = moved[k].max((qdot[1] - held).abs());
+                        }
+                    }
+                }
+            }
+        }
+        println!("{mode:?}: largest |q̇₂ − reading| in each window: {moved:?}");
+        assert_eq!(windows_seen.len(), 3);
+        assert!(
+            moved.iter().all(|&m| m > 1e-4),
+            "each window must change the reading: {moved:?}"
+        );
+        only_channel_is_active(&t, 1, 1);
+    }
+}
+
+/// With `Fa = 0` (the default) an actuator fault cannot reach the joints: however large φa is,
+/// the trajectory is bit-identical to the fault-free run, for every integrator (onsets at 0 and
+/// on a grid time, so the reference integrator's stops coincide with the grid), and the force
+/// reaching the joints equals the controller's command at every grid point. φa itself is
+/// recorded (the faults are there), and the same faults through `Fa = I` do move the robot
+/// (so the comparison would see a leak).
+#[test]
+fn actuator_faults_through_a_zero_channel_leave_the_trajectory_bit_identical() {
+    use faultpid::integrators::Method;
+    let faults = vec![
+        FaultSpec::Bias {
+            channel: "a1".into(),
+            value: 50.0,
+            onset: 0.0,
+        },
+        FaultSpec::Drift {
+            channel: "a2".into(),
+            rate: 100.0,
+            onset: 0.25,
+        },
+        FaultSpec::Noise {
+            channel: "a3".into(),
+            sigma: 20.0,
+            cutoff: 30.0,
+            seed: 5,
+            components: 16,
+            onset: 0.0,
+        },
+    ];
+    for method in [Method::Ab4, Method::Rk4, Method::Sampled, Method::Reference] {
+        let mut c = with_faults(faults.clone());
+        c.horizon.tf = 1.0;
+        c.horizon.steps = 500;
+        c.integrator.method = method;
+        let faulty = run(&c);
+        let mut clean_config = c.clone();
+        clean_config.faults.clear();
+        let clean = run(&clean_config);
+        assert!(
+            (0..3).all(|j| faulty.faults.iter().any(|p| p[(j, 2)] != 0.0)),
+            "{method}: φa is recorded on every actuator channel"
+        );
+        assert_eq!(
+            faulty.states, clean.states,
+            "{method}: Fa = 0 must leave the run bit-identical"
+        );
+        let case = c.case::<3>();
+        for i in 0..faulty.len() {
+            let s = case.signals_at(&faulty, i);
+            assert_eq!(s.applied, s.command, "{method}: t = {}", faulty.times[i]);
+        }
+        let mut through = c.clone();
+        through.channels.fa = (0..3)
+            .map(|i| (0..3).map(|j| if i == j { 1.0 } else { 0.0 }).collect())
+            .collect();
+        let moved = common::max_state_difference(&run(&through).states, 1, &clean.states, 1);
+        println!("{method}: identical with Fa = 0; with Fa = I the states move by {moved:.3e}");
+        assert!(moved > 1e-3, "{method}: {moved}");
+    }
+}
+
+/// Rows of a matrix as a config writes them.
+fn rows(m: &Matrix3<f64>) -> Vec<Vec<f64>> {
+    (0..3)
+        .map(|i| (0..3).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+/// Signal faults on the velocity channels with `Fv ≠ I` — diagonal `diag(0.5, 2, 0)` and a full
+/// matrix — reach the controller as `q̄' = q̇ + Fv·φv` exactly: at every grid point the loop's
+/// measured velocity equals the formula evaluated in the test (an explicit row sum), and the PID
+/// effort is `v = −KP(q̂ + Fp·φp) − KD·q̄' − KI·υ` (Fp = I, φp = 0) with that reading. With
+/// `Fv₃₃ = 0` the fault on v3 never reaches the reading. Tolerance: the same few-term sums in
+/// another order, a few ulps of the terms' magnitudes (8 ulps allowed); a wrong channel matrix
+/// (e.g. `I` or `Fvᵀ`) is off by ≈ |φv| ≈ 1e-2.
+#[test]
+fn velocity_signal_faults_enter_through_a_non_identity_fv() {
+    let faults = vec![
+        FaultSpec::Bias {
+            channel: "v1".into(),
+            value: 0.05,
+            onset: 0.0,
+        },
+        FaultSpec::Drift {
+            channel: "v2".into(),
+            rate: 0.1,
+            onset: 0.3,
+        },
+        FaultSpec::Noise {
+            channel: "v3".into(),
+            sigma: 0.02,
+            cutoff: 20.0,
+            seed: 9,
+            components: 16,
+            onset: 0.0,
+        },
+    ];
+    let diagonal = Matrix3::from_diagonal(&nalgebra::Vector3::new(0.5, 2.0, 0.0));
+    let full = Matrix3::new(1.0, 0.3, 0.0, -0.2, 0.8, 0.5, 0.1, 0.0, 1.5);
+    for (name, fv) in [("diag(0.5, 2, 0)", diagonal), ("full", full)] {
+        let mut c = with_faults(faults.clone());
+        c.horizon.tf = 1.0;
+        c.horizon.steps = 1000;
+        c.channels.fv = rows(&fv);
+        let t = run(&c);
+        let case = c.case::<3>();
+        let k = case.gains;
+        let q_ref = case.closed_loop.q_ref;
+        let (mut worst_reading, mut worst_effort, mut largest_fault) = (0.0_f64, 0.0_f64, 0.0_f64);
+        for i in 0..t.len() {
+            let (_, qdot) = true_state(&q_ref, &t.states[i]);
+            let phi = &t.faults[i];
+            let s = case.signals_at(&t, i);
+            for r in 0..3 {
+                let terms: Vec<f64> = (0..3).map(|j| fv[(r, j)] * phi[(j, 1)]).collect();
+                let expected = qdot[r] + terms[0] + terms[1] + terms[2];
+                let scale = qdot[r].abs() + terms.iter().map(|x| x.abs()).sum::<f64>();
+                let gap = (s.qdot_measured[r] - expected).abs();
+                assert!(
+                    gap <= 8.0 * f64::EPSILON * scale,
+                    "{name}: joint {r} at t = {}: {} vs {expected}",
+                    t.times[i],
+                    s.qdot_measured[r]
+                );
+                worst_reading = worst_reading.max(gap);
+                largest_fault = largest_fault.max((expected - qdot[r]).abs());
+                let x = &t.states[i];
+                let effort = -k.kp[r] * x[(r, 0)] - k.kd[r] * expected - k.ki[r] * x[(r, 2)];
+                let e_scale = (k.kp[r] * x[(r, 0)]).abs()
+                    + (k.kd[r] * expected).abs()
+                    + (k.ki[r] * x[(r, 2)]).abs();
+                let e_gap = (s.effort[r] - effort).abs();
+                assert!(
+                    e_gap <= 8.0 * f64::EPSILON * e_scale + 8.0 * f64::EPSILON * k.kd[r] * scale,
+                    "{name}: effort of joint {r}: {} vs {effort}",
+                    s.effort[r]
+                );
+                worst_effort = worst_effort.max(e_gap);
+            }
+            if fv[(2, 2)] == 0.0 {
+                assert_eq!(s.qdot_measured[2], qdot[2], "Fv₃₃ = 0 blocks v3");
+            }
+        }
+        println!(
+            "{name}: |q̄' − (q̇ + Fv·φv)| ≤ {worst_reading:.2e}, effort gap ≤ {worst_effort:.2e}; largest |Fv·φv| = {largest_fault:.3e}"
+        );
+        assert!(largest_fault > 1e-2, "the faults must be visible");
+    }
+}
+
+/// Reading faults through a full invertible `Fv`: a gain drop on v2 (ρ = 0.4 from 0.3 s) and a
+/// zero-mode dropout on v1 (window [0.5, 0.6)) realise their readings through `φv = Fv⁻¹·d`, so the
+/// reading `q̇ + Fv·φv` is `(1 − ρ)q̇₂` on joint 2 after the onset, 0 on joint 1 in the window and
+/// the true velocity everywhere else — joint 3 included, although `Fv⁻¹` spreads φv over all three
+/// channels (asserted: φv₃ ≠ 0). Tolerance 1e-13 (rad/s or m/s): `Fv·(Fv⁻¹·d)` returns `d` to
+/// about κ(Fv)·few ε·|d| (κ ≈ 3, |d| ≲ 12 here, so ≲ 2e-14); taking `φ = d` instead (ignoring Fv)
+/// errs by ≈ 0.3·|d|, above 1e-2.
+#[test]
+fn velocity_reading_faults_through_a_full_fv_produce_the_requested_reading() {
+    let fv = Matrix3::new(1.0, 0.3, 0.0, -0.2, 0.8, 0.5, 0.1, 0.0, 1.5);
+    let mut c = with_faults(vec![
+        FaultSpec::GainDrop {
+            channel: "v2".into(),
+            rho: 0.4,
+            onset: 0.3,
+        },
+        FaultSpec::Dropout {
+            channel: "v1".into(),
+            mode: faultpid::faults::scenario::DropoutMode::Zero,
+            start: 0.5,
+            duration: 0.1,
+            period: None,
+            count: 1,
+        },
+    ]);
+    c.horizon.tf = 1.0;
+    c.horizon.steps = 1000;
+    c.channels.fv = rows(&fv);
+    let t = run(&c);
+    let case = c.case::<3>();
+    let q_ref = case.closed_loop.q_ref;
+    let (mut worst, mut mixed, mut dropped) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for (i, &time) in t.times.iter().enumerate() {
+        let (_, qdot) = true_state(&q_ref, &t.states[i]);
+        let phi_v = t.faults[i].column(1).into_owned();
+        let reading = qdot + fv * phi_v;
+        let expected = [
+            if (0.5..0.6).contains(&time) {
+                0.0
+            } else {
+                qdot[0]
+            },
+            if time >= 0.3 { 0.6 * qdot[1] } else { qdot[1] },
+            qdot[2],
+        ];
+        for r in 0..3 {
+            let gap = (reading[r] - expected[r]).abs();
+            assert!(
+                gap <= 1e-13,
+                "joint {r} at t = {time}: {} vs {}",
+                reading[r],
+                expected[r]
+            );
+            worst = worst.max(gap);
+            // The loop feeds the PID this reading.
+            let measured = case.signals_at(&t, i).qdot_measured[r];
+            assert!((measured - reading[r]).abs() <= 1e-15 * (1.0 + reading[r].abs()));
+        }
+        mixed = mixed.max(phi_v[2].abs());
+        dropped = dropped.max(
+            (expected[0] - qdot[0])
+                .abs()
+                .max((expected[1] - qdot[1]).abs()),
+        );
+    }
+    println!(
+        "reading faults through a full Fv: max |reading − requested| = {worst:.2e}; max |φv₃| = {mixed:.3e}; max |requested − q̇| = {dropped:.3e}"
+    );
+    assert!(mixed > 1e-3, "Fv⁻¹ mixes the channels");
+    assert!(dropped > 1e-2, "the faults change the reading");
+}

@@ -14,18 +14,28 @@ fn nominal_cost(startup: Startup) -> f64 {
     c.case::<3>().cost(&simulate(&c)).total
 }
 
-#[test]
-fn j_of_k0_without_faults_matches_the_independent_check_value_rk4_startup() {
-    let j = nominal_cost(Startup::Rk4);
-    println!("J(K0, 0), rk4 start-up = {j:.6}");
-    assert!((j - 143.975).abs() / 143.975 <= 5e-4, "J = {j}");
+/// The SPEC's independent check values of J(K0, 0) are given to three decimals, i.e. known to
+/// ±0.0005: |J − check| ≤ 5e-4 absolute (a relative 5e-4 would allow ±0.072, 144 times more).
+fn assert_matches_check_value(j: f64, check: f64, startup: &str) {
+    let diff = j - check;
+    println!(
+        "J(K0, 0), {startup} start-up = {j:.6}; check value {check:.3}: J − check = {diff:+.6} (bound ±5e-4, margin {:.6})",
+        5e-4 - diff.abs()
+    );
+    assert!(diff.abs() <= 5e-4, "J = {j}, check value {check}");
 }
 
+/// J(K0, 0) of the paper case (AB4, τ = 1 ms, `rk4` start-up) against the SPEC's check value
+/// 143.975 (three decimals: absolute 5e-4).
+#[test]
+fn j_of_k0_without_faults_matches_the_independent_check_value_rk4_startup() {
+    assert_matches_check_value(nominal_cost(Startup::Rk4), 143.975, "rk4");
+}
+
+/// The same with the `const` start-up against 143.470 (three decimals: absolute 5e-4).
 #[test]
 fn j_of_k0_without_faults_matches_the_independent_check_value_const_startup() {
-    let j = nominal_cost(Startup::Const);
-    println!("J(K0, 0), const start-up = {j:.6}");
-    assert!((j - 143.470).abs() / 143.470 <= 5e-4, "J = {j}");
+    assert_matches_check_value(nominal_cost(Startup::Const), 143.470, "const");
 }
 
 #[test]

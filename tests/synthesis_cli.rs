@@ -149,28 +149,70 @@ fn evaluate_reports_not_concave_below_the_threshold_and_v_above() {
     assert!(e["mu_star"].as_f64().unwrap() > 0.0);
 }
 
+/// τ = 2 ms on the paper case: K0's joint 1 has τ·KD/M = 0.002·110/p = 0.332 ≥ 0.3 at t = 0.
+/// Without `--force`, `synthesize` refuses (non-zero exit, an error naming the guard and
+/// `--force`, nothing written). With `--force` it goes past the guard and runs the game (at a
+/// given μ = 1e11 ≈ 10 μ*(K0): this loop's μ*(K0) ≈ 1e10): success, `result.json` with status
+/// `game_at_mu`, `synthesis.force = true` in its config, K0's recorded guard ratio
+/// 0.002·110/p (to 1e-12: it is that one product), φ* on the 101 grid points. 100 steps
+/// (tf = 0.2 s) keep it under a second.
 #[test]
 fn synthesize_refuses_initial_gains_that_trip_the_stability_guard_unless_forced() {
     let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("short.toml");
+    let mut c = faultpid::config::Config::default();
+    c.horizon.steps = 100;
+    c.horizon.tf = 0.2;
+    std::fs::write(&cfg, c.to_toml()).unwrap();
+    let run = |force: bool, out: &std::path::Path| {
+        let mut cmd = faultpid();
+        cmd.args(["synthesize", "--no-plots", "--mu", "1e11", "--config"])
+            .arg(&cfg)
+            .arg("--out")
+            .arg(out);
+        if force {
+            cmd.arg("--force");
+        }
+        cmd.assert()
+    };
     let out = dir.path().join("guard");
-    // τ = 2 ms: K0's joint 1 has τ·KD/M = 0.332 ≥ 0.3.
-    let a = faultpid()
-        .args([
-            "synthesize",
-            "--no-plots",
-            "--steps",
-            "1000",
-            "--mu",
-            "1e6",
-            "--out",
-        ])
-        .arg(&out)
-        .assert()
-        .failure();
+    let a = run(false, &out).failure();
     let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
     assert!(
         err.contains("stability guard") && err.contains("--force"),
         "{err}"
     );
     assert!(!out.exists(), "nothing written");
+
+    let forced = dir.path().join("forced");
+    let a = run(true, &forced).success();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(!err.contains("stability guard"), "{err}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(forced.join("result.json")).unwrap())
+            .unwrap();
+    assert_eq!(r["status"], "game_at_mu");
+    assert_eq!(r["config"]["synthesis"]["force"], true);
+    assert_eq!(r["certificate"]["concave"], true);
+    let k0 = r["comparison"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["label"] == "K0")
+        .expect("K0 in the comparison");
+    let ratio = k0["stability_ratio"].as_f64().unwrap();
+    let expected = 0.002 * 110.0 / faultpid::robot::CylindricalRobot::default().p();
+    println!(
+        "forced: K0's guard ratio {ratio:.6} (expected {expected:.6}, limit 0.3), status {}",
+        r["status"]
+    );
+    assert!(ratio >= 0.3, "the guard would have fired: {ratio}");
+    assert!((ratio - expected).abs() <= 1e-12, "{ratio} vs {expected}");
+    let phi = std::fs::read_to_string(forced.join("phi_star.csv")).unwrap();
+    assert_eq!(
+        phi.lines().count(),
+        1 + 101,
+        "header + one row per grid point"
+    );
+    assert!(!forced.join("failure.json").exists());
 }

@@ -67,8 +67,82 @@ fn random_faults(
     game.unflatten(&flat)
 }
 
-fn rel_err(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
-    (a - b).amax() / a.amax().max(b.amax()).max(1e-300)
+/// The worst entry of an entry-by-entry comparison of an exact matrix with its finite-difference
+/// estimate, `|exact − fd| ≤ rtol·|fd| + atol`.
+#[derive(Debug, Clone, Default)]
+struct Worst {
+    /// `|exact − fd| / (rtol·|fd| + atol)`: the entry passes at ≤ 1.
+    ratio: f64,
+    /// What was compared, and the entry (row, column).
+    what: String,
+    index: (usize, usize),
+    exact: f64,
+    fd: f64,
+    atol: f64,
+    /// Diagnostics: the largest `|exact − fd| / atol` and, over entries with `|fd| ≥ 1e3·atol`, the
+    /// largest `|exact − fd| / |fd|`.
+    floor_multiple: f64,
+    relative_above_floor: f64,
+}
+
+impl Worst {
+    fn merge(self, other: Worst) -> Worst {
+        let floor_multiple = self.floor_multiple.max(other.floor_multiple);
+        let relative_above_floor = self.relative_above_floor.max(other.relative_above_floor);
+        let mut w = if other.ratio > self.ratio {
+            other
+        } else {
+            self
+        };
+        w.floor_multiple = floor_multiple;
+        w.relative_above_floor = relative_above_floor;
+        w
+    }
+}
+
+impl std::fmt::Display for Worst {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{:.3} of the bound at {}[{}, {}]: exact {:.12e}, difference quotient {:.12e} (|Δ| = {:.2e}, atol {:.2e}); max |Δ|/atol {:.3}, max |Δ|/|fd| above the floor {:.2e}",
+            self.ratio,
+            self.what,
+            self.index.0,
+            self.index.1,
+            self.exact,
+            self.fd,
+            (self.exact - self.fd).abs(),
+            self.atol,
+            self.floor_multiple,
+            self.relative_above_floor
+        )
+    }
+}
+
+/// Compare `exact` with `fd` entry by entry: `|exact − fd| ≤ rtol·|fd| + atol`.
+fn compare(what: &str, exact: &DMatrix<f64>, fd: &DMatrix<f64>, rtol: f64, atol: f64) -> Worst {
+    assert_eq!(exact.shape(), fd.shape());
+    let mut w = Worst::default();
+    for j in 0..exact.ncols() {
+        for i in 0..exact.nrows() {
+            let (a, b) = (exact[(i, j)], fd[(i, j)]);
+            let d = (a - b).abs();
+            let ratio = d / (rtol * b.abs() + atol);
+            w.floor_multiple = w.floor_multiple.max(d / atol);
+            if b.abs() >= 1e3 * atol {
+                w.relative_above_floor = w.relative_above_floor.max(d / b.abs());
+            }
+            if ratio > w.ratio || w.what.is_empty() {
+                w.ratio = ratio;
+                w.what = what.to_string();
+                w.index = (i, j);
+                w.exact = a;
+                w.fd = b;
+                w.atol = atol;
+            }
+        }
+    }
+    w
 }
 
 fn random_point(rng: &mut ChaCha8Rng) -> Point<3> {
@@ -97,6 +171,32 @@ fn shifted(layout: &Layout, p: &Point<3>, a: usize, h: f64) -> Point<3> {
     q
 }
 
+/// Central difference with one Richardson step, `(4·D(h/2) − D(h))/3` with
+/// `D(h) = (F(h) − F(−h))/(2h)`: truncation O(h⁴); an error δ in each value of `F` becomes at
+/// most `(4·2δ/h + 2δ/(2h))/3 = 3δ/h` in the result.
+fn richardson_vec(f: impl Fn(f64) -> DVector<f64>, h: f64) -> DVector<f64> {
+    let d = |h: f64| (f(h) - f(-h)) / (2.0 * h);
+    (d(h / 2.0) * 4.0 - d(h)) / 3.0
+}
+
+/// Relative truncation allowance of the Richardson differences (O(h⁴) with h = 1e-3 on inputs
+/// whose nonlinearity scale is ≳ 0.1: (1e-3/0.1)⁴ = 1e-8).
+const FD_RTOL: f64 = 1e-8;
+/// Rounding of one f64 evaluation of a stage quantity, in units of ε·S (S its scale, see below):
+/// a few hundred flops, each within ε/2 of its terms.
+const ROUNDING_ULPS: f64 = 100.0;
+
+/// The stage Jacobians `∂(f, v, G)/∂y` and the contracted Hessian `∇²_yy(c_Gᵀ G + c_fᵀ f + ωᵀ v)`
+/// of the derivative engine against Richardson central differences (of the f64 values, and of
+/// the engine's exact gradient for the Hessian), entry by entry: `|exact − fd| ≤ rtol·|fd| + atol`
+/// for 4 stage kinds (RK4 start-up, AB4, AB4 const start-up, sampled) × 5 random points.
+///
+/// Error model of the differences (step h = 1e-3 for both): truncation O(h⁴) → `rtol = 1e-8`;
+/// rounding: each differenced value is off by δ ≤ 100·ε·S, which the Richardson step turns into
+/// at most 3δ/h → `atol = 3·100·ε·S/h`. S is the magnitude of what the value is computed from:
+/// max|f|, max|v|; for G also max|x| (RK4's G = Φ(x) − x cancels x); for the gradient
+/// `g = Jᵀc` the largest `Σᵢ |Jᵢⱼ cᵢ|`. The worst entry is printed with the largest `|Δ|/atol`
+/// and the largest relative error above the floor.
 #[test]
 fn stage_jacobians_and_contracted_hessians_match_central_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
@@ -106,8 +206,8 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
     let layout = engine.layout().clone();
     let (n, ny) = (layout.n(), layout.ny());
     let tau = s.game.tau();
-    let mut worst_j: f64 = 0.0;
-    let mut worst_h: f64 = 0.0;
+    let mut worst_j = Worst::default();
+    let mut worst_h = Worst::default();
     for kind in [
         s.game.kind(0),
         s.game.kind(5),
@@ -123,78 +223,111 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
             };
             let mut d = StageDerivatives::new(&layout);
             engine.evaluate(kind, &p, |_| w.clone(), &mut d);
-            // Jacobian of f, v, G against central differences of f64 values.
-            let mut fd_f = DMatrix::zeros(n, ny);
-            let mut fd_v = DMatrix::zeros(3, ny);
-            let mut fd_g = DMatrix::zeros(n, ny);
             let eval = |q: &Point<3>| {
                 let mut e = StageDerivatives::new(&layout);
                 engine.evaluate(kind, q, |_| w.clone(), &mut e);
                 e
             };
-            let h = 1e-6;
-            for a in 0..ny {
-                let (plus, minus) = (
-                    eval(&shifted(&layout, &p, a, h)),
-                    eval(&shifted(&layout, &p, a, -h)),
-                );
-                fd_f.set_column(a, &((&plus.f - &minus.f) / (2.0 * h)));
-                fd_v.set_column(a, &((&plus.v - &minus.v) / (2.0 * h)));
-                // G from the Jacobian's definition: G = g·f (Adams) or Φ − x (RK4): check through
-                // the exact JG of the neighbours (its FD is the Hessian test below).
-                let g_of = |e: &StageDerivatives, q: &Point<3>| -> DVector<f64> {
-                    match kind {
-                        StageKind::Adams { g, .. } => &e.f * g,
-                        StageKind::Rk4 { sampled } => {
-                            let cl = &s.game.closed_loop;
-                            // The sampled stage holds the PID's signals at the step's start.
-                            let held = cl.signals(&q.x, &q.k, &q.phi);
-                            let x1 = faultpid::integrators::rk4::step_with(
-                                |x| {
-                                    if sampled {
-                                        cl.rhs_held(x, &held, &q.phi)
-                                    } else {
-                                        cl.rhs(x, &q.k, &q.phi)
-                                    }
-                                },
-                                &q.x,
-                                tau,
-                                None,
-                            );
-                            DVector::from_column_slice((x1 - q.x).as_slice())
-                        }
+            // G from its definition: G = g·f (Adams) or Φ − x (RK4), Φ by the core's RK4 step.
+            let g_of = |e: &StageDerivatives, q: &Point<3>| -> DVector<f64> {
+                match kind {
+                    StageKind::Adams { g, .. } => &e.f * g,
+                    StageKind::Rk4 { sampled } => {
+                        let cl = &s.game.closed_loop;
+                        // The sampled stage holds the PID's signals at the step's start.
+                        let held = cl.signals(&q.x, &q.k, &q.phi);
+                        let x1 = faultpid::integrators::rk4::step_with(
+                            |x| {
+                                if sampled {
+                                    cl.rhs_held(x, &held, &q.phi)
+                                } else {
+                                    cl.rhs(x, &q.k, &q.phi)
+                                }
+                            },
+                            &q.x,
+                            tau,
+                            None,
+                        );
+                        DVector::from_column_slice((x1 - q.x).as_slice())
                     }
-                };
-                let (qp, qm) = (shifted(&layout, &p, a, h), shifted(&layout, &p, a, -h));
-                fd_g.set_column(a, &((g_of(&plus, &qp) - g_of(&minus, &qm)) / (2.0 * h)));
-            }
-            worst_j = worst_j
-                .max(rel_err(&d.jf, &fd_f))
-                .max(rel_err(&d.jv, &fd_v))
-                .max(rel_err(&d.jg, &fd_g));
-            // Hessian of s = c_Gᵀ G + c_fᵀ f + ωᵀ v against central differences of the exact gradient.
-            let grad = |e: &StageDerivatives| -> DVector<f64> {
-                let cf: DVector<f64> = match kind {
-                    StageKind::Adams { .. } => w.c_f.clone(),
-                    StageKind::Rk4 { .. } => w.c_f.clone(),
-                };
-                e.jg.tr_mul(&w.c_g) + e.jf.tr_mul(&cf) + e.jv.tr_mul(&w.omega)
+                }
             };
-            let hh = 1e-5;
+            let h = 1e-3;
+            let mut fd_f = DMatrix::zeros(n, ny);
+            let mut fd_v = DMatrix::zeros(3, ny);
+            let mut fd_g = DMatrix::zeros(n, ny);
+            for a in 0..ny {
+                // f, v and G stacked, at the point moved by t along input a.
+                let fvg = |t: f64| {
+                    let q = shifted(&layout, &p, a, t);
+                    let e = eval(&q);
+                    let g = g_of(&e, &q);
+                    DVector::from_iterator(
+                        2 * n + 3,
+                        e.f.iter().chain(e.v.iter()).chain(g.iter()).copied(),
+                    )
+                };
+                let col = richardson_vec(fvg, h);
+                fd_f.set_column(a, &col.rows(0, n));
+                fd_v.set_column(a, &col.rows(n, 3));
+                fd_g.set_column(a, &col.rows(n + 3, n));
+            }
+            let atol = |scale: f64| 3.0 * ROUNDING_ULPS * f64::EPSILON * scale / h;
+            let g0 = g_of(&d, &p);
+            let x_scale = match kind {
+                StageKind::Adams { .. } => 0.0,
+                StageKind::Rk4 { .. } => p.x.amax(),
+            };
+            let tag = |m: &str| format!("{m} of {kind:?}");
+            worst_j = worst_j
+                .merge(compare(
+                    &tag("∂f/∂y"),
+                    &d.jf,
+                    &fd_f,
+                    FD_RTOL,
+                    atol(d.f.amax()),
+                ))
+                .merge(compare(
+                    &tag("∂v/∂y"),
+                    &d.jv,
+                    &fd_v,
+                    FD_RTOL,
+                    atol(d.v.amax()),
+                ))
+                .merge(compare(
+                    &tag("∂G/∂y"),
+                    &d.jg,
+                    &fd_g,
+                    FD_RTOL,
+                    atol(g0.amax().max(x_scale)),
+                ));
+            // The contracted Hessian against differences of the engine's exact gradient.
+            let grad = |e: &StageDerivatives| -> DVector<f64> {
+                e.jg.tr_mul(&w.c_g) + e.jf.tr_mul(&w.c_f) + e.jv.tr_mul(&w.omega)
+            };
             let mut fd_h = DMatrix::zeros(ny, ny);
             for b in 0..ny {
-                let gp = grad(&eval(&shifted(&layout, &p, b, hh)));
-                let gm = grad(&eval(&shifted(&layout, &p, b, -hh)));
-                fd_h.set_column(b, &((gp - gm) / (2.0 * hh)));
+                fd_h.set_column(
+                    b,
+                    &richardson_vec(|t| grad(&eval(&shifted(&layout, &p, b, t))), h),
+                );
             }
-            worst_h = worst_h.max(rel_err(&d.hess, &fd_h));
+            let terms = d.jg.abs().tr_mul(&w.c_g.abs())
+                + d.jf.abs().tr_mul(&w.c_f.abs())
+                + d.jv.abs().tr_mul(&w.omega.abs());
+            worst_h = worst_h.merge(compare(
+                &tag("∇²s"),
+                &d.hess,
+                &fd_h,
+                FD_RTOL,
+                atol(terms.amax()),
+            ));
         }
     }
-    println!(
-        "stage derivatives: worst relative error, Jacobians {worst_j:.2e}, contracted Hessians {worst_h:.2e}"
-    );
-    assert!(worst_j <= 1e-6, "Jacobian error {worst_j:e}");
-    assert!(worst_h <= 1e-6, "Hessian error {worst_h:e}");
+    println!("stage Jacobians: worst entry {worst_j}");
+    println!("stage contracted Hessians: worst entry {worst_h}");
+    assert!(worst_j.ratio <= 1.0, "Jacobian: {worst_j}");
+    assert!(worst_h.ratio <= 1.0, "Hessian: {worst_h}");
 }
 
 /// Central difference with one Richardson step: O(h⁴).
@@ -280,49 +413,104 @@ fn gradient_and_hessian_vector_products_match_central_differences() {
     }
 }
 
+/// The Riccati recursion against the dense Hessian H of J_μ in φ (N = 40, 360 unknowns), for
+/// every discretisation the synthesis offers: AB4 with the `rk4`, `ramp` and `const` start-ups,
+/// `sampled` and RK4. At μ = {0.5, 0.999, 1.001, 2}·μ_c, where μ_c = λ_max(H₀)/(2τ) is this φ's
+/// threshold from the dense eigenvalues (H_μ = H₀ − 2τμ·I): the certificate (every stage's
+/// φ-block negative definite in the backward sweep) holds iff λ_max(H_μ) < 0 — 0.999/1.001 put
+/// λ_max at ∓0.1 % of its scale, so a certificate off by more fails — and, when it holds, the
+/// Riccati Newton step equals the dense solve `H⁻¹(−∇_φ J)` to `1e3·κ(H)·ε` of its largest entry
+/// (both are backward-stable solves of the same 360-unknown system, each accurate to a modest
+/// multiple of κ·ε; κ(H) ≤ 1e3 at 1.001 μ_c, 2 at 2 μ_c: bounds 2e-10 and 4e-13; this was 1e-8
+/// for every μ). H is symmetric to 1e-10 of its largest entry (it is assembled from exact second
+/// derivatives; measured ≤ 1.1e-16).
 #[test]
 fn riccati_newton_step_and_certificate_agree_with_the_dense_hessian() {
-    let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let c = config(Startup::Rk4, 40, 0.04);
-    let k = c.gains::<3>();
-    let phi0 = random_faults(&solver(&c, 0.0).game, &mut rng, 0.1);
-    // The threshold of this φ from the dense Hessian at μ = 0: H_μ = H₀ − 2τμ·I.
-    let s0 = solver(&c, 0.0);
-    let r0 = s0.game.rollout(&k, &phi0).unwrap();
-    let h0 = dense_hessian(&build(&s0.game, &s0.inner_engine, &k, &phi0, &r0.states));
-    let mu_c = h0.symmetric_eigen().eigenvalues.max() / (2.0 * s0.game.tau());
-    for mu in [0.5 * mu_c, 0.999 * mu_c, 1.001 * mu_c, 2.0 * mu_c] {
-        let s = solver(&c, mu);
-        let game = &s.game;
-        let phi = phi0.clone();
-        let roll = game.rollout(&k, &phi).unwrap();
-        let model = build(game, &s.inner_engine, &k, &phi, &roll.states);
-        let h = dense_hessian(&model);
-        let sym = (&h - h.transpose()).amax() / h.amax();
-        let lmax = h.clone().symmetric_eigen().eigenvalues.max();
-        let certified = backward(&model, 0.0);
-        println!(
-            "μ = {mu}: λmax(H) = {lmax:.4e}, asymmetry {sym:.1e}, certified = {}",
-            certified.is_ok()
-        );
-        assert!(sym < 1e-10);
-        assert_eq!(certified.is_ok(), lmax < 0.0, "certificate ⇔ H ≺ 0");
-        if let Ok(ric) = certified {
-            let step = forward(&model, &ric, None);
-            let g = DVector::from_iterator(
-                h.nrows(),
-                model.grad_phi.iter().flat_map(|v| v.iter().copied()),
+    for (method, startup) in [
+        (Method::Ab4, Startup::Rk4),
+        (Method::Ab4, Startup::Ramp),
+        (Method::Ab4, Startup::Const),
+        (Method::Sampled, Startup::Rk4),
+        (Method::Rk4, Startup::Rk4),
+    ] {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut c = config(startup, 40, 0.04);
+        c.integrator.method = method;
+        let variant = if method == Method::Ab4 {
+            format!("{method} (start-up {startup})")
+        } else {
+            format!("{method}")
+        };
+        let k = c.gains::<3>();
+        let s0 = solver(&c, 0.0);
+        let phi0 = random_faults(&s0.game, &mut rng, 0.1);
+        // The threshold of this φ from the dense Hessian at μ = 0: H_μ = H₀ − 2τμ·I.
+        let r0 = s0.game.rollout(&k, &phi0).unwrap();
+        let h0 = dense_hessian(&build(&s0.game, &s0.inner_engine, &k, &phi0, &r0.states));
+        let mu_c = h0.symmetric_eigen().eigenvalues.max() / (2.0 * s0.game.tau());
+        let mut worst_step: f64 = 0.0;
+        let mut worst_sym: f64 = 0.0;
+        for mu in [0.5 * mu_c, 0.999 * mu_c, 1.001 * mu_c, 2.0 * mu_c] {
+            let s = solver(&c, mu);
+            let game = &s.game;
+            let phi = phi0.clone();
+            let roll = game.rollout(&k, &phi).unwrap();
+            let model = build(game, &s.inner_engine, &k, &phi, &roll.states);
+            let h = dense_hessian(&model);
+            let sym = (&h - h.transpose()).amax() / h.amax();
+            worst_sym = worst_sym.max(sym);
+            let eig = h.clone().symmetric_eigen().eigenvalues;
+            let lmax = eig.max();
+            let kappa = eig.amax() / eig.abs().min();
+            let certified = backward(&model, 0.0);
+            println!(
+                "{variant}: μ = {:.3}·μ_c = {mu:.6e}: λmax(H) = {lmax:.4e}, κ(H) = {kappa:.2e}, asymmetry {sym:.1e}, certified = {}",
+                mu / mu_c,
+                certified.is_ok()
             );
-            let dense = h.clone().lu().solve(&(-&g)).unwrap();
-            let got =
-                DVector::from_iterator(h.nrows(), step.iter().flat_map(|v| v.iter().copied()));
-            let e = (&got - &dense).amax() / dense.amax();
-            println!("  Newton step: Riccati vs dense solve, relative difference {e:.2e}");
-            assert!(e < 1e-8);
+            assert!(sym < 1e-10, "{variant}: asymmetry {sym:e}");
+            assert_eq!(
+                certified.is_ok(),
+                lmax < 0.0,
+                "{variant}, μ = {mu}: certificate ⇔ H ≺ 0"
+            );
+            if let Ok(ric) = certified {
+                let step = forward(&model, &ric, None);
+                let g = DVector::from_iterator(
+                    h.nrows(),
+                    model.grad_phi.iter().flat_map(|v| v.iter().copied()),
+                );
+                let dense = h.clone().lu().solve(&(-&g)).unwrap();
+                let got =
+                    DVector::from_iterator(h.nrows(), step.iter().flat_map(|v| v.iter().copied()));
+                let e = (&got - &dense).amax() / dense.amax();
+                let bound = 1e3 * kappa * f64::EPSILON;
+                println!(
+                    "  Newton step: Riccati vs dense solve, difference {e:.2e} of its largest entry (bound 1e3·κ·ε = {bound:.1e})"
+                );
+                worst_step = worst_step.max(e / bound);
+                assert!(
+                    e <= bound,
+                    "{variant}, μ = {mu}: step difference {e:e} > {bound:e}"
+                );
+            }
         }
+        println!(
+            "{variant}: μ_c = {mu_c:.6e}; worst Newton-step difference {worst_step:.2e} of its bound, worst asymmetry {worst_sym:.1e} (bound 1e-10)"
+        );
     }
 }
 
+/// The reduced Hessian `∇²V_μ(k)` from the Riccati recursion's `p₀` against Richardson central
+/// differences of the Danskin gradient `∇V = ∂J/∂k(k, φ*(k))` (each φ*(k) by a warm-started inner
+/// solve), entry by entry, `|exact − fd| ≤ rtol·|fd| + atol_j` (column j: gain kⱼ, step
+/// hⱼ = 1e-3·kⱼ).
+///
+/// Error model: truncation O(hⱼ⁴) (relative steps of 1e-3 → rtol = 1e-8; the plain central
+/// difference's O(hⱼ²) ≈ 1e-6 relative error, up to 9e-6 on some entries, is what Richardson
+/// removes); rounding: the gradient, accumulated over N = 200 stages, is off by δ ≤ 100·√N·ε·|∇V|
+/// (the inner solves end at the rounding floor, Newton being quadratic: their largest final
+/// residual is printed), which the Richardson step turns into ≤ 3δ/hⱼ → atol_j = 3δ/hⱼ.
 #[test]
 fn reduced_hessian_matches_differences_of_the_danskin_gradient() {
     let c = config(Startup::Rk4, 200, 0.2);
@@ -344,27 +532,44 @@ fn reduced_hessian_matches_differences_of_the_danskin_gradient() {
     );
     let ric = backward(&model, 0.0).unwrap();
     let hr = ric.reduced_hessian(&model.layout);
+    let last_residual = std::cell::Cell::new(0.0f64);
     let grad_at = |kk: &[f64]| -> DVector<f64> {
         let g = Gains::from_flat(kk);
         let sol = match s.solve_inner(&g, Some(&inner.phi)) {
             Ok(sol) => sol,
             Err(e) => panic!("not certified nearby: {e}"),
         };
+        last_residual.set(last_residual.get().max(*sol.residuals.last().unwrap()));
         build(&s.game, &s.outer_engine, &g, &sol.phi, &sol.rollout.states).grad_k()
     };
     let k0 = k.to_flat();
-    let mut fd = DMatrix::zeros(9, 9);
+    let grad0 = grad_at(&k0);
+    let delta = 100.0 * (s.game.steps() as f64).sqrt() * f64::EPSILON * grad0.amax();
+    let mut worst = Worst::default();
     for j in 0..9 {
         let h = 1e-3 * k0[j];
-        let mut kp = k0.clone();
-        kp[j] += h;
-        let mut km = k0.clone();
-        km[j] -= h;
-        fd.set_column(j, &((grad_at(&kp) - grad_at(&km)) / (2.0 * h)));
+        let fd = richardson_vec(
+            |t| {
+                let mut kk = k0.clone();
+                kk[j] += t;
+                grad_at(&kk)
+            },
+            h,
+        );
+        let exact = hr.column(j).into_owned();
+        worst = worst.merge(compare(
+            &format!("∇²V column {j}"),
+            &DMatrix::from_column_slice(9, 1, exact.as_slice()),
+            &DMatrix::from_column_slice(9, 1, fd.as_slice()),
+            FD_RTOL,
+            3.0 * delta / h,
+        ));
     }
-    let e = rel_err(&hr, &fd);
-    println!("reduced Hessian vs differences of the Danskin gradient: relative error {e:.2e}");
-    assert!(e <= 1e-5, "{e:e}\n{hr}\n{fd}");
+    println!(
+        "reduced Hessian vs Richardson differences of the Danskin gradient: worst entry {worst} (row index; largest final inner residual {:.1e})",
+        last_residual.get()
+    );
+    assert!(worst.ratio <= 1.0, "{worst}\n{hr}");
 }
 
 #[test]

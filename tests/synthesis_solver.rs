@@ -26,10 +26,40 @@ fn short_engineering(steps: usize, tf: f64) -> Config {
     c
 }
 
+/// The order estimate of each Newton step in the asymptotic range, against a fixed scale `scale`:
+/// `log(r_(j+1)/R) / log(r_j/R)`, which is exactly 2 when `r_(j+1) = r_j²/R`. A step counts
+/// when `r_j < 5e-2·R` (asymptotic) and `r_(j+1) > 1e-13·R` (above the rounding floor, which is
+/// ≈1e-12 absolute here, ≈3e-15·R). Returns `(j, order)`.
+fn newton_orders(r: &[f64], scale: f64) -> Vec<(usize, f64)> {
+    r.windows(2)
+        .enumerate()
+        .filter_map(|(j, w)| {
+            let (a, b) = (w[0] / scale, w[1] / scale);
+            (a < 5e-2 && b > 1e-13).then(|| (j, b.ln() / a.ln()))
+        })
+        .collect()
+}
+
+/// Quadratic convergence of the inner Newton (exact Hessian via the Riccati step), for every
+/// discretisation, over at least two consecutive steps.
+///
+/// Each method at a μ where the inner problem is certified (for RK4 and `sampled` the nonlinear
+/// problem is still unbounded at 1.05 μ*(K0): their certified threshold sits higher). The order
+/// of a step is `log(r_(j+1)/R) / log(r_j/R)` with the fixed scale `R = ‖∇_φ J(K0, 0)‖` (the cold
+/// run's first residual): 2 for `r_(j+1) = r_j²/R`, and (j+1)/j ≤ 1.5 from the second step on
+/// for linear convergence `r_j = R·ρ^j`, so requiring ≥ 1.8 on two consecutive steps rejects linear and
+/// (clearly) sub-quadratic rates; 1.8 rather than 2 allows the asymptotic constant to differ from
+/// 1/R by a factor ~e^(0.2·|log(r_j/R)|).
+///
+/// From the cold start φ = 0 the first step lands at ≈1e-4·R (J is nearly quadratic in φ far
+/// out) and the next reaches the ≈1e-12 rounding floor, so a cold run shows only ONE asymptotic
+/// step (printed and checked, but not enough). A start further away shows more: φ* + 10·d with d
+/// a fixed random path (entries uniform in ±1, seed 1). Its first residual is 10–40× R; the run
+/// then passes ≥ 2 consecutive steps in the asymptotic range above the floor (measured orders
+/// ≈2.2 for AB4, ≈2.2–2.8 for RK4 and `sampled`). R stays the cold scale so that the estimate
+/// does not depend on where a run starts. eps_newton = 1e-10 so the run goes down to the floor.
 #[test]
 fn inner_newton_converges_quadratically() {
-    // Both discretisations, each at a μ where the inner problem is certified (for RK4 the
-    // nonlinear problem is still unbounded at 1.05 μ*(K0): its certified threshold sits higher).
     for (method, factor) in [
         (Method::Ab4, 1.05),
         (Method::Rk4, 1.2),
@@ -42,32 +72,56 @@ fn inner_newton_converges_quadratically() {
         let (mu_star, _) = base.mu_star(&k).unwrap();
         let mut s = base.at_mu(factor * mu_star);
         s.settings.eps_newton = 1e-10;
-        let sol = s.solve_inner(&k, None).expect("certified");
-        let r = &sol.residuals;
+        let cold = s.solve_inner(&k, None).expect("certified");
+        let scale = cold.residuals[0];
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let d: Vec<f64> = (0..s.game.faults_per_stage() * s.game.steps())
+            .map(|_| rng.random_range(-1.0..1.0))
+            .collect();
+        let d = s.game.unflatten(&d);
+        let start: Vec<FaultVector<f64, 3>> =
+            cold.phi.iter().zip(&d).map(|(p, q)| p + q * 10.0).collect();
+        let far = s
+            .solve_inner(&k, Some(&start))
+            .expect("certified from the far start");
         println!(
-            "{method}: μ = {factor} μ*(K0) = {:.4}: residuals {r:?}",
+            "{method}: μ = {factor} μ*(K0) = {:.4}, R = {scale:.4e}",
             factor * mu_star
         );
-        let ratios: Vec<f64> = r.windows(2).map(|w| w[1] / (w[0] * w[0])).collect();
-        println!("{method}: r_(j+1)/r_j² = {ratios:?}");
-        assert!(
-            r.len() >= 4,
-            "needs a few iterations to show the rate: {r:?}"
-        );
-        // Quadratic: each of the last steps above the rounding floor at least squares the error
-        // relative to the first residual's scale (log r_(j+1) / log r_j ≥ 1.8 once r_j < 5e-2·r_0).
-        let r0 = r[0];
-        let mut checked = 0;
-        for w in r.windows(2) {
-            let (a, b) = (w[0] / r0, w[1] / r0);
-            if a < 5e-2 && b > 1e-13 {
-                let order = b.ln() / a.ln();
-                println!("{method}: order estimate {order:.3}");
-                assert!(order >= 1.8, "order {order}");
-                checked += 1;
+        for (name, r) in [("cold", &cold.residuals), ("far", &far.residuals)] {
+            let orders = newton_orders(r, scale);
+            let quad: Vec<String> = r
+                .windows(2)
+                .map(|w| format!("{:.2e}", w[1] / (w[0] * w[0])))
+                .collect();
+            println!("{method} {name}: residuals {r:?}");
+            println!("{method} {name}: r_(j+1)/r_j² = {quad:?}");
+            println!("{method} {name}: orders (step, log ratio) {orders:.3?}");
+            for &(j, order) in &orders {
+                assert!(order >= 1.8, "{method} {name}: step {j} has order {order}");
+            }
+            if name == "far" {
+                // The warm start was kept (a rejected one restarts from φ = 0 and repeats the cold run).
+                assert!(
+                    r[0] > 5.0 * scale,
+                    "{method}: the far start was not used: {r:?}"
+                );
+                let consecutive = orders.windows(2).any(|w| w[1].0 == w[0].0 + 1);
+                assert!(
+                    consecutive,
+                    "{method}: fewer than two consecutive asymptotic steps: {orders:?}"
+                );
+            } else {
+                assert!(
+                    !orders.is_empty(),
+                    "{method}: no step in the asymptotic range"
+                );
             }
         }
-        assert!(checked >= 1, "no step in the asymptotic range");
+        assert!(
+            (far.value() - cold.value()).abs() <= 1e-9 * cold.value().abs(),
+            "{method}: both starts reach the same maximum"
+        );
     }
 }
 

@@ -9,7 +9,7 @@ use faultpid::config::Config;
 use faultpid::robot::Robot;
 use faultpid::synthesis::Solver;
 use faultpid::synthesis::model::build;
-use faultpid::synthesis::report::solver;
+use faultpid::synthesis::report::{mu_star_line, solver};
 use faultpid::synthesis::riccati::{backward, forward};
 use faultpid::synthesis::stage::{Contraction, Point, StageDerivatives, StageEngine};
 use nalgebra::DVector;
@@ -98,7 +98,7 @@ fn stage_costs<const N: usize>(
 /// `bench synth --config F` for an `N`-joint robot.
 fn run_config<const N: usize>(config: &Config) -> Result<()> {
     // μ = 2 μ*(K0), where the bracket search starts: the inner problem is concave there.
-    let (mu_star, _) = solver::<N>(config, 0.0)
+    let (mu_star, lanczos) = solver::<N>(config, 0.0)
         .mu_star(&config.gains::<N>())
         .ok_or_else(|| anyhow!("the nominal loop diverges under K0"))?;
     let mu = 2.0 * mu_star;
@@ -110,6 +110,10 @@ fn run_config<const N: usize>(config: &Config) -> Result<()> {
         config.horizon.steps,
         s.game.tau(),
         s.game.faults_per_stage()
+    );
+    println!(
+        "{}",
+        mu_star_line("μ*(K0)", mu_star, Some(&lanczos.state()))
     );
     println!(
         "one stage derivative (median over the first 50 stages, µs): inputs, Jacobians, contracted Hessian"
@@ -184,7 +188,7 @@ pub fn run(config: Option<&Config>) -> Result<()> {
     let t = Instant::now();
     let base = solver::<3>(&config, 0.0);
     let k0 = config.gains::<3>();
-    let (mu0, _) = base
+    let (mu0, lanczos0) = base
         .mu_star(&k0)
         .ok_or_else(|| anyhow!("nominal loop diverges"))?;
     let b = base.bisect(&k0, config.synthesis.start_factor * mu0, |_| {});
@@ -199,8 +203,9 @@ pub fn run(config: Option<&Config>) -> Result<()> {
         other => format!("{other:?}").chars().take(80).collect(),
     };
     println!(
-        "{secs:.2} s, {} feasibility tests: {outcome}",
-        b.steps.len()
+        "{secs:.2} s, {} feasibility tests: {outcome}; {}",
+        b.steps.len(),
+        mu_star_line("μ*(K0)", mu0, Some(&lanczos0.state()))
     );
     Ok(())
 }

@@ -8,7 +8,9 @@ use anyhow::{Result, bail};
 use clap::Args;
 use faultpid::config::Config;
 use faultpid::report::IntegratorInfo;
-use faultpid::synthesis::report::{EvaluationReport, comparison_table, evaluate, solver};
+use faultpid::synthesis::report::{
+    EvaluationReport, comparison_table, evaluate, mu_star_line, solver,
+};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -118,7 +120,9 @@ fn run_with<const N: usize>(args: &EvaluateArgs, config: &Config, case_name: Str
     }
     if let Some(m) = r.mu_star {
         println!(
-            "μ*(k) = {m:.6} (γ* = {:.6}), the local L2 gain² about the nominal trajectory",
+            "{}, the local L2 gain² about the nominal trajectory (γ* {} {:.6})",
+            mu_star_line("μ*(k)", m, r.mu_star_lanczos.as_ref()),
+            r.mu_star_lanczos.as_ref().map_or("=", |s| s.relation()),
             m.sqrt()
         );
     }

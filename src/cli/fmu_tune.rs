@@ -7,9 +7,10 @@
 //! XML), `resources/defaults.txt` (what the binary loads at `fmi2Instantiate`) and
 //! `documentation/index.html`. Every other entry of the archive — the `.so` above all — is copied
 //! byte for byte, and `resources/tuning.json` records where the gains came from (case, synthesis
-//! `status`, μ, `J_star`, the untuned GUID). Before tuning, the describe binary must reproduce the
-//! FMU's shipped XML from the FMU's own defaults exactly: a describe binary of another build is
-//! refused rather than allowed to produce an FMU whose binary would reject it.
+//! `status`, μ, `J_star`, μ*(k*) with its Lanczos state `mu_star_lanczos`, the untuned GUID).
+//! Before tuning, the describe binary must reproduce the FMU's shipped XML from the FMU's own
+//! defaults exactly: a describe binary of another build is refused rather than allowed to produce
+//! an FMU whose binary would reject it.
 //!
 //! **Atomicity**: the new archive is built in memory and written with
 //! [`faultpid::output::write_atomically`] (temporary file in the target's directory, then a rename),
@@ -30,6 +31,7 @@ use clap::Args;
 use faultpid::config::Config;
 use faultpid::integrators::Method;
 use faultpid::output::write_atomically;
+use faultpid::synthesis::lanczos::LanczosState;
 use serde_json::{Value, json};
 use std::io::{Cursor, Read};
 use std::path::{Path, PathBuf};
@@ -67,6 +69,9 @@ pub struct Tuning {
     pub j_star: Option<f64>,
     /// μ*(k*).
     pub mu_star: Option<f64>,
+    /// Its Lanczos state (`mu_star_lanczos` of `result.json`; absent in results written before
+    /// it existed): not converged ⇒ `mu_star` is a lower bound.
+    pub mu_star_lanczos: Option<LanczosState>,
     /// The synthesis' effective configuration.
     pub config: Config,
     /// Where it came from (a path, or `faultpid synthesize`).
@@ -166,6 +171,9 @@ impl Tuning {
             mu_min: v.get("mu_min").and_then(Value::as_f64),
             j_star: v.get("J_star").and_then(Value::as_f64),
             mu_star: v.get("mu_star").and_then(Value::as_f64),
+            mu_star_lanczos: v
+                .get("mu_star_lanczos")
+                .and_then(|s| serde_json::from_value(s.clone()).ok()),
             config,
             origin: origin.to_string(),
         })
@@ -196,6 +204,7 @@ impl Tuning {
             "mu_min": self.mu_min,
             "J_star": self.j_star,
             "mu_star": self.mu_star,
+            "mu_star_lanczos": self.mu_star_lanczos,
             "gains": {"kp": triple(0), "kd": triple(1), "ki": triple(2)},
             "untuned_guid": untuned_guid,
             "guid": guid,

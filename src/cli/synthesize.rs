@@ -22,7 +22,8 @@ use faultpid::synthesis::bisection::{BisectionOutcome, BisectionStep, Progress};
 use faultpid::synthesis::game::game_scheme;
 use faultpid::synthesis::outer::{OuterSolution, Stop};
 use faultpid::synthesis::report::{
-    bounds_hit, comparison_table, evaluate, gains_info, paper_gains_for, proposition_report, solver,
+    bounds_hit, comparison_table, evaluate, gains_info, mu_star_line, paper_gains_for,
+    proposition_report, solver,
 };
 use faultpid::synthesis::result::{
     CertificateInfo, InnerInfo, OuterInfo, PropositionPair, SynthesisFailure, SynthesisResult,
@@ -480,6 +481,7 @@ fn run_with<const N: usize>(
             &base.settings.k_max,
         ),
         mu_star: ev_star.report.mu_star,
+        mu_star_lanczos: ev_star.report.mu_star_lanczos,
         j_star: inner.value(),
         j_star_terms: inner.rollout.cost,
         j_nominal: ev_star.report.nominal_cost.total,
@@ -562,10 +564,14 @@ fn run_with<const N: usize>(
         result.gains.kp, result.gains.kd, result.gains.ki
     );
     println!(
-        "μ = {mu:.6} (γ = {:.6}), V_μ(k*) = J_μ(k*, φ*) = {:.6}, μ*(k*) = {}, certificate: all {} stages negative definite",
+        "μ = {mu:.6} (γ = {:.6}), V_μ(k*) = J_μ(k*, φ*) = {:.6}, {}, certificate: all {} stages negative definite",
         mu.sqrt(),
         result.j_star,
-        result.mu_star.map_or("-".into(), |m| format!("{m:.6}")),
+        result.mu_star.map_or("μ*(k*) = -".into(), |m| mu_star_line(
+            "μ*(k*)",
+            m,
+            result.mu_star_lanczos.as_ref()
+        )),
         result.certificate.stages
     );
     if !result.gains_on_bounds.is_empty() {

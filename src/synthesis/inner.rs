@@ -254,7 +254,9 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
     }
 
     /// μ*(k) = λ_max(∇²_φ J₀)/(2τ) at φ = 0 with μ = 0 (SPEC §5), by Lanczos on exact
-    /// Hessian–vector products.
+    /// Hessian–vector products. The [`LanczosResult`] says whether it converged
+    /// ([`LanczosResult::state`]); when not, the value is a lower bound of μ*(k) (the largest
+    /// Ritz value never exceeds λ_max), still the one that seeds the bisection.
     pub fn mu_star(&self, k: &Gains<f64, N>) -> Option<(f64, LanczosResult)> {
         let game = self.game.with_mu(0.0);
         let phi = game.zero_faults();

@@ -1,8 +1,14 @@
 //! The largest eigenvalue of a symmetric operator by Lanczos with full reorthogonalisation,
 //! matrix-free: used for μ*(k) = λ_max(H₀)/(2τ) (SPEC §5).
+//!
+//! The largest Ritz value is the Rayleigh quotient of a unit vector, so it never exceeds λ_max:
+//! it is a **lower bound** always, and an estimate to the tolerance's precision only when the
+//! run [`converged`](LanczosResult::converged). With a clustered top spectrum the iteration cap
+//! can stop it first; every output therefore carries the [`LanczosState`] and says "≥" then.
 
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
 
 /// Result of a Lanczos run.
 #[derive(Debug, Clone, PartialEq)]
@@ -13,8 +19,12 @@ pub struct LanczosResult {
     pub residual: f64,
     /// Operator applications.
     pub iterations: usize,
-    /// Whether the residual reached the tolerance.
+    /// Whether the residual reached the tolerance (`residual ≤ tolerance·|lambda_max|`), or the
+    /// Krylov space became invariant (then the Ritz values are exact). When `false`,
+    /// `lambda_max` is only a lower bound of λ_max.
     pub converged: bool,
+    /// The relative residual tolerance the run was given.
+    pub tolerance: f64,
     /// The Ritz vector of `lambda_max` (unit norm): the direction of largest gain.
     pub vector: DVector<f64>,
 }
@@ -39,6 +49,7 @@ pub fn lambda_max(
         residual: f64::INFINITY,
         iterations: 0,
         converged: false,
+        tolerance: tol,
         vector: DVector::zeros(0),
     };
     let mut ritz = DVector::zeros(0);
@@ -80,6 +91,7 @@ pub fn lambda_max(
             residual,
             iterations: it + 1,
             converged: residual <= tol * theta.abs().max(f64::MIN_POSITIVE),
+            tolerance: tol,
             vector: DVector::zeros(0),
         };
         if best.converged || bnorm <= 1e-14 * theta.abs().max(1.0) {
@@ -99,4 +111,73 @@ pub fn lambda_max(
     }
     best.vector = y;
     best
+}
+
+impl LanczosResult {
+    /// `residual / |lambda_max|`: what `converged` compares with `tolerance`.
+    pub fn relative_residual(&self) -> f64 {
+        self.residual / self.lambda_max.abs().max(f64::MIN_POSITIVE)
+    }
+
+    /// The convergence record of this run (what the JSON outputs carry).
+    pub fn state(&self) -> LanczosState {
+        LanczosState {
+            iterations: self.iterations,
+            residual: self.residual,
+            relative_residual: self.relative_residual(),
+            tolerance: self.tolerance,
+            converged: self.converged,
+        }
+    }
+}
+
+/// How sure a Lanczos estimate is: written next to every μ*(k) in the JSON outputs
+/// (`mu_star_lanczos`) and summarised on every line that prints one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LanczosState {
+    /// Operator applications (Lanczos steps).
+    pub iterations: usize,
+    /// `‖A y − θ y‖` of the Ritz pair (y unit): for μ*(k), of the Hessian `A = ∇²_φ J₀` (whose
+    /// λ_max is 2τ·μ*(k)).
+    pub residual: f64,
+    /// `residual / |θ|` (scale-free; the same for λ_max and μ*).
+    pub relative_residual: f64,
+    /// The tolerance on `relative_residual` (`synthesis.lanczos_tolerance`).
+    pub tolerance: f64,
+    /// `relative_residual ≤ tolerance` (or an invariant Krylov space). When `false` the value is
+    /// only a lower bound: the largest Ritz value never exceeds λ_max.
+    pub converged: bool,
+}
+
+impl LanczosState {
+    /// `=` when converged, `≥` (a lower bound) when not.
+    pub fn relation(&self) -> &'static str {
+        if self.converged { "=" } else { "≥" }
+    }
+
+    /// A parenthesis saying how sure the value is, e.g. `Lanczos converged: 57 iterations,
+    /// relative residual 4.1e-9, tolerance 1e-8` or `lower bound: Lanczos not converged after 200
+    /// iterations, residual 2.2e-5, relative residual 3.0e-5 > tolerance 1e-8`.
+    pub fn describe(&self) -> String {
+        if self.converged {
+            format!(
+                "Lanczos converged: {} iterations, relative residual {:.1e}, tolerance {:.0e}",
+                self.iterations, self.relative_residual, self.tolerance
+            )
+        } else {
+            format!(
+                "lower bound: Lanczos not converged after {} iterations, residual {:.1e}, relative residual {:.1e} > tolerance {:.0e}",
+                self.iterations, self.residual, self.relative_residual, self.tolerance
+            )
+        }
+    }
+
+    /// `{name} = {value} ({describe})` or `{name} ≥ {value} ({describe})`, value to 6 decimals.
+    pub fn line(&self, name: &str, value: f64) -> String {
+        format!(
+            "{name} {} {value:.6} ({})",
+            self.relation(),
+            self.describe()
+        )
+    }
 }

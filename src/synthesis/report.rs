@@ -5,6 +5,7 @@
 
 use super::game::{FaultPath, Rollout};
 use super::inner::InnerSolution;
+use super::lanczos::LanczosState;
 use super::proposition::{self, PropositionInputs, PropositionReport};
 use super::{Game, Settings, Solver};
 use crate::config::{Config, DOF};
@@ -167,10 +168,10 @@ pub struct EvaluationReport {
     pub inner_residuals: Vec<f64>,
     /// The terms of `J_μ(k, φ*)`.
     pub worst_cost: Option<CostBreakdown>,
-    /// μ*(k) = λ_max(H₀)/(2τ) (Lanczos).
+    /// μ*(k) = λ_max(H₀)/(2τ) (Lanczos): a lower bound unless `mu_star_lanczos.converged`.
     pub mu_star: Option<f64>,
-    /// Lanczos iterations and residual of μ*(k).
-    pub mu_star_lanczos: Option<(usize, f64)>,
+    /// How sure `mu_star` is: `{iterations, residual, relative_residual, tolerance, converged}`.
+    pub mu_star_lanczos: Option<LanczosState>,
     /// `J(k, 0)` (the performance part; μ plays no role without faults).
     pub nominal_cost: CostBreakdown,
     /// Nominal final error, 2 % settling, peak torque.
@@ -267,7 +268,7 @@ pub fn evaluate<const N: usize>(
         inner_residuals: residuals,
         worst_cost,
         mu_star: mu_star.as_ref().map(|m| m.0),
-        mu_star_lanczos: mu_star.as_ref().map(|m| (m.1.iterations, m.1.residual)),
+        mu_star_lanczos: mu_star.as_ref().map(|m| m.1.state()),
         nominal_cost: nominal_roll.cost,
         nominal: performance(&case, &nominal),
         worst: worst.as_ref().map(|(t, _)| performance(&case, t)),
@@ -288,6 +289,24 @@ pub fn evaluate<const N: usize>(
         nominal,
         worst,
         mu_star_direction,
+    }
+}
+
+/// A table cell for μ*(k): `73.198310` when Lanczos converged, `≥ 73.198310 (not converged)`
+/// when the value is only a lower bound, `-` when there is none.
+pub fn mu_star_cell(mu_star: Option<f64>, state: Option<&LanczosState>) -> String {
+    match (mu_star, state) {
+        (None, _) => "-".into(),
+        (Some(m), Some(s)) if !s.converged => format!("≥ {m:.6} (not converged)"),
+        (Some(m), _) => format!("{m:.6}"),
+    }
+}
+
+/// `μ*(k) = …` / `μ*(k) ≥ …` with its convergence state, for the CLI (`name` is e.g. `μ*(k*)`).
+pub fn mu_star_line(name: &str, mu_star: f64, state: Option<&LanczosState>) -> String {
+    match state {
+        Some(s) => s.line(name, mu_star),
+        None => format!("{name} = {mu_star:.6}"),
     }
 }
 
@@ -318,7 +337,7 @@ pub fn comparison_table(rows: &[EvaluationReport]) -> String {
             .map_or_else(|| "not concave".to_string(), |v| format!("{v:.6}"))
     }));
     out.push_str(&line("μ*(k)", &|r| {
-        r.mu_star.map_or("-".into(), |m| format!("{m:.6}"))
+        mu_star_cell(r.mu_star, r.mu_star_lanczos.as_ref())
     }));
     out.push_str(&line("J(k, 0)", &|r| {
         format!("{:.6}", r.nominal_cost.total)

@@ -2,7 +2,9 @@
 //!
 //! Stable keys (issue 5 reads `gains`): `status` (`attained`, `bound_not_attained`, `game_at_mu`),
 //! `mu_min`, `gamma`, `mu_lower`, `mu` (the μ of the reported solution), `gains` (`kp`, `kd`,
-//! `ki`), `gains_flat`, `gains_on_bounds`, `mu_star` (μ*(k*)), `J_star` (= `V_μ(k*)` =
+//! `ki`), `gains_flat`, `gains_on_bounds`, `mu_star` (μ*(k*)), `mu_star_lanczos` (its Lanczos
+//! state: `iterations`, `residual`, `relative_residual`, `tolerance`, `converged`; not converged ⇒
+//! `mu_star` is a lower bound), `J_star` (= `V_μ(k*)` =
 //! `J_μ(k*, φ*)`), `J_star_terms`, `J_nominal`, `certificate`, `inner`, `outer`, `bisection`,
 //! `comparison` (K0, the paper's gains, k*), `proposition1`, `integrator` (start-up included),
 //! `timings`, `files`, `config` (the full effective configuration). A failed synthesis writes
@@ -107,8 +109,10 @@ pub struct SynthesisResult {
     pub gains_flat: Vec<f64>,
     /// Gains of k* on a box bound.
     pub gains_on_bounds: Vec<BoundHit>,
-    /// μ*(k*) (Lanczos).
+    /// μ*(k*) (Lanczos): a lower bound unless `mu_star_lanczos.converged`.
     pub mu_star: Option<f64>,
+    /// How sure `mu_star` is: `{iterations, residual, relative_residual, tolerance, converged}`.
+    pub mu_star_lanczos: Option<super::lanczos::LanczosState>,
     /// `J_μ(k*, φ*)` = `V_μ(k*)`.
     #[serde(rename = "J_star")]
     pub j_star: f64,

@@ -332,3 +332,215 @@ def test_rk4_mode_state_serialization_round_trips_bit_exactly(plant_fmu, open_in
     ab4 = open_instances(plant_fmu).init()
     steps(ab4, 0, 3)
     assert not np.array_equal(steps(ab4, 3, 400), ahead)
+
+
+# ---- log categories, optional functions, model-exchange call sequences (issue 12) ---------
+
+CATEGORIES = ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logAll"]
+
+
+def drain(inst):
+    messages = list(inst.messages)
+    inst.messages.clear()
+    return messages
+
+
+@pytest.mark.parametrize("which", ["plant", "pid"])
+def test_debug_logging_and_log_categories_through_the_logger(which, plant_fmu, pid_fmu, open_instances):
+    """fmi2SetDebugLogging with the <LogCategories> that fmpy reads from modelDescription.xml,
+    observed through fmpy's logger callback: each category is accepted; debug logging on (all,
+    logEvents or logAll) sends the mode changes of initialization under logEvents; off, or only
+    logStatusError / logStatusWarning, silences them while errors still arrive under
+    logStatusError (documented: errors are always logged); an unknown category is fmi2Error naming
+    it; NULL categories with n > 0 or a NULL entry are fmi2Error; fmi2Reset restores loggingOn of
+    fmi2Instantiate (false). Statuses, categories and substrings: no tolerance."""
+    from ctypes import c_char_p
+
+    inst = open_instances(plant_fmu if which == "plant" else pid_fmu)
+    assert [c.name for c in inst.md.logCategories] == CATEGORIES
+    inst.init()
+    assert drain(inst) == [], "instantiated with loggingOn = false"
+    for name in CATEGORIES:
+        inst.fmu.setDebugLogging(True, [name])
+    inst.fmu.setDebugLogging(True, CATEGORIES)
+    counts = {}
+    for on, categories, events_expected in [
+        (True, [], True), (True, ["logEvents"], True), (True, ["logAll"], True),
+        (True, ["logStatusError"], False), (True, ["logStatusWarning"], False),
+        (False, [], False), (False, ["logEvents"], False),
+    ]:
+        inst.fmu.reset()
+        inst.fmu.setDebugLogging(on, categories)
+        drain(inst)
+        inst.init()
+        events = drain(inst)
+        if events_expected:
+            assert len(events) >= 2 and all(m[:2] == (fmi2OK, "logEvents") for m in events), events
+            assert any("entered initialization mode" in m[2] for m in events), events
+        else:
+            assert events == [], (on, categories, events)
+        counts[(on, tuple(categories))] = len(events)
+        assert status_of(inst.fmu.doStep, 3.0, 1e-3) == fmi2Error
+        errors = drain(inst)
+        assert len(errors) == 1 and errors[0][:2] == (fmi2Error, "logStatusError"), errors
+        assert "currentCommunicationPoint = 3" in errors[0][2]
+    print(f"{which}: event messages during initialization per setting: {counts}")
+    # fmi2Reset restores loggingOn = false.
+    inst.fmu.reset()
+    inst.fmu.setDebugLogging(True, [])
+    inst.fmu.reset()
+    drain(inst)
+    inst.init()
+    assert drain(inst) == []
+    # Unknown category, NULL array, NULL entry.
+    expect_error(inst, fmi2Error, "unknown log category `logEverything` (known: " + ", ".join(CATEGORIES) + ")",
+                 inst.fmu.setDebugLogging, True, ["logEvents", "logEverything"])
+    assert inst.last_message()[1] == "logStatusError"
+    inst.fmu.reset()
+    expect_error(inst, fmi2Error, "categories is NULL but its count is 2",
+                 inst.fmu.fmi2SetDebugLogging, inst.fmu.component, 1, 2, None)
+    inst.fmu.reset()
+    entries = (c_char_p * 2)(b"logEvents", None)
+    expect_error(inst, fmi2Error, "a category is NULL", inst.fmu.fmi2SetDebugLogging, inst.fmu.component, 1, 2, entries)
+
+
+@pytest.mark.parametrize("which", ["plant", "pid"])
+def test_cosimulation_optional_functions_and_status_inquiries(which, plant_fmu, pid_fmu, open_instances):
+    """What the CS interface declares, checked against what it does: fmpy reads
+    canInterpolateInputs = false and maxOutputDerivativeOrder = 0, and fmi2GetRealOutputDerivatives
+    / fmi2SetRealInputDerivatives are fmi2Error "not supported"; every status kind that the FMU
+    cannot give is fmi2Discard (FMI 2.0 §4.2.3), fmi2LastSuccessfulTime is the time reached and
+    fmi2Terminated false; fmi2GetString/fmi2SetString refuse (no String variables). Statuses and
+    messages: no tolerance; the time is an exact sum of the steps taken."""
+    from fmpy.fmi2 import (fmi2Discard, fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2PendingStatus,
+                           fmi2Terminated)
+
+    inst = open_instances(plant_fmu if which == "plant" else pid_fmu)
+    cs = inst.md.coSimulation
+    assert (cs.canInterpolateInputs, cs.maxOutputDerivativeOrder) == (False, 0)
+    output = "q[1]" if which == "plant" else "u[1]"
+    inst.init()
+    expect_error(inst, fmi2Error, "not supported (maxOutputDerivativeOrder is 0)",
+                 inst.fmu.getRealOutputDerivatives, inst.refs([output]), [1])
+    inst.fmu.reset()
+    inst.init()
+    expect_error(inst, fmi2Error, "not supported (canInterpolateInputs is false",
+                 inst.fmu.setRealInputDerivatives, inst.refs([output]), [1], [0.0])
+    inst.fmu.reset()
+    inst.init()
+    inst.fmu.doStep(0.0, 0.5e-3)
+    inst.fmu.doStep(0.5e-3, 1.5e-3)
+    assert inst.fmu.getRealStatus(fmi2LastSuccessfulTime) == 0.5e-3 + 1.5e-3
+    assert inst.fmu.getBooleanStatus(fmi2Terminated) is False
+    inst.fmu.setDebugLogging(True, [])
+    discarded = []
+    for kind in (fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated):
+        calls = [("fmi2GetStatus", inst.fmu.getStatus), ("fmi2GetIntegerStatus", inst.fmu.getIntegerStatus),
+                 ("fmi2GetStringStatus", inst.fmu.getStringStatus)]
+        if kind != fmi2LastSuccessfulTime:
+            calls.append(("fmi2GetRealStatus", inst.fmu.getRealStatus))
+        if kind != fmi2Terminated:
+            calls.append(("fmi2GetBooleanStatus", inst.fmu.getBooleanStatus))
+        for name, call in calls:
+            expect_error(inst, fmi2Discard, f"{name}: status kind {kind} is not available", call, kind)
+            assert inst.last_message()[1] == "logStatusDiscard"
+            discarded.append((name, kind))
+    assert len(discarded) == 18
+    inst.fmu.doStep(2e-3, 1e-3)  # a discard leaves the instance stepping
+    expect_error(inst, fmi2Error, "7 is not an fmi2StatusKind", inst.fmu.getIntegerStatus, 7)
+    inst.fmu.reset()
+    inst.init()
+    expect_error(inst, fmi2Error, "fmi2GetString: `time` (vr 0) is a Real variable; this FMU has no Boolean or String",
+                 inst.fmu.getString, [0])
+    inst.fmu.reset()
+    expect_error(inst, fmi2Error, "fmi2SetString: unknown value reference 65000", inst.fmu.setString, [65000], ["x"])
+    print(f"{which}: {len(discarded)} status inquiries discarded, LastSuccessfulTime exact")
+
+
+def me_instance(path, open_instances):
+    inst = open_instances(path, "ModelExchange")
+    n = inst.md.numberOfContinuousStates
+    return inst, n, (c_double * n)()
+
+
+@pytest.mark.parametrize("which", ["plant", "pid"])
+def test_model_exchange_bad_call_sequences_through_fmpy(which, plant_fmu, pid_fmu, open_instances):
+    """Model-exchange call sequences through fmpy's FMU2Model against the FMI 2.0 state table:
+    fmi2GetDerivatives in Instantiated and Initialization Mode, fmi2SetTime in Initialization Mode,
+    fmi2NewDiscreteStates in Continuous-Time Mode, fmi2CompletedIntegratorStep in Event Mode,
+    fmi2SetContinuousStates with a wrong nx, fmi2EnterEventMode after fmi2Terminate, fmi2DoStep on
+    an ME instance: each fmi2Error with a logged message under logStatusError. Allowed by the
+    table, and OK: fmi2GetDerivatives in Event Mode and after fmi2Terminate,
+    fmi2GetNominalsOfContinuousStates in Instantiated (n ones: no nominal declared). After an error
+    the getters answer (the states set before it; after an error in Instantiated too), setters are refused, fmi2SetFMUstate of an
+    earlier state and fmi2Reset recover. Statuses, messages, exact copies: no tolerance."""
+    from ctypes import c_int, c_void_p
+
+    inst, n, buf = me_instance(plant_fmu if which == "plant" else pid_fmu, open_instances)
+    assert n == (6 if which == "plant" else 3)
+    nominal = (c_double * n)()
+    inst.fmu.getNominalsOfContinuousStates(nominal, n)
+    assert list(nominal) == [1.0] * n
+    expect_error(inst, fmi2Error, "fmi2GetDerivatives: illegal call sequence (not allowed in mode Instantiated)",
+                 inst.fmu.getDerivatives, buf, n)
+    assert inst.last_message()[1] == "logStatusError"
+    inst.fmu.getDerivatives(buf, n)  # the Error state allows it (an error before initialization too)
+    inst.fmu.reset()
+    inst.fmu.enterInitializationMode()
+    expect_error(inst, fmi2Error, "not allowed in mode InitializationMode", inst.fmu.getDerivatives, buf, n)
+    inst.fmu.reset()
+    inst.fmu.enterInitializationMode()
+    expect_error(inst, fmi2Error, "fmi2SetTime: illegal call sequence (not allowed in mode InitializationMode)",
+                 inst.fmu.setTime, 0.1)
+    inst.fmu.reset()
+    inst.init()
+    inst.fmu.getDerivatives(buf, n)  # Event Mode: allowed
+    expect_error(inst, fmi2Error, "fmi2CompletedIntegratorStep: illegal call sequence (not allowed in mode EventMode)",
+                 inst.fmu.completedIntegratorStep)
+    inst.fmu.reset()
+    inst.init()
+    inst.fmu.enterContinuousTimeMode()
+    expect_error(inst, fmi2Error, "fmi2NewDiscreteStates: illegal call sequence (not allowed in mode ContinuousTimeMode)",
+                 inst.fmu.newDiscreteStates)
+    inst.fmu.reset()
+    inst.init()
+    inst.fmu.enterContinuousTimeMode()
+    expect_error(inst, fmi2Error, f"nx = {n - 1}, but this FMU has {n} continuous states",
+                 inst.fmu.setContinuousStates, buf, n - 1)
+    inst.fmu.reset()
+    inst.init()
+    inst.fmu.terminate()
+    inst.fmu.getDerivatives(buf, n)  # allowed after terminate
+    expect_error(inst, fmi2Error, "fmi2EnterEventMode: illegal call sequence (not allowed in mode Terminated)",
+                 inst.fmu.enterEventMode)
+    inst.fmu.reset()
+    inst.init()
+    do_step = inst.fmu.dll.fmi2DoStep
+    do_step.argtypes, do_step.restype = [c_void_p, c_double, c_double, c_int], c_int
+    assert do_step(inst.fmu.component, 0.0, 1e-3, 1) == fmi2Error
+    assert "fmi2DoStep: only available for CoSimulation" in inst.last_message()[2]
+    # The Error state entered in Continuous-Time Mode, and the ways out.
+    inst.fmu.reset()
+    inst.init()
+    inst.fmu.enterContinuousTimeMode()
+    x = (c_double * n)(*[0.1 * (i + 1) for i in range(n)])
+    inst.fmu.setContinuousStates(x, n)
+    saved = inst.fmu.getFMUstate()
+    expect_error(inst, fmi2Error, "illegal call sequence", inst.fmu.newDiscreteStates)
+    back = (c_double * n)()
+    inst.fmu.getContinuousStates(back, n)
+    assert list(back) == list(x)
+    inst.fmu.getDerivatives(buf, n)
+    first_input = next(v.name for v in inst.md.modelVariables if v.causality == "input")
+    expect_error(inst, fmi2Error, "fmi2SetReal: illegal call sequence (not allowed in mode Error)",
+                 inst.fmu.setReal, inst.refs([first_input]), [0.0])
+    inst.fmu.setFMUstate(saved)
+    inst.fmu.setTime(0.01)
+    assert inst.fmu.completedIntegratorStep() == (False, False)
+    inst.fmu.freeFMUState(saved)
+    expect_error(inst, fmi2Error, "illegal call sequence", inst.fmu.enterContinuousTimeMode)
+    inst.fmu.reset()
+    inst.init()
+    inst.fmu.enterContinuousTimeMode()
+    inst.fmu.getDerivatives(buf, n)
+    print(f"{which}: ME bad sequences all fmi2Error with a message; nominals {list(nominal)}")

@@ -25,6 +25,10 @@ outside it, locked and merged into the hand), the double pendulum (revolute and 
 variants), and every examples/*.urdf of the project. The example-robot-data URDFs are read from the
 installed package (it ships data only, no Python module), never copied into the repository; a
 missing one fails the test.
+
+The plant FMU itself is checked against the same oracle: its model-exchange derivatives for every
+examples/*.toml robot and for the default build (the paper's closed form, against
+examples/cylindrical.urdf), with actuator faults through a dense Fa.
 """
 
 import concurrent.futures
@@ -37,10 +41,13 @@ import subprocess
 import time
 import warnings
 import xml.etree.ElementTree as ET
+from ctypes import POINTER, c_double
 from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
+
+from fmu_helpers import Instance
 
 with warnings.catch_warnings():  # pin 3.9 imports its hppfcl compatibility alias, which warns
     warnings.filterwarnings("ignore", message="Please update your 'hppfcl' imports", category=DeprecationWarning)
@@ -416,3 +423,58 @@ def test_robot_rejects_bad_chain(faultpid_bin, tmp_path, what, joint_type, base,
     assert "panicked" not in proc.stderr, f"{what}: a panic, not an error message:\n{proc.stderr}"
     assert named in message, f"{what}: the message does not name {named!r}:\n{message}"
     assert urdf.name in message, f"{what}: the message does not name the file {urdf.name}:\n{message}"
+
+
+# ----------------------------------------------------------------------------------------------
+# The plant FMU's physics: its model-exchange derivatives against Pinocchio.
+
+
+# (id, URDF, config): every example robot as `fmu build --config` packages it, and the default
+# build (no config: the paper's closed-form robot) against its URDF transcription.
+FMU_CASES = [(p.stem, p, ROOT / "examples" / f"{p.stem}.toml") for p in sorted((ROOT / "examples").glob("*.urdf"))]
+FMU_CASES.append(("paper-closed-form", ROOT / "examples" / "cylindrical.urdf", None))
+
+
+@pytest.mark.parametrize("name,urdf,config", FMU_CASES, ids=[c[0] for c in FMU_CASES])
+def test_plant_fmu_derivatives_match_pinocchio(faultpid_bin, fmu_dir, tmp_path, name, urdf, config):
+    """The FMUs link the core crate, so FMU-vs-engine agreement checks the FMI wrapping only; this
+    checks the physics the plant FMU computes against Pinocchio, for each example robot (`faultpid fmu
+    build --config examples/<robot>.toml`) and for the default build (the paper's closed-form
+    cylindrical robot, against examples/cylindrical.urdf): at 20 random states, inputs u and actuator
+    faults φa, with a dense actuator-fault matrix Fa set as a start value, the model-exchange
+    derivatives are der(q) = q̇ and der(q̇) = pin.aba(q, q̇, u + Fa·φa − damping∘q̇), to the same
+    1e-10 (relative to max(1, ‖q̈‖∞)) as the `faultpid robot` comparison above."""
+    if config is None:
+        out = fmu_dir
+    else:
+        assert config.is_file(), f"examples/{urdf.stem}.urdf has no {config.name}"
+        out = tmp_path / "fmu"
+        subprocess.run([str(faultpid_bin), "fmu", "build", "--config", str(config), "--out", str(out)],
+                       check=True, capture_output=True, text=True, cwd=ROOT)
+    ref = Reference(Case(urdf.stem, str(urdf)), urdf)
+    n = ref.nv
+    rng = np.random.default_rng(20261216)
+    fa = rng.uniform(-0.5, 0.5, (n, n)) + np.eye(n)
+    start = {f"Fa[{i + 1},{j + 1}]": float(fa[i, j]) for i in range(n) for j in range(n)}
+    inst = Instance(out / "faultpid_plant.fmu", "ModelExchange").instantiate()
+    names = lambda prefix: [f"{prefix}[{j}]" for j in range(1, n + 1)]  # noqa: E731
+    states = names("q") + names("qdot")
+    worst_q, worst_qddot = 0.0, 0.0
+    try:
+        inst.init(start=start)
+        inst.fmu.enterContinuousTimeMode()
+        for q, qdot, u in ref.sample(rng, 20):
+            phi_a = rng.uniform(-1.0, 1.0, n) * max(1.0, float(np.max(np.abs(u)))) * 0.1
+            x = np.ascontiguousarray(np.concatenate([q, qdot]), dtype=float)
+            inst.fmu.setContinuousStates(x.ctypes.data_as(POINTER(c_double)), len(x))
+            inst.set({**dict(zip(names("u"), u)), **dict(zip(names("phi_a"), phi_a))})
+            der = np.array(inst.get([f"der({s})" for s in states]))
+            expect = ref.dynamics(q, qdot, u + fa @ phi_a)["qddot"]
+            worst_q = max(worst_q, float(np.max(np.abs(der[:n] - qdot))))
+            worst_qddot = max(worst_qddot, rel_err(der[n:], expect))
+    finally:
+        inst.close()
+    print(f"\n{name}: plant FMU (ME) vs Pinocchio at 20 states: max |der(q) − q̇| {worst_q:.1e}, "
+          f"max rel err der(q̇) {worst_qddot:.1e}")
+    assert worst_q == 0.0
+    assert worst_qddot <= TOL

@@ -13,7 +13,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from fmu_helpers import Instance, names
+from fmu_helpers import Instance, load_master, names
 
 GAINS = [f"{g}[{j}]" for g in ("KP", "KD", "KI") for j in (1, 2, 3)]
 
@@ -147,13 +147,45 @@ def test_an_fmu_from_another_build_is_refused(tuned, pid_fmu, faultpid_bin, tmp_
 
 
 def test_the_tuned_pid_drives_the_plant_with_kstar_in_an_fmpy_instance(tuned):
-    # Low-level check through fmpy's API: after instantiation with no start values set, the
-    # parameters the binary reports are k*.
+    """The bundle's plant and tuned PID, instantiated through fmpy's low-level API and coupled by
+    hand (feedthrough, H = τ, 200 steps): with no PID parameter set, the PID's parameters are k*, its
+    command at every step is the documented law u = −KP(q̄ − q_ref) − KD·q̄̇ − KI·υ + g(q̄) evaluated
+    here with numpy from the readings it was given, its integral advances by υ += H·(q̄ − q_ref), and
+    the plant, driven by it, moves toward q_ref. (The plant takes the case's parameters from the
+    bundle's .ssv, as a user of this bundle does.)"""
     t = tuned["cases"]["engineering"]
-    inst = Instance(t.pid).instantiate().init(stop=1.0)
+    cfg, g = t.result["config"], t.result["gains"]
+    tau = t.result["integrator"]["tau"]
+    kp, kd, ki = (np.array(g[k]) for k in ("kp", "kd", "ki"))
+    q_ref = np.array(cfg["controller"]["q_ref"])
+    r = cfg["robot"]["cylindrical"]
+    grav = np.array([0.0, r["g"] * (r["m2"] + r["m3"]), 0.0])  # g(q) of this robot is constant
+    plant_start, _ = load_master().read_parameters(t.ssv)
+    plant = Instance(t.plant, name="plant").instantiate().init(start=plant_start, stop=1.0)
+    pid = Instance(t.pid, name="pid").instantiate().init(stop=1.0)
+    readings = names("q_meas") + names("qdot_meas")
     try:
-        assert inst.get(GAINS) == kstar(t.result)
-        inst.set({n: 0.0 for n in names("q_meas") + names("qdot_meas")})
-        assert inst.get(["u[1]"])[0] == pytest.approx(t.result["gains"]["kp"][0] * np.pi / 2, rel=1e-15)
+        assert pid.get(GAINS) == kstar(t.result)
+        q0 = np.array(plant.get(names("q")))
+        worst_u, worst_ups = 0.0, 0.0
+        for i in range(200):
+            y = plant.get(readings)
+            pid.set(dict(zip(readings, y)))
+            q_meas, qdot_meas = np.array(y[:3]), np.array(y[3:])
+            ups = np.array(pid.get(names("ups")))
+            u = np.array(pid.get(names("u")))
+            law = -kp * (q_meas - q_ref) - kd * qdot_meas - ki * ups + grav
+            worst_u = max(worst_u, float(np.max(np.abs(u - law) / (1.0 + np.abs(law)))))
+            plant.set(dict(zip(names("u"), u)))
+            plant.fmu.doStep(i * tau, tau)  # fmpy raises on a status above fmi2Warning
+            pid.fmu.doStep(i * tau, tau)
+            ups_next = np.array(pid.get(names("ups")))
+            worst_ups = max(worst_ups, float(np.max(np.abs(ups_next - (ups + tau * (q_meas - q_ref))))))
+        q = np.array(plant.get(names("q")))
+        print(f"200 steps: max |u − law|/(1 + |law|) {worst_u:.1e}, max |υ⁺ − (υ + H·r)| {worst_ups:.1e}; "
+              f"|q − q_ref| {np.abs(q0 - q_ref)} → {np.abs(q - q_ref)}")
+        assert worst_u <= 1e-14 and worst_ups <= 1e-15
+        assert np.all(np.abs(q - q_ref) < np.abs(q0 - q_ref))
     finally:
-        inst.close()
+        plant.close()
+        pid.close()

@@ -29,8 +29,12 @@ def test_ssp_runs_in_fmpy_and_matches_the_master(tuned, case, faults):
     values = {p.name: float(p.value) for p in parameters.parameters}
     g = t.result["gains"]
     assert [values[f"pid.KP[{j}]"] for j in (1, 2, 3)] == g["kp"]
+    assert [values[f"pid.KD[{j}]"] for j in (1, 2, 3)] == g["kd"]
     assert [values[f"pid.KI[{j}]"] for j in (1, 2, 3)] == g["ki"]
-    assert values["plant.Fa[1,1]"] == t.result["config"]["channels"]["Fa"][0][0]
+    # The case's fault channels, every entry.
+    for m in ("Fp", "Fv", "Fa"):
+        matrix = t.result["config"]["channels"][m]
+        assert [[values[f"plant.{m}[{a},{b}]"] for b in (1, 2, 3)] for a in (1, 2, 3)] == matrix, m
     inputs = {}
     if faults:
         phi = read_csv(t.phi_star)

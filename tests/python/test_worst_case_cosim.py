@@ -1,7 +1,9 @@
 """The worst case holds through the FMUs: plant FMU + tuned PID FMU co-simulated by fmpy
 (scripts/fmu_cosim.py, feedthrough coupling, H = τ) with φ* injected reproduces the synthesis'
-J_μ(k*, φ*) to 1e-3 (relative), and no other fault — every scenario of the fault library at
-several energies, random signals, perturbations of φ* — scores above it beyond that tolerance.
+J_μ(k*, φ*) to rounding (1e-12 relative), and no other fault — every scenario of the fault library at
+several energies, random signals, perturbations of φ* — scores above it beyond 1e-9 relative. (A probe
+near the maximiser falls below J* by ≈ μ_eff·‖δ‖²: for the closest probes here, 0.95·φ* and 1.05·φ*,
+measured 8.0e-5 (paper) and 2.7e-5 (engineering) of J*; the former allowance of 1e-3 could not fail.)
 
 The synthesis runs the `sampled` game: the PID samples the readings at each grid point and holds
 its command (and its integrator's rate) over the step, the plant moves by RK4 under it. That is
@@ -19,7 +21,9 @@ from fmpy.util import read_csv
 from fmu_helpers import load_master
 
 master = load_master()
-TOL = 1e-3
+# "No fault beats φ*": above the co-simulation's rounding (1e-12) and far below the gap μ_eff·‖δ‖² of
+# the closest probe (printed by the test).
+TOL = 1e-9
 CHANNELS = [f"phi_{g}[{j}]" for g in "pva" for j in (1, 2, 3)]
 
 
@@ -89,7 +93,6 @@ def test_cosimulated_worst_case_reproduces_the_synthesis_j(tuned, case, tmp_path
     rel = (j - j_star) / abs(j_star)
     print(f"{case}: J_mu(k*, phi*) co-simulated through the FMUs (H = tau) = {j:.9f}, synthesis {j_star:.9f}, "
           f"relative {rel:+.3e}")
-    assert abs(rel) <= TOL
     # The sampled game is the co-simulation, step for step: what is left is rounding.
     assert abs(rel) <= 1e-12
     # The scorer (faultpid fmu score) against an independent numpy evaluation of the same columns.
@@ -98,7 +101,7 @@ def test_cosimulated_worst_case_reproduces_the_synthesis_j(tuned, case, tmp_path
     u = np.column_stack([run[f"u[{j}]"] for j in (1, 2, 3)])
     phi_t = read_csv(t.phi_star)
     phi = np.column_stack([np.interp(run["time"], phi_t["time"], phi_t[c]) for c in CHANNELS])
-    fp, fa = np.array(cfg["channels"]["Fp"]), np.array(cfg["channels"]["Fa"])
+    fp, fv, fa = (np.array(cfg["channels"][m]) for m in ("Fp", "Fv", "Fa"))
     r = cfg["robot"]["cylindrical"]
     grav = np.array([0.0, r["g"] * (r["m2"] + r["m3"]), 0.0])  # constant for this robot
     q_hat = q - np.array(cfg["controller"]["q_ref"])
@@ -111,7 +114,15 @@ def test_cosimulated_worst_case_reproduces_the_synthesis_j(tuned, case, tmp_path
     assert abs(j_np - j) <= 1e-10 * abs(j)
     applied = u + phi[:, 6:9] @ fa.T
     assert np.allclose(s["performance"]["peak_torque"], np.max(np.abs(applied), 0), rtol=1e-14, atol=0)
-    assert fp.shape == (3, 3)
+    # The plant FMU's sensor channels are the model's q̄ = q + Fp·φp, q̄̇ = q̇ + Fv·φv at every
+    # communication point (rounding of one product and one sum).
+    qdot = np.column_stack([run[f"qdot[{j}]"] for j in (1, 2, 3)])
+    q_meas = np.column_stack([run[f"q_meas[{j}]"] for j in (1, 2, 3)])
+    qdot_meas = np.column_stack([run[f"qdot_meas[{j}]"] for j in (1, 2, 3)])
+    err_p = np.max(np.abs(q_meas - (q + phi[:, 0:3] @ fp.T)))
+    err_v = np.max(np.abs(qdot_meas - (qdot + phi[:, 3:6] @ fv.T)))
+    print(f"{case}: readings vs q + Fp·φp, q̇ + Fv·φv: max |error| {err_p:.2e}, {err_v:.2e}")
+    assert err_p <= 1e-14 and err_v <= 1e-14  # a few ulps of values of size ≤ 2
 
 
 @pytest.mark.parametrize("case", ["paper", "engineering"])
@@ -158,41 +169,67 @@ def test_no_library_or_random_fault_beats_phi_star_through_the_fmus(tuned, fault
         scores.append((s["cost"]["J"], name))
     worst_j, worst_name = max(scores)
     print(f"{case}: {len(scores)} co-simulated faults; J_mu(k*, phi*) = {j_star:.6f}; largest other J_mu "
-          f"{worst_j:.6f} ({worst_name}), ratio {worst_j / j_star:.6f}")
+          f"{worst_j:.6f} ({worst_name}), ratio {worst_j / j_star:.6f}, margin (J* − J)/J* = "
+          f"{(j_star - worst_j) / abs(j_star):.3e} against an allowance of {TOL:g}")
     for j, name in sorted(scores, reverse=True)[:3]:
         print(f"    {j:14.6f}  {name}")
-    assert worst_j <= j_star * (1 + TOL), worst_name
+    assert worst_j <= j_star + TOL * abs(j_star), worst_name
 
 
 def test_mu_star_along_its_direction_through_the_engine_and_the_fmus(tuned, faultpid_bin, tmp_path):
-    """directions/<k>_mu_star.csv is the Lanczos direction d of μ*(k) (unit energy): the second
-    difference (J₀(εd) + J₀(−εd) − 2J₀(0))/(2ε²) of the performance part reproduces μ*(k) through
-    `faultpid simulate`, and estimates it through the FMUs (the report's FMU column)."""
+    """directions/<k>_mu_star.csv is the Lanczos direction d of μ*(k) (unit energy). The second
+    difference D(ε) = (J₀(εd) + J₀(−εd) − 2J₀(0))/(2ε²) of the performance part is d's Rayleigh quotient
+    plus O(ε²) from the nonlinear dynamics; the Ritz value Lanczos reports is the Rayleigh quotient of
+    its Ritz vector, so D → μ*(k) as ε → 0 whether or not Lanczos converged. Checked at the
+    second difference's own precision: the Richardson value (4D(ε/2) − D(ε))/3 (error O(ε⁴)) against
+    Lanczos, with D(ε) − D(ε/2) (= ¾ of D(ε)'s error) as the scale. Through the FMUs (the report's
+    column) the same second difference equals the engine's to rounding: a consistency check of the
+    FMU wrapping (same vector, same loop), not an independent estimate of μ*."""
     t = tuned["cases"]["engineering"]
+    tau = t.result["integrator"]["tau"]
     eps = 0.1
+
+    def simulate_perf(g, faults, out):
+        subprocess.run([str(faultpid_bin), "simulate", "--no-plots", "--config", str(t.synthesis / "config.toml"),
+                        "--kp", ",".join(map(repr, g["kp"])), "--kd", ",".join(map(repr, g["kd"])),
+                        "--ki", ",".join(map(repr, g["ki"])), "--fault-csv", str(faults), "--out", str(out)],
+                       check=True, capture_output=True)
+        s = json.loads((out / "summary.json").read_text())
+        return s["state"] + s["control"]
+
+    def second_difference(p_plus, p_minus, p_zero, e):
+        return (p_plus + p_minus - 2 * p_zero) / (2 * e ** 2)
+
     for stem, k in (("k0", 0), ("paper", 1), ("kstar", 2)):
         d = read_csv(t.synthesis / "directions" / f"{stem}_mu_star.csv")
         phi = np.column_stack([d[c] for c in CHANNELS])
-        assert energy(phi, t.result["integrator"]["tau"]) == pytest.approx(1.0, rel=1e-12)
+        assert energy(phi, tau) == pytest.approx(1.0, rel=1e-12)
         g = t.result["comparison"][k]["gains"]
-        p_engine, p_fmu = [], []
-        for sign in (1, -1, 0):
-            faults = write_faults(tmp_path / f"{stem}-{sign}.csv", d["time"], sign * eps * phi)
-            out = tmp_path / f"sim-{stem}-{sign}"
-            subprocess.run([str(faultpid_bin), "simulate", "--no-plots", "--config", str(t.synthesis / "config.toml"),
-                            "--kp", ",".join(map(repr, g["kp"])), "--kd", ",".join(map(repr, g["kd"])),
-                            "--ki", ",".join(map(repr, g["ki"])), "--fault-csv", str(faults), "--out", str(out)],
-                           check=True, capture_output=True)
-            s = json.loads((out / "summary.json").read_text())
-            p_engine.append(s["state"] + s["control"])
-            if stem == "kstar":
-                p_fmu.append(cosim_score(t, faults, tmp_path, f"probe-{sign}")[0]["cost"]["J"]
-                             + t.result["mu"] * eps ** 2 * abs(sign))
+        engine, p_fmu = {}, []
+        for e in (eps, eps / 2):
+            p = []
+            for sign in (1, -1, 0):
+                faults = write_faults(tmp_path / f"{stem}-{e}-{sign}.csv", d["time"], sign * e * phi)
+                p.append(simulate_perf(g, faults, tmp_path / f"sim-{stem}-{e}-{sign}"))
+                if stem == "kstar" and e == eps:
+                    p_fmu.append(cosim_score(t, faults, tmp_path, f"probe-{sign}")[0]["cost"]["J"]
+                                 + t.result["mu"] * e ** 2 * abs(sign))
+            engine[e] = second_difference(*p, e)
         lanczos = t.result["comparison"][k]["mu_star"]
-        engine = (p_engine[0] + p_engine[1] - 2 * p_engine[2]) / (2 * eps ** 2)
-        print(f"engineering, {stem}: mu* Lanczos {lanczos:.9g}, second difference through faultpid simulate "
-              f"{engine:.9g}" + (f", through the FMUs {(p_fmu[0] + p_fmu[1] - 2 * p_fmu[2]) / (2 * eps ** 2):.9g}"
-                                 if p_fmu else ""))
-        assert engine == pytest.approx(lanczos, rel=1e-5)  # O(ε²) from the nonlinear dynamics
+        richardson = (4 * engine[eps / 2] - engine[eps]) / 3
+        scale = abs(engine[eps] - engine[eps / 2])
+        print(f"engineering, {stem}: mu* Lanczos {lanczos:.12g}; second difference D(0.1) {engine[eps]:.12g}, "
+              f"D(0.05) {engine[eps / 2]:.12g}, Richardson {richardson:.12g}: |Richardson − Lanczos| "
+              f"{abs(richardson - lanczos):.2e}, |D(0.1) − D(0.05)| {scale:.2e}")
+        # D(ε) is within its truncation error of the Ritz value (a bit of slack for the O(ε⁴) rest) ...
+        assert abs(engine[eps] - lanczos) <= 2.0 * (4 / 3) * scale + 1e-9 * lanczos
+        # ... and the extrapolated value is an order of ε² closer.
+        assert abs(richardson - lanczos) <= 0.1 * scale + 1e-9 * lanczos
         if p_fmu:
-            assert (p_fmu[0] + p_fmu[1] - 2 * p_fmu[2]) / (2 * eps ** 2) == pytest.approx(lanczos, rel=1e-2)
+            fmu = second_difference(*p_fmu, eps)
+            rel = (fmu - engine[eps]) / engine[eps]
+            print(f"engineering, {stem}: second difference through the FMUs {fmu:.12g}, relative to the engine's "
+                  f"{rel:+.2e}")
+            # J agrees to ~1e-15 relative; the second difference divides differences of J ≈ 1500 by
+            # 2ε² = 0.02, so the rounding is amplified ~1e5 times.
+            assert abs(rel) <= 1e-9

@@ -207,12 +207,16 @@ impl<M: Model> Instance<M> {
         Ok(i)
     }
 
-    /// Recompute the calculated variables if anything they depend on changed.
+    /// Recompute the calculated variables if anything they depend on changed. Before
+    /// initialization, and in the Error state entered before the model was ever configured (a
+    /// bad call in Instantiated, a failed fmi2ExitInitializationMode), the model is configured
+    /// from the current values first, so the getters the Error state allows answer (or name the
+    /// invalid parameter) instead of failing on a missing model.
     fn update(&mut self) -> FmiResult {
         if !self.dirty {
             return Ok(());
         }
-        if !self.mode.initialized() {
+        if !self.mode.initialized() || self.model.is_none() {
             self.info
                 .check_integer_values(&self.values)
                 .map_err(|e| Failure::error(format!("invalid parameter: {e}")))?;

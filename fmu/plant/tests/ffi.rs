@@ -187,8 +187,93 @@ fn run(fmu: &Fmu, from_step: usize, steps: usize, amplitude: f64) -> Vec<u64> {
     bits
 }
 
+/// The FMI 2.0 function set (fmi2FunctionTypes.h: 25 common, 10 model-exchange, 9
+/// co-simulation functions): each export assigned to the standard's function-pointer type (a
+/// wrong signature does not compile), then every one of the 44 names looked up with `dlsym` in
+/// the built cdylib (`libfaultpid_plant.so`, next to this test binary in `target/<profile>/deps`)
+/// and found defined in that file (`dladdr`); a non-standard name is not found (the lookup can
+/// fail). `fmi2GetVersion`/`fmi2GetTypesPlatform` return "2.0"/"default", both called directly
+/// and through the cdylib's symbols. dlopen/dlsym/dladdr are glibc's (no extra crate).
 #[test]
 fn version_platform_and_44_exports_with_standard_signatures() {
+    use std::ffi::c_int;
+    #[repr(C)]
+    struct DlInfo {
+        dli_fname: *const c_char,
+        dli_fbase: *mut c_void,
+        dli_sname: *const c_char,
+        dli_saddr: *mut c_void,
+    }
+    unsafe extern "C" {
+        fn dlopen(filename: *const c_char, flag: c_int) -> *mut c_void;
+        fn dlsym(handle: *mut c_void, symbol: *const c_char) -> *mut c_void;
+        fn dlerror() -> *const c_char;
+        fn dladdr(addr: *const c_void, info: *mut DlInfo) -> c_int;
+    }
+    const RTLD_NOW: c_int = 2;
+
+    // Compile time: each exported function has the standard's signature.
+    macro_rules! standard {
+        ($($f:ident: $t:ident),* $(,)?) => {
+            [$({
+                let f: $t = $f;
+                let _ = f;
+                stringify!($f)
+            }),*]
+        };
+    }
+    let names = standard![
+        fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE,
+        fmi2GetVersion: fmi2GetVersionTYPE,
+        fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE,
+        fmi2Instantiate: fmi2InstantiateTYPE,
+        fmi2FreeInstance: fmi2FreeInstanceTYPE,
+        fmi2SetupExperiment: fmi2SetupExperimentTYPE,
+        fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE,
+        fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE,
+        fmi2Terminate: fmi2TerminateTYPE,
+        fmi2Reset: fmi2ResetTYPE,
+        fmi2GetReal: fmi2GetRealTYPE,
+        fmi2GetInteger: fmi2GetIntegerTYPE,
+        fmi2GetBoolean: fmi2GetBooleanTYPE,
+        fmi2GetString: fmi2GetStringTYPE,
+        fmi2SetReal: fmi2SetRealTYPE,
+        fmi2SetInteger: fmi2SetIntegerTYPE,
+        fmi2SetBoolean: fmi2SetBooleanTYPE,
+        fmi2SetString: fmi2SetStringTYPE,
+        fmi2GetFMUstate: fmi2GetFMUstateTYPE,
+        fmi2SetFMUstate: fmi2SetFMUstateTYPE,
+        fmi2FreeFMUstate: fmi2FreeFMUstateTYPE,
+        fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE,
+        fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE,
+        fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE,
+        fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE,
+        // Model exchange.
+        fmi2EnterEventMode: fmi2EnterEventModeTYPE,
+        fmi2NewDiscreteStates: fmi2NewDiscreteStatesTYPE,
+        fmi2EnterContinuousTimeMode: fmi2EnterContinuousTimeModeTYPE,
+        fmi2CompletedIntegratorStep: fmi2CompletedIntegratorStepTYPE,
+        fmi2SetTime: fmi2SetTimeTYPE,
+        fmi2SetContinuousStates: fmi2SetContinuousStatesTYPE,
+        fmi2GetDerivatives: fmi2GetDerivativesTYPE,
+        fmi2GetEventIndicators: fmi2GetEventIndicatorsTYPE,
+        fmi2GetContinuousStates: fmi2GetContinuousStatesTYPE,
+        fmi2GetNominalsOfContinuousStates: fmi2GetNominalsOfContinuousStatesTYPE,
+        // Co-simulation.
+        fmi2SetRealInputDerivatives: fmi2SetRealInputDerivativesTYPE,
+        fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE,
+        fmi2DoStep: fmi2DoStepTYPE,
+        fmi2CancelStep: fmi2CancelStepTYPE,
+        fmi2GetStatus: fmi2GetStatusTYPE,
+        fmi2GetRealStatus: fmi2GetRealStatusTYPE,
+        fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE,
+        fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE,
+        fmi2GetStringStatus: fmi2GetStringStatusTYPE,
+    ];
+    assert_eq!(names.len(), 44);
+    let unique: std::collections::BTreeSet<&str> = names.iter().copied().collect();
+    assert_eq!(unique.len(), 44, "no name twice");
+
     unsafe {
         assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str().unwrap(), "2.0");
         assert_eq!(
@@ -196,6 +281,76 @@ fn version_platform_and_44_exports_with_standard_signatures() {
             "default"
         );
     }
+
+    // Run time: the cdylib cargo built for this test exports all 44.
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().unwrap();
+    let lib = [
+        dir.join("libfaultpid_plant.so"),
+        dir.join("../libfaultpid_plant.so"),
+    ]
+    .into_iter()
+    .find(|p| p.exists())
+    .unwrap_or_else(|| panic!("no libfaultpid_plant.so next to {}", exe.display()));
+    let lib = lib.canonicalize().unwrap();
+    let path = CString::new(lib.to_str().unwrap()).unwrap();
+    // Never closed: unloading a Rust cdylib is not guaranteed safe, and the process ends anyway.
+    let handle = unsafe { dlopen(path.as_ptr(), RTLD_NOW) };
+    assert!(
+        !handle.is_null(),
+        "dlopen {}: {:?}",
+        lib.display(),
+        unsafe { CStr::from_ptr(dlerror()) }
+    );
+    let lookup = |name: &str| -> *mut c_void {
+        let c = CString::new(name).unwrap();
+        unsafe { dlsym(handle, c.as_ptr()) }
+    };
+    let mut missing = Vec::new();
+    for name in names {
+        let address = lookup(name);
+        if address.is_null() {
+            missing.push(name);
+            continue;
+        }
+        let mut info = DlInfo {
+            dli_fname: std::ptr::null(),
+            dli_fbase: std::ptr::null_mut(),
+            dli_sname: std::ptr::null(),
+            dli_saddr: std::ptr::null_mut(),
+        };
+        assert_ne!(unsafe { dladdr(address, &mut info) }, 0, "{name}");
+        let file = unsafe { CStr::from_ptr(info.dli_fname) }.to_str().unwrap();
+        let file = std::path::Path::new(file).canonicalize().unwrap();
+        assert_eq!(file, lib, "{name} resolves into {}", file.display());
+        let symbol = unsafe { CStr::from_ptr(info.dli_sname) }.to_str().unwrap();
+        assert_eq!(symbol, name, "the address is {name}'s own symbol");
+    }
+    assert!(
+        missing.is_empty(),
+        "not exported by {}: {missing:?}",
+        lib.display()
+    );
+    assert!(
+        lookup("fmi2GetVersionX").is_null(),
+        "a non-standard name is not found"
+    );
+    #[allow(clippy::missing_transmute_annotations)]
+    let (version, platform): (fmi2GetVersionTYPE, fmi2GetTypesPlatformTYPE) = unsafe {
+        (
+            std::mem::transmute(lookup("fmi2GetVersion")),
+            std::mem::transmute(lookup("fmi2GetTypesPlatform")),
+        )
+    };
+    unsafe {
+        assert_eq!(CStr::from_ptr(version()).to_str().unwrap(), "2.0");
+        assert_eq!(CStr::from_ptr(platform()).to_str().unwrap(), "default");
+    }
+    println!(
+        "{}: all {} FMI 2.0 functions exported with their standard signatures",
+        lib.display(),
+        names.len()
+    );
 }
 
 #[test]
@@ -918,4 +1073,531 @@ fn missing_or_corrupt_robot_description_fails_instantiation_with_a_message() {
         println!("{content:?} -> {}", log[0].1);
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+// ---- log categories, optional functions and model-exchange call sequences (issue 12) -------
+
+/// (status, category, message) of every logged message.
+type CatLog = Mutex<Vec<(i32, String, String)>>;
+
+unsafe extern "C" fn capture_categorized(
+    env: *mut c_void,
+    _name: *const c_char,
+    status: fmi2Status,
+    category: *const c_char,
+    _format: *const c_char,
+    message: *const c_char,
+) {
+    let log = unsafe { &*(env as *const CatLog) };
+    let text = |p: *const c_char| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
+    log.lock()
+        .unwrap()
+        .push((status, text(category), text(message)));
+}
+
+/// An instance whose logger records the category too; freed on drop.
+struct CatFmu {
+    c: fmi2Component,
+    log: Box<CatLog>,
+    _functions: Box<fmi2CallbackFunctions>,
+}
+
+impl CatFmu {
+    fn new(kind: fmi2TypeRaw, logging_on: bool) -> CatFmu {
+        let log: Box<CatLog> = Box::new(Mutex::new(Vec::new()));
+        #[allow(clippy::missing_transmute_annotations)]
+        let logger: fmi2CallbackLogger =
+            unsafe { std::mem::transmute(capture_categorized as *const c_void) };
+        let functions = Box::new(fmi2CallbackFunctions {
+            logger: Some(logger),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: &*log as *const CatLog as *mut c_void,
+        });
+        let name = CString::new("cat").unwrap();
+        let g = CString::new(guid()).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                name.as_ptr(),
+                kind,
+                g.as_ptr(),
+                std::ptr::null(),
+                &*functions,
+                0,
+                logging_on as fmi2Boolean,
+            )
+        };
+        assert!(!c.is_null(), "{:?}", log.lock().unwrap());
+        CatFmu {
+            c,
+            log,
+            _functions: functions,
+        }
+    }
+    fn take(&self) -> Vec<(i32, String, String)> {
+        std::mem::take(&mut *self.log.lock().unwrap())
+    }
+    fn debug(&self, on: bool, names: &[&str]) -> fmi2Status {
+        let owned: Vec<CString> = names.iter().map(|n| CString::new(*n).unwrap()).collect();
+        let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        unsafe { fmi2SetDebugLogging(self.c, on as fmi2Boolean, ptrs.len(), ptrs.as_ptr()) }
+    }
+    fn init(&self) {
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+            assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK);
+            assert_eq!(fmi2ExitInitializationMode(self.c), fmi2OK);
+        }
+    }
+    fn reset(&self) {
+        assert_eq!(unsafe { fmi2Reset(self.c) }, fmi2OK);
+    }
+}
+
+impl Drop for CatFmu {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) };
+    }
+}
+
+/// fmi2SetDebugLogging and the `<LogCategories>` of the plant's model description, through the
+/// logger callback: every declared category is accepted (alone and all together); with loggingOn
+/// at fmi2Instantiate the mode changes are logged under `logEvents`; restricting to
+/// `logStatusError`/`logStatusWarning` or switching logging off silences them while errors
+/// (`logStatusError`) still go out, as documented; discards of a diverging step carry
+/// `logStatusDiscard`; an unknown category is fmi2Error naming it and the known ones; a NULL
+/// category array with n > 0 or a NULL entry is fmi2Error; fmi2Reset restores loggingOn of
+/// fmi2Instantiate. (Categories, statuses and substrings: no tolerance.)
+#[test]
+fn debug_logging_categories_reach_the_callback_with_their_names() {
+    let setup = PlantSetup::paper();
+    let (xml, _) = xml::model_description::<Plant>(&setup, &Plant::info(&setup));
+    let section = xml
+        .split("<LogCategories>")
+        .nth(1)
+        .and_then(|s| s.split("</LogCategories>").next())
+        .expect("a LogCategories element");
+    let declared: Vec<&str> = section
+        .split("<Category name=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap())
+        .collect();
+    assert_eq!(
+        declared,
+        [
+            "logEvents",
+            "logStatusWarning",
+            "logStatusDiscard",
+            "logStatusError",
+            "logStatusFatal",
+            "logAll"
+        ]
+    );
+    // loggingOn = true at instantiation: events under logEvents, from the start.
+    let on = CatFmu::new(fmi2CoSimulation, true);
+    on.init();
+    let log = on.take();
+    assert!(log.iter().any(|m| m.2 == "instantiated"), "{log:?}");
+    assert!(
+        log.iter()
+            .any(|m| m.2.contains("entered initialization mode"))
+    );
+    assert!(
+        log.iter()
+            .all(|m| (m.0, m.1.as_str()) == (fmi2OK, "logEvents")),
+        "{log:?}"
+    );
+    // Every declared category is accepted; after a reset, loggingOn is true again.
+    for name in &declared {
+        assert_eq!(on.debug(true, &[name]), fmi2OK, "{name}");
+    }
+    assert_eq!(on.debug(true, &declared), fmi2OK);
+    on.reset();
+    on.take();
+    on.init();
+    assert!(!on.take().is_empty(), "reset restores loggingOn = true");
+
+    let fmu = CatFmu::new(fmi2CoSimulation, false);
+    fmu.init();
+    assert!(
+        fmu.take().is_empty(),
+        "loggingOn = false: no debug messages"
+    );
+    for (on, names, events_expected) in [
+        (true, &[][..], true),
+        (true, &["logEvents"][..], true),
+        (true, &["logAll"][..], true),
+        (true, &["logStatusError"][..], false),
+        (true, &["logStatusWarning", "logStatusFatal"][..], false),
+        (false, &[][..], false),
+        (false, &["logEvents"][..], false),
+    ] {
+        fmu.reset();
+        assert_eq!(fmu.debug(on, names), fmi2OK);
+        fmu.take();
+        fmu.init();
+        let events = fmu.take();
+        if events_expected {
+            assert!(
+                events.len() >= 2
+                    && events
+                        .iter()
+                        .all(|m| (m.0, m.1.as_str()) == (fmi2OK, "logEvents")),
+                "{on} {names:?}: {events:?}"
+            );
+        } else {
+            assert!(events.is_empty(), "{on} {names:?}: {events:?}");
+        }
+        // Errors always go out, under logStatusError.
+        assert_eq!(unsafe { fmi2DoStep(fmu.c, 5.0, 1e-3, 1) }, fmi2Error);
+        let log = fmu.take();
+        assert_eq!(log.len(), 1, "{log:?}");
+        assert_eq!((log[0].0, log[0].1.as_str()), (fmi2Error, "logStatusError"));
+        assert!(
+            log[0].2.contains("currentCommunicationPoint = 5"),
+            "{log:?}"
+        );
+    }
+    // A discarded step in debug mode: logStatusDiscard.
+    fmu.reset();
+    assert_eq!(fmu.debug(true, &["logStatusDiscard"]), fmi2OK);
+    fmu.init();
+    assert_eq!(
+        unsafe { fmi2SetReal(fmu.c, &(U as u32 + 2), 1, &1e308) },
+        fmi2OK
+    );
+    fmu.take();
+    assert_eq!(unsafe { fmi2DoStep(fmu.c, 0.0, 1.0, 1) }, fmi2Discard);
+    let log = fmu.take();
+    assert_eq!(log.len(), 1, "{log:?}");
+    assert_eq!(
+        (log[0].0, log[0].1.as_str()),
+        (fmi2Discard, "logStatusDiscard")
+    );
+    // Unknown names, NULL arrays, NULL entries.
+    fmu.reset();
+    assert_eq!(fmu.debug(true, &["logEvents", "logVerbose"]), fmi2Error);
+    let log = fmu.take();
+    assert_eq!(log.last().unwrap().1, "logStatusError");
+    assert!(
+        log.last().unwrap().2
+            == "fmi2SetDebugLogging: unknown log category `logVerbose` (known: logEvents, logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal, logAll)",
+        "{log:?}"
+    );
+    assert_eq!(
+        unsafe { fmi2EnterInitializationMode(fmu.c) },
+        fmi2Error,
+        "Error state"
+    );
+    fmu.reset();
+    unsafe {
+        assert_eq!(
+            fmi2SetDebugLogging(fmu.c, 1, 1, std::ptr::null()),
+            fmi2Error
+        );
+        assert!(
+            fmu.take()
+                .last()
+                .unwrap()
+                .2
+                .contains("categories is NULL but its count is 1")
+        );
+        fmu.reset();
+        let entries = [std::ptr::null(), c"logEvents".as_ptr()];
+        assert_eq!(
+            fmi2SetDebugLogging(fmu.c, 1, 2, entries.as_ptr()),
+            fmi2Error
+        );
+        assert!(fmu.take().last().unwrap().2.contains("a category is NULL"));
+        fmu.reset();
+        assert_eq!(fmi2SetDebugLogging(fmu.c, 0, 0, std::ptr::null()), fmi2OK);
+    }
+}
+
+/// The optional functions and inquiries of the plant beyond "exported": it declares neither
+/// `canInterpolateInputs` nor `maxOutputDerivativeOrder` (defaults false and 0), and
+/// fmi2GetRealOutputDerivatives / fmi2SetRealInputDerivatives are fmi2Error "not supported"
+/// without writing the output; every status kind that no function of the plant provides is
+/// fmi2Discard ("If a status is required which cannot be retrieved by the slave it returns
+/// fmi2Discard", FMI 2.0 §4.2.3), LastSuccessfulTime/Terminated answer, kinds outside 0..3 are
+/// fmi2Error; Get/SetString refuse any vr (no String variables; the message lists Real and
+/// Integer) and NULL arrays with n > 0; fmi2GetNominalsOfContinuousStates gives 6 ones (no
+/// `nominal` declared: the standard's 1.0), in Instantiated too, errors for a wrong nx, NULL or a
+/// CS instance. (Status codes and messages: no tolerance.)
+#[test]
+fn optional_functions_status_inquiries_strings_and_nominals() {
+    let setup = PlantSetup::paper();
+    let (xml, _) = xml::model_description::<Plant>(&setup, &Plant::info(&setup));
+    let cs = xml
+        .split("<CoSimulation ")
+        .nth(1)
+        .and_then(|s| s.split("/>").next())
+        .unwrap();
+    assert!(
+        !cs.contains("canInterpolateInputs") && !cs.contains("maxOutputDerivativeOrder"),
+        "{cs}"
+    );
+    assert!(!xml.contains("nominal="), "no nominal attribute declared");
+    let fmu = Fmu::cs();
+    fmu.init(None);
+    unsafe {
+        let mut value = [42.0; 2];
+        let vr = [Q as u32, QDOT as u32];
+        assert_eq!(
+            fmi2GetRealOutputDerivatives(
+                fmu.c,
+                vr.as_ptr(),
+                2,
+                [1, 1].as_ptr(),
+                value.as_mut_ptr()
+            ),
+            fmi2Error
+        );
+        fmu.logged(fmi2Error, "not supported (maxOutputDerivativeOrder is 0)");
+        assert_eq!(value, [42.0; 2]);
+        fmu.reset();
+        fmu.init(None);
+        assert_eq!(fmu.step(0.0, 2e-3), fmi2OK);
+        let mut r = f64::NAN;
+        assert_eq!(
+            fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut r),
+            fmi2OK
+        );
+        assert_eq!(r, 2e-3);
+        let (mut status, mut int, mut b) = (-1, -1, -1);
+        let mut string: fmi2String = std::ptr::null();
+        for kind in [
+            fmi2DoStepStatus,
+            fmi2PendingStatus,
+            fmi2LastSuccessfulTime,
+            fmi2Terminated,
+        ] {
+            assert_eq!(fmi2GetStatus(fmu.c, kind, &mut status), fmi2Discard);
+            assert_eq!(fmi2GetIntegerStatus(fmu.c, kind, &mut int), fmi2Discard);
+            fmu.logged(fmi2Discard, "fmi2GetIntegerStatus: status kind");
+            assert_eq!(fmi2GetStringStatus(fmu.c, kind, &mut string), fmi2Discard);
+            fmu.logged(fmi2Discard, "fmi2GetStringStatus: status kind");
+            let real = fmi2GetRealStatus(fmu.c, kind, &mut r);
+            let boolean = fmi2GetBooleanStatus(fmu.c, kind, &mut b);
+            assert_eq!(real == fmi2OK, kind == fmi2LastSuccessfulTime, "{kind}");
+            assert_eq!(boolean == fmi2OK, kind == fmi2Terminated, "{kind}");
+            assert!(real == fmi2OK || real == fmi2Discard);
+            assert!(boolean == fmi2OK || boolean == fmi2Discard);
+        }
+        assert_eq!((int, string.is_null(), b), (-1, true, fmi2False));
+        assert_eq!(
+            fmu.step(2e-3, 1e-3),
+            fmi2OK,
+            "discards left the instance stepping"
+        );
+        assert_eq!(fmi2GetIntegerStatus(fmu.c, 4, &mut int), fmi2Error);
+        fmu.logged(fmi2Error, "4 is not an fmi2StatusKind (0..3)");
+        fmu.reset();
+        fmu.init(None);
+        assert_eq!(fmi2GetStringStatus(fmu.c, -3, &mut string), fmi2Error);
+        fmu.logged(fmi2Error, "-3 is not an fmi2StatusKind");
+        // Strings.
+        fmu.reset();
+        fmu.init(None);
+        let mut strings: [fmi2String; 1] = [std::ptr::null()];
+        assert_eq!(
+            fmi2GetString(fmu.c, std::ptr::null(), 0, std::ptr::null_mut()),
+            fmi2OK
+        );
+        assert_eq!(
+            fmi2GetString(fmu.c, [INTEGRATOR as u32].as_ptr(), 1, strings.as_mut_ptr()),
+            fmi2Error
+        );
+        fmu.logged(
+            fmi2Error,
+            "fmi2GetString: `integrator` (vr 42) is an Integer variable; this FMU has no Boolean or String variables (only Real and Integer)",
+        );
+        assert!(strings[0].is_null());
+        fmu.reset();
+        fmu.init(None);
+        assert_eq!(
+            fmi2GetString(fmu.c, [100_000].as_ptr(), 1, strings.as_mut_ptr()),
+            fmi2Error
+        );
+        fmu.logged(fmi2Error, "fmi2GetString: unknown value reference 100000");
+        fmu.reset();
+        let text = CString::new("x").unwrap();
+        assert_eq!(
+            fmi2SetString(fmu.c, [M2 as u32].as_ptr(), 1, &text.as_ptr()),
+            fmi2Error
+        );
+        fmu.logged(fmi2Error, "fmi2SetString: `m2` (vr 4) is a Real variable");
+        fmu.reset();
+        assert_eq!(
+            fmi2SetString(fmu.c, std::ptr::null(), 1, &text.as_ptr()),
+            fmi2Error
+        );
+        fmu.logged(fmi2Error, "fmi2SetString: vr is NULL but its count is 1");
+        // Nominals.
+        let mut nominal = [0.0; 6];
+        assert_eq!(
+            fmi2GetNominalsOfContinuousStates(fmu.c, nominal.as_mut_ptr(), 6),
+            fmi2Error
+        );
+        fmu.logged(fmi2Error, "only available for ModelExchange");
+        let me = Fmu::me();
+        assert_eq!(
+            fmi2GetNominalsOfContinuousStates(me.c, nominal.as_mut_ptr(), 6),
+            fmi2OK
+        );
+        assert_eq!(nominal, [1.0; 6]);
+        me.init(None);
+        assert_eq!(fmi2EnterContinuousTimeMode(me.c), fmi2OK);
+        nominal = [0.0; 6];
+        assert_eq!(
+            fmi2GetNominalsOfContinuousStates(me.c, nominal.as_mut_ptr(), 6),
+            fmi2OK
+        );
+        assert_eq!(nominal, [1.0; 6]);
+        assert_eq!(
+            fmi2GetNominalsOfContinuousStates(me.c, nominal.as_mut_ptr(), 3),
+            fmi2Error
+        );
+        me.logged(fmi2Error, "nx = 3, but this FMU has 6 continuous states");
+        me.reset();
+        assert_eq!(
+            fmi2GetNominalsOfContinuousStates(me.c, std::ptr::null_mut(), 6),
+            fmi2Error
+        );
+        me.logged(fmi2Error, "x_nominal is NULL but its count is 6");
+    }
+}
+
+/// Model-exchange call sequences beyond the basic two, against the FMI 2.0 state table (as the
+/// Reference FMUs encode it): fmi2GetDerivatives in Instantiated and Initialization Mode,
+/// fmi2SetTime in Initialization Mode, fmi2NewDiscreteStates in Continuous-Time Mode,
+/// fmi2CompletedIntegratorStep in Event Mode, fmi2SetContinuousStates with nx = 5,
+/// fmi2EnterEventMode after fmi2Terminate, fmi2DoStep on an ME instance are fmi2Error with a
+/// logged message; fmi2GetDerivatives in Event Mode and after fmi2Terminate is allowed. After the
+/// error the getters answer (der(q) = qdot, the state set before the error), setters are refused,
+/// fmi2SetFMUstate of an earlier state resumes Continuous-Time Mode and fmi2Reset returns to
+/// Instantiated. An error before initialization leaves getters answering from the values set
+/// (q = q0, der(q) = qdot0). (Statuses, messages and exact copies of set values: no tolerance.)
+#[test]
+fn model_exchange_bad_call_sequences_and_the_error_state() {
+    let me = Fmu::me();
+    let mut dx = [f64::NAN; 6];
+    let mut info = fmi2EventInfo {
+        newDiscreteStatesNeeded: 0,
+        terminateSimulation: 0,
+        nominalsOfContinuousStatesChanged: 0,
+        valuesOfContinuousStatesChanged: 0,
+        nextEventTimeDefined: 0,
+        nextEventTime: 0.0,
+    };
+    let (mut e, mut s) = (0, 0);
+    unsafe {
+        assert_eq!(me.set(L.q0() + 1, 0.3), fmi2OK);
+        assert_eq!(me.set(L.qdot0(), -0.5), fmi2OK);
+        assert_eq!(fmi2GetDerivatives(me.c, dx.as_mut_ptr(), 6), fmi2Error);
+        me.logged(
+            fmi2Error,
+            "fmi2GetDerivatives: illegal call sequence (not allowed in mode Instantiated)",
+        );
+        // Getters in the Error state entered before initialization: the values as set.
+        assert_eq!(me.get(&[Q + 1, QDOT, Q_MEAS + 1]), vec![0.3, -0.5, 0.3]);
+        assert_eq!(fmi2GetDerivatives(me.c, dx.as_mut_ptr(), 6), fmi2OK);
+        assert_eq!(dx[..3], [-0.5, 0.0, 0.0]);
+        me.reset();
+        assert_eq!(fmi2EnterInitializationMode(me.c), fmi2OK);
+        assert_eq!(fmi2GetDerivatives(me.c, dx.as_mut_ptr(), 6), fmi2Error);
+        me.logged(fmi2Error, "not allowed in mode InitializationMode");
+        me.reset();
+        assert_eq!(fmi2EnterInitializationMode(me.c), fmi2OK);
+        assert_eq!(fmi2SetTime(me.c, 0.2), fmi2Error);
+        me.logged(
+            fmi2Error,
+            "fmi2SetTime: illegal call sequence (not allowed in mode InitializationMode)",
+        );
+        me.reset();
+        me.init(None);
+        assert_eq!(
+            fmi2GetDerivatives(me.c, dx.as_mut_ptr(), 6),
+            fmi2OK,
+            "Event Mode"
+        );
+        assert_eq!(
+            fmi2CompletedIntegratorStep(me.c, 1, &mut e, &mut s),
+            fmi2Error
+        );
+        me.logged(
+            fmi2Error,
+            "fmi2CompletedIntegratorStep: illegal call sequence (not allowed in mode EventMode)",
+        );
+        me.reset();
+        me.init(None);
+        assert_eq!(fmi2EnterContinuousTimeMode(me.c), fmi2OK);
+        assert_eq!(fmi2NewDiscreteStates(me.c, &mut info), fmi2Error);
+        me.logged(
+            fmi2Error,
+            "fmi2NewDiscreteStates: illegal call sequence (not allowed in mode ContinuousTimeMode)",
+        );
+        me.reset();
+        me.init(None);
+        assert_eq!(fmi2EnterContinuousTimeMode(me.c), fmi2OK);
+        assert_eq!(
+            fmi2SetContinuousStates(me.c, [0.0; 6].as_ptr(), 5),
+            fmi2Error
+        );
+        me.logged(
+            fmi2Error,
+            "fmi2SetContinuousStates: nx = 5, but this FMU has 6 continuous states",
+        );
+        me.reset();
+        me.init(None);
+        assert_eq!(fmi2Terminate(me.c), fmi2OK);
+        assert_eq!(
+            fmi2GetDerivatives(me.c, dx.as_mut_ptr(), 6),
+            fmi2OK,
+            "after terminate"
+        );
+        assert_eq!(fmi2EnterEventMode(me.c), fmi2Error);
+        me.logged(
+            fmi2Error,
+            "fmi2EnterEventMode: illegal call sequence (not allowed in mode Terminated)",
+        );
+        me.reset();
+        me.init(None);
+        assert_eq!(fmi2DoStep(me.c, 0.0, 1e-3, 1), fmi2Error);
+        me.logged(fmi2Error, "only available for CoSimulation");
+        // The Error state entered in Continuous-Time Mode.
+        me.reset();
+        me.init(None);
+        assert_eq!(fmi2EnterContinuousTimeMode(me.c), fmi2OK);
+        let x = [0.3, 0.1, 0.25, 1.5, -0.4, 0.8];
+        assert_eq!(fmi2SetContinuousStates(me.c, x.as_ptr(), 6), fmi2OK);
+        let mut saved: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(me.c, &mut saved), fmi2OK);
+        assert_eq!(fmi2NewDiscreteStates(me.c, &mut info), fmi2Error);
+        assert_eq!(
+            fmi2GetDerivatives(me.c, dx.as_mut_ptr(), 6),
+            fmi2OK,
+            "Error state"
+        );
+        assert_eq!(dx[..3], x[3..], "der(q) = qdot");
+        let mut back = [f64::NAN; 6];
+        assert_eq!(fmi2GetContinuousStates(me.c, back.as_mut_ptr(), 6), fmi2OK);
+        assert_eq!(back, x);
+        assert_eq!(me.set(U, 1.0), fmi2Error);
+        me.logged(
+            fmi2Error,
+            "fmi2SetReal: illegal call sequence (not allowed in mode Error)",
+        );
+        assert_eq!(fmi2SetTime(me.c, 0.1), fmi2Error);
+        assert_eq!(fmi2SetFMUstate(me.c, saved), fmi2OK);
+        assert_eq!(fmi2SetTime(me.c, 0.1), fmi2OK, "Continuous-Time Mode again");
+        assert_eq!(fmi2CompletedIntegratorStep(me.c, 1, &mut e, &mut s), fmi2OK);
+        assert_eq!((e, s), (fmi2False, fmi2False));
+        assert_eq!(fmi2FreeFMUstate(me.c, &mut saved), fmi2OK);
+        assert_eq!(fmi2EnterContinuousTimeMode(me.c), fmi2Error);
+        me.reset();
+        assert_eq!(fmi2EnterEventMode(me.c), fmi2Error);
+        me.logged(fmi2Error, "not allowed in mode Instantiated");
+    }
 }
