@@ -7,16 +7,15 @@
 //! `ups(t + H) = ups(t) + H·(q_meas − q_ref)` under held inputs. Expected values are computed here
 //! from gains and inputs the test chooses, never read back from the FMU.
 //!
-//! The test logger is a non-variadic `extern "C"` function cast to the variadic logger type: the
-//! layer always calls it as `(env, name, status, category, "%s", message)`, which on x86-64 System V
-//! passes the message as the sixth integer argument either way (stable Rust cannot define C
-//! variadics).
+//! The harness (log capture, instance wrapper, state save/load) is `fmi2_testing`, shared
+//! with the plant's tests.
 
 use faultpid_pid::fmi2_exports::*;
 use faultpid_pid::*;
 use fmi2_layer::types::*;
 use fmi2_layer::{Model, xml};
-use std::ffi::{CStr, CString, c_char, c_void};
+use fmi2_testing::{self as testing, Log, callbacks, load, save};
+use std::ffi::{CString, c_char};
 use std::sync::Mutex;
 
 /// Value references of the paper's 3-joint PID (the layout every test here uses).
@@ -34,156 +33,21 @@ const U: usize = L.u();
 const UPS: usize = L.ups();
 const DER_UPS: usize = L.der_ups();
 
-/// (status, category, message) of every logged message.
-type Log = Mutex<Vec<(i32, String, String)>>;
+/// The PID under the shared FFI harness (`fmi2_testing`): its exports and GUID.
+struct PidFmu;
 
-unsafe extern "C" fn capture(
-    env: *mut c_void,
-    _name: *const c_char,
-    status: fmi2Status,
-    category: *const c_char,
-    _format: *const c_char,
-    message: *const c_char,
-) {
-    let log = unsafe { &*(env as *const Log) };
-    let text = |p: *const c_char| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
-    log.lock()
-        .unwrap()
-        .push((status, text(category), text(message)));
+impl testing::Target for PidFmu {
+    const EXPORTS: testing::Exports = fmi2_testing::test_exports!(faultpid_pid::fmi2_exports);
+    fn guid() -> String {
+        guid()
+    }
 }
+
+type Fmu = testing::Fmu<PidFmu>;
 
 fn guid() -> String {
     let setup = PidSetup::paper();
     xml::model_description::<Pid>(&setup, &Pid::info(&setup)).1
-}
-
-fn callbacks(log: &Log) -> Box<fmi2CallbackFunctions> {
-    #[allow(clippy::missing_transmute_annotations)]
-    let logger: fmi2CallbackLogger = unsafe { std::mem::transmute(capture as *const c_void) };
-    Box::new(fmi2CallbackFunctions {
-        logger: Some(logger),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: log as *const Log as *mut c_void,
-    })
-}
-
-struct Fmu {
-    c: fmi2Component,
-    log: Box<Log>,
-    _functions: Box<fmi2CallbackFunctions>,
-}
-
-type Raw = (fmi2Component, Box<Log>, Box<fmi2CallbackFunctions>);
-
-impl Fmu {
-    fn try_new(kind: fmi2TypeRaw, guid: &str) -> Raw {
-        let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
-        let functions = callbacks(&log);
-        let name = CString::new("pid").unwrap();
-        let g = CString::new(guid).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                kind,
-                g.as_ptr(),
-                std::ptr::null(),
-                &*functions,
-                0,
-                0,
-            )
-        };
-        (c, log, functions)
-    }
-    fn new(kind: fmi2TypeRaw) -> Fmu {
-        let (c, log, functions) = Fmu::try_new(kind, &guid());
-        assert!(
-            !c.is_null(),
-            "instantiate failed: {:?}",
-            log.lock().unwrap()
-        );
-        Fmu {
-            c,
-            log,
-            _functions: functions,
-        }
-    }
-    fn cs() -> Fmu {
-        Fmu::new(fmi2CoSimulation)
-    }
-    fn me() -> Fmu {
-        Fmu::new(fmi2ModelExchange)
-    }
-    fn init(&self, stop: Option<f64>) {
-        unsafe {
-            assert_eq!(
-                fmi2SetupExperiment(
-                    self.c,
-                    0,
-                    0.0,
-                    0.0,
-                    stop.is_some() as i32,
-                    stop.unwrap_or(0.0)
-                ),
-                fmi2OK
-            );
-            assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK);
-            assert_eq!(fmi2ExitInitializationMode(self.c), fmi2OK);
-        }
-    }
-    fn set(&self, vr: usize, v: f64) -> fmi2Status {
-        unsafe { fmi2SetReal(self.c, &(vr as u32), 1, &v) }
-    }
-    fn set_all(&self, at: usize, v: &[f64]) {
-        let vrs: Vec<u32> = (at..at + v.len()).map(|i| i as u32).collect();
-        assert_eq!(
-            unsafe { fmi2SetReal(self.c, vrs.as_ptr(), v.len(), v.as_ptr()) },
-            fmi2OK,
-            "{:?}",
-            self.log.lock().unwrap().last()
-        );
-    }
-    fn get(&self, vrs: &[usize]) -> Vec<f64> {
-        let vrs: Vec<u32> = vrs.iter().map(|&v| v as u32).collect();
-        let mut out = vec![0.0; vrs.len()];
-        assert_eq!(
-            unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) },
-            fmi2OK,
-            "{:?}",
-            self.log.lock().unwrap().last()
-        );
-        out
-    }
-    fn get3(&self, at: usize) -> [f64; 3] {
-        let v = self.get(&[at, at + 1, at + 2]);
-        [v[0], v[1], v[2]]
-    }
-    fn step(&self, t: f64, h: f64) -> fmi2Status {
-        unsafe { fmi2DoStep(self.c, t, h, 1) }
-    }
-    /// The last message logged, which must have `status` and contain `needle`.
-    fn logged(&self, status: fmi2Status, needle: &str) {
-        let log = self.log.lock().unwrap();
-        let last = log
-            .last()
-            .unwrap_or_else(|| panic!("nothing logged, expected `{needle}`"));
-        assert_eq!(last.0, status, "{last:?}");
-        assert!(
-            last.2.contains(needle),
-            "expected `{needle}` in {:?}",
-            last.2
-        );
-    }
-    fn reset(&self) {
-        assert_eq!(unsafe { fmi2Reset(self.c) }, fmi2OK);
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
 }
 
 /// Drive a CS run with time-varying measured inputs; returns the bits of `u` and `ups` after
@@ -1276,11 +1140,7 @@ fn debug_logging_and_log_categories() {
         events(&fmu).is_empty(),
         "instantiated with loggingOn = false"
     );
-    let set = |fmu: &Fmu, on: bool, names: &[&str]| -> fmi2Status {
-        let owned: Vec<CString> = names.iter().map(|n| CString::new(*n).unwrap()).collect();
-        let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        unsafe { fmi2SetDebugLogging(fmu.c, on as i32, ptrs.len(), ptrs.as_ptr()) }
-    };
+    let set = |fmu: &Fmu, on: bool, names: &[&str]| fmu.debug(on, names);
     for name in &declared {
         assert_eq!(set(&fmu, true, &[name]), fmi2OK, "{name}");
     }
@@ -1372,36 +1232,6 @@ fn debug_logging_and_log_categories() {
 /// with a message.
 #[test]
 fn state_round_trips_bit_exactly_and_resumes_identically() {
-    let save = |fmu: &Fmu| -> Vec<u8> {
-        unsafe {
-            let mut s: fmi2FMUstate = std::ptr::null_mut();
-            assert_eq!(fmi2GetFMUstate(fmu.c, &mut s), fmi2OK);
-            let mut n = 0usize;
-            assert_eq!(fmi2SerializedFMUstateSize(fmu.c, s, &mut n), fmi2OK);
-            let mut bytes = vec![0u8; n];
-            assert_eq!(
-                fmi2SerializeFMUstate(fmu.c, s, bytes.as_mut_ptr() as *mut fmi2Byte, n),
-                fmi2OK
-            );
-            assert_eq!(fmi2FreeFMUstate(fmu.c, &mut s), fmi2OK);
-            assert!(s.is_null());
-            bytes
-        }
-    };
-    let load = |fmu: &Fmu, bytes: &[u8]| unsafe {
-        let mut s: fmi2FMUstate = std::ptr::null_mut();
-        assert_eq!(
-            fmi2DeSerializeFMUstate(
-                fmu.c,
-                bytes.as_ptr() as *const fmi2Byte,
-                bytes.len(),
-                &mut s
-            ),
-            fmi2OK
-        );
-        assert_eq!(fmi2SetFMUstate(fmu.c, s), fmi2OK);
-        assert_eq!(fmi2FreeFMUstate(fmu.c, &mut s), fmi2OK);
-    };
     let fmu = Fmu::cs();
     assert_eq!(fmu.set(KI + 1, 3.5), fmi2OK);
     fmu.init(None);

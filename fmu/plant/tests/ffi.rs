@@ -2,15 +2,14 @@
 //! every class of bad call returns the right status and logs; state round trips are bit-exact;
 //! reset, independent instances and 32 threads.
 //!
-//! The test logger is a non-variadic `extern "C"` function cast to the variadic logger type: the
-//! layer always calls it as `(env, name, status, category, "%s", message)`, which on x86-64 System V
-//! passes the message as the sixth integer argument either way (stable Rust cannot define C
-//! variadics).
+//! The harness (log capture, instance wrapper, state save/load) is `fmi2_testing`, shared
+//! with the PID's tests.
 
 use faultpid_plant::fmi2_exports::*;
 use faultpid_plant::*;
 use fmi2_layer::types::*;
 use fmi2_layer::{Model, xml};
+use fmi2_testing::{self as testing, Log, callbacks, load, save};
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::sync::Mutex;
 
@@ -30,143 +29,21 @@ const Q_MEAS: usize = L.q_meas();
 const DER_Q: usize = L.der_q();
 const DER_QDOT: usize = L.der_qdot();
 
-type Log = Mutex<Vec<(i32, String)>>;
+/// The plant under the shared FFI harness (`fmi2_testing`): its exports and GUID.
+struct PlantFmu;
 
-unsafe extern "C" fn capture(
-    env: *mut c_void,
-    _name: *const c_char,
-    status: fmi2Status,
-    _category: *const c_char,
-    _format: *const c_char,
-    message: *const c_char,
-) {
-    let log = unsafe { &*(env as *const Log) };
-    let text = unsafe { CStr::from_ptr(message) }
-        .to_string_lossy()
-        .into_owned();
-    log.lock().unwrap().push((status, text));
+impl testing::Target for PlantFmu {
+    const EXPORTS: testing::Exports = fmi2_testing::test_exports!(faultpid_plant::fmi2_exports);
+    fn guid() -> String {
+        guid()
+    }
 }
 
-struct Fmu {
-    c: fmi2Component,
-    log: Box<Log>,
-    _functions: Box<fmi2CallbackFunctions>,
-}
+type Fmu = testing::Fmu<PlantFmu>;
 
 fn guid() -> String {
-    {
-        let setup = PlantSetup::paper();
-        xml::model_description::<Plant>(&setup, &Plant::info(&setup)).1
-    }
-}
-
-fn callbacks(log: &Log) -> Box<fmi2CallbackFunctions> {
-    #[allow(clippy::missing_transmute_annotations)]
-    let logger: fmi2CallbackLogger = unsafe { std::mem::transmute(capture as *const c_void) };
-    Box::new(fmi2CallbackFunctions {
-        logger: Some(logger),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: log as *const Log as *mut c_void,
-    })
-}
-
-impl Fmu {
-    fn try_new(
-        kind: fmi2TypeRaw,
-        guid: &str,
-    ) -> (fmi2Component, Box<Log>, Box<fmi2CallbackFunctions>) {
-        let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
-        let functions = callbacks(&log);
-        let name = CString::new("test").unwrap();
-        let g = CString::new(guid).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                kind,
-                g.as_ptr(),
-                std::ptr::null(),
-                &*functions,
-                0,
-                0,
-            )
-        };
-        (c, log, functions)
-    }
-    fn new(kind: fmi2TypeRaw) -> Fmu {
-        let (c, log, functions) = Fmu::try_new(kind, &guid());
-        assert!(
-            !c.is_null(),
-            "instantiate failed: {:?}",
-            log.lock().unwrap()
-        );
-        Fmu {
-            c,
-            log,
-            _functions: functions,
-        }
-    }
-    fn cs() -> Fmu {
-        Fmu::new(fmi2CoSimulation)
-    }
-    fn me() -> Fmu {
-        Fmu::new(fmi2ModelExchange)
-    }
-    fn init(&self, stop: Option<f64>) {
-        unsafe {
-            assert_eq!(
-                fmi2SetupExperiment(
-                    self.c,
-                    0,
-                    0.0,
-                    0.0,
-                    stop.is_some() as i32,
-                    stop.unwrap_or(0.0)
-                ),
-                fmi2OK
-            );
-            assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK);
-            assert_eq!(fmi2ExitInitializationMode(self.c), fmi2OK);
-        }
-    }
-    fn set(&self, vr: usize, v: f64) -> fmi2Status {
-        unsafe { fmi2SetReal(self.c, &(vr as u32), 1, &v) }
-    }
-    fn get(&self, vrs: &[usize]) -> Vec<f64> {
-        let vrs: Vec<u32> = vrs.iter().map(|&v| v as u32).collect();
-        let mut out = vec![0.0; vrs.len()];
-        assert_eq!(
-            unsafe { fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) },
-            fmi2OK
-        );
-        out
-    }
-    fn step(&self, t: f64, h: f64) -> fmi2Status {
-        unsafe { fmi2DoStep(self.c, t, h, 1) }
-    }
-    /// The last message logged, which must contain `needle`.
-    fn logged(&self, status: fmi2Status, needle: &str) {
-        let log = self.log.lock().unwrap();
-        let last = log
-            .last()
-            .unwrap_or_else(|| panic!("nothing logged, expected `{needle}`"));
-        assert_eq!(last.0, status, "{last:?}");
-        assert!(
-            last.1.contains(needle),
-            "expected `{needle}` in {:?}",
-            last.1
-        );
-    }
-    fn reset(&self) {
-        assert_eq!(unsafe { fmi2Reset(self.c) }, fmi2OK);
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
+    let setup = PlantSetup::paper();
+    xml::model_description::<Plant>(&setup, &Plant::info(&setup)).1
 }
 
 /// Drive a CS run with time-varying inputs; returns every state after every step.
@@ -357,10 +234,10 @@ fn version_platform_and_44_exports_with_standard_signatures() {
 fn instantiate_rejects_bad_arguments_with_a_message() {
     let (c, log, _f) = Fmu::try_new(fmi2CoSimulation, "{00000000-0000-0000-0000-000000000000}");
     assert!(c.is_null());
-    assert!(log.lock().unwrap()[0].1.contains("GUID mismatch"));
+    assert!(log.lock().unwrap()[0].2.contains("GUID mismatch"));
     let (c, log, _f) = Fmu::try_new(7, &guid());
     assert!(c.is_null());
-    assert!(log.lock().unwrap()[0].1.contains("fmuType 7"));
+    assert!(log.lock().unwrap()[0].2.contains("fmuType 7"));
     let g = CString::new(guid()).unwrap();
     let name = CString::new("x").unwrap();
     unsafe {
@@ -400,7 +277,7 @@ fn instantiate_rejects_bad_arguments_with_a_message() {
         assert!(
             fmi2Instantiate(std::ptr::null(), 1, g.as_ptr(), std::ptr::null(), &*f, 0, 0).is_null()
         );
-        assert!(log.lock().unwrap()[0].1.contains("instanceName is NULL"));
+        assert!(log.lock().unwrap()[0].2.contains("instanceName is NULL"));
         assert!(
             fmi2Instantiate(
                 name.as_ptr(),
@@ -413,12 +290,12 @@ fn instantiate_rejects_bad_arguments_with_a_message() {
             )
             .is_null()
         );
-        assert!(log.lock().unwrap()[1].1.contains("fmuGUID is NULL"));
+        assert!(log.lock().unwrap()[1].2.contains("fmuGUID is NULL"));
         let bad_uri = CString::new("http://example.invalid/resources").unwrap();
         assert!(
             fmi2Instantiate(name.as_ptr(), 1, g.as_ptr(), bad_uri.as_ptr(), &*f, 0, 0).is_null()
         );
-        assert!(log.lock().unwrap()[2].1.contains("not a file: URI"));
+        assert!(log.lock().unwrap()[2].2.contains("not a file: URI"));
         // NULL instances: an error status, never a crash; freeing NULL is a no-op.
         assert_eq!(fmi2DoStep(std::ptr::null_mut(), 0.0, 1e-3, 0), fmi2Error);
         assert_eq!(fmi2Reset(std::ptr::null_mut()), fmi2Error);
@@ -638,40 +515,6 @@ fn diverging_step_is_discarded_and_the_instance_stays_put() {
     );
 }
 
-fn save(fmu: &Fmu) -> Vec<u8> {
-    unsafe {
-        let mut s: fmi2FMUstate = std::ptr::null_mut();
-        assert_eq!(fmi2GetFMUstate(fmu.c, &mut s), fmi2OK);
-        let mut n = 0usize;
-        assert_eq!(fmi2SerializedFMUstateSize(fmu.c, s, &mut n), fmi2OK);
-        let mut bytes = vec![0u8; n];
-        assert_eq!(
-            fmi2SerializeFMUstate(fmu.c, s, bytes.as_mut_ptr() as *mut fmi2Byte, n),
-            fmi2OK
-        );
-        assert_eq!(fmi2FreeFMUstate(fmu.c, &mut s), fmi2OK);
-        assert!(s.is_null());
-        bytes
-    }
-}
-
-fn load(fmu: &Fmu, bytes: &[u8]) {
-    unsafe {
-        let mut s: fmi2FMUstate = std::ptr::null_mut();
-        assert_eq!(
-            fmi2DeSerializeFMUstate(
-                fmu.c,
-                bytes.as_ptr() as *const fmi2Byte,
-                bytes.len(),
-                &mut s
-            ),
-            fmi2OK
-        );
-        assert_eq!(fmi2SetFMUstate(fmu.c, s), fmi2OK);
-        assert_eq!(fmi2FreeFMUstate(fmu.c, &mut s), fmi2OK);
-    }
-}
-
 #[test]
 fn state_round_trips_bit_exactly_and_resumes_identically() {
     let fmu = Fmu::cs();
@@ -883,17 +726,6 @@ fn directional_derivatives_match_central_differences_of_the_fmu() {
     me.logged(fmi2Error, "parameters are not provided");
 }
 
-impl Fmu {
-    fn set_int(&self, vr: usize, v: i32) -> fmi2Status {
-        unsafe { fmi2SetInteger(self.c, &(vr as u32), 1, &v) }
-    }
-    fn get_int(&self, vr: usize) -> (fmi2Status, i32) {
-        let mut v = -7;
-        let st = unsafe { fmi2GetInteger(self.c, &(vr as u32), 1, &mut v) };
-        (st, v)
-    }
-}
-
 #[test]
 fn integer_parameter_set_get_types_bounds_and_call_sequence() {
     let fmu = Fmu::cs();
@@ -1007,23 +839,8 @@ fn unpacked(tag: &str) -> (std::path::PathBuf, CString) {
     (dir, uri)
 }
 
-fn instantiate_at(uri: &CString) -> (fmi2Component, Box<Log>, Box<fmi2CallbackFunctions>) {
-    let log: Box<Log> = Box::new(Mutex::new(Vec::new()));
-    let functions = callbacks(&log);
-    let name = CString::new("res").unwrap();
-    let g = CString::new(guid()).unwrap();
-    let c = unsafe {
-        fmi2Instantiate(
-            name.as_ptr(),
-            fmi2CoSimulation,
-            g.as_ptr(),
-            uri.as_ptr(),
-            &*functions,
-            0,
-            0,
-        )
-    };
-    (c, log, functions)
+fn instantiate_at(uri: &CString) -> testing::Raw {
+    Fmu::instantiate(fmi2CoSimulation, &guid(), Some(uri), false)
 }
 
 /// `resources/robot.json` is read at fmi2Instantiate: the packaged file instantiates; a missing,
@@ -1066,100 +883,16 @@ fn missing_or_corrupt_robot_description_fails_instantiation_with_a_message() {
         assert_eq!(log.len(), 1, "{log:?}");
         assert_eq!(log[0].0, fmi2Error, "{log:?}");
         assert!(
-            log[0].1.starts_with("fmi2Instantiate: ") && log[0].1.contains(needle),
+            log[0].2.starts_with("fmi2Instantiate: ") && log[0].2.contains(needle),
             "{content:?}: expected `{needle}` in {:?}",
-            log[0].1
+            log[0].2
         );
-        println!("{content:?} -> {}", log[0].1);
+        println!("{content:?} -> {}", log[0].2);
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 // ---- log categories, optional functions and model-exchange call sequences (issue 12) -------
-
-/// (status, category, message) of every logged message.
-type CatLog = Mutex<Vec<(i32, String, String)>>;
-
-unsafe extern "C" fn capture_categorized(
-    env: *mut c_void,
-    _name: *const c_char,
-    status: fmi2Status,
-    category: *const c_char,
-    _format: *const c_char,
-    message: *const c_char,
-) {
-    let log = unsafe { &*(env as *const CatLog) };
-    let text = |p: *const c_char| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
-    log.lock()
-        .unwrap()
-        .push((status, text(category), text(message)));
-}
-
-/// An instance whose logger records the category too; freed on drop.
-struct CatFmu {
-    c: fmi2Component,
-    log: Box<CatLog>,
-    _functions: Box<fmi2CallbackFunctions>,
-}
-
-impl CatFmu {
-    fn new(kind: fmi2TypeRaw, logging_on: bool) -> CatFmu {
-        let log: Box<CatLog> = Box::new(Mutex::new(Vec::new()));
-        #[allow(clippy::missing_transmute_annotations)]
-        let logger: fmi2CallbackLogger =
-            unsafe { std::mem::transmute(capture_categorized as *const c_void) };
-        let functions = Box::new(fmi2CallbackFunctions {
-            logger: Some(logger),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: &*log as *const CatLog as *mut c_void,
-        });
-        let name = CString::new("cat").unwrap();
-        let g = CString::new(guid()).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                kind,
-                g.as_ptr(),
-                std::ptr::null(),
-                &*functions,
-                0,
-                logging_on as fmi2Boolean,
-            )
-        };
-        assert!(!c.is_null(), "{:?}", log.lock().unwrap());
-        CatFmu {
-            c,
-            log,
-            _functions: functions,
-        }
-    }
-    fn take(&self) -> Vec<(i32, String, String)> {
-        std::mem::take(&mut *self.log.lock().unwrap())
-    }
-    fn debug(&self, on: bool, names: &[&str]) -> fmi2Status {
-        let owned: Vec<CString> = names.iter().map(|n| CString::new(*n).unwrap()).collect();
-        let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        unsafe { fmi2SetDebugLogging(self.c, on as fmi2Boolean, ptrs.len(), ptrs.as_ptr()) }
-    }
-    fn init(&self) {
-        unsafe {
-            assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
-            assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK);
-            assert_eq!(fmi2ExitInitializationMode(self.c), fmi2OK);
-        }
-    }
-    fn reset(&self) {
-        assert_eq!(unsafe { fmi2Reset(self.c) }, fmi2OK);
-    }
-}
-
-impl Drop for CatFmu {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
-}
 
 /// fmi2SetDebugLogging and the `<LogCategories>` of the plant's model description, through the
 /// logger callback: every declared category is accepted (alone and all together); with loggingOn
@@ -1195,8 +928,8 @@ fn debug_logging_categories_reach_the_callback_with_their_names() {
         ]
     );
     // loggingOn = true at instantiation: events under logEvents, from the start.
-    let on = CatFmu::new(fmi2CoSimulation, true);
-    on.init();
+    let on = Fmu::with_logging(fmi2CoSimulation, true);
+    on.init(None);
     let log = on.take();
     assert!(log.iter().any(|m| m.2 == "instantiated"), "{log:?}");
     assert!(
@@ -1215,11 +948,11 @@ fn debug_logging_categories_reach_the_callback_with_their_names() {
     assert_eq!(on.debug(true, &declared), fmi2OK);
     on.reset();
     on.take();
-    on.init();
+    on.init(None);
     assert!(!on.take().is_empty(), "reset restores loggingOn = true");
 
-    let fmu = CatFmu::new(fmi2CoSimulation, false);
-    fmu.init();
+    let fmu = Fmu::with_logging(fmi2CoSimulation, false);
+    fmu.init(None);
     assert!(
         fmu.take().is_empty(),
         "loggingOn = false: no debug messages"
@@ -1236,7 +969,7 @@ fn debug_logging_categories_reach_the_callback_with_their_names() {
         fmu.reset();
         assert_eq!(fmu.debug(on, names), fmi2OK);
         fmu.take();
-        fmu.init();
+        fmu.init(None);
         let events = fmu.take();
         if events_expected {
             assert!(
@@ -1262,7 +995,7 @@ fn debug_logging_categories_reach_the_callback_with_their_names() {
     // A discarded step in debug mode: logStatusDiscard.
     fmu.reset();
     assert_eq!(fmu.debug(true, &["logStatusDiscard"]), fmi2OK);
-    fmu.init();
+    fmu.init(None);
     assert_eq!(
         unsafe { fmi2SetReal(fmu.c, &(U as u32 + 2), 1, &1e308) },
         fmi2OK
