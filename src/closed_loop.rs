@@ -127,14 +127,28 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         held: &LoopSignals<D, N>,
         phi: &FaultVector<D, N>,
     ) -> LoopState<D, N> {
+        self.rhs_sampled(x, &held.error_measured, &held.effort, phi)
+    }
+
+    /// [`rhs_held`](Self::rhs_held) from the two held signals it reads: the measured position
+    /// error `q̄ − q_d` and the PID effort `v`. The synthesis differentiates the sampled-data step
+    /// through this map (its inputs are `x`, the two held signals and `φ`).
+    #[inline(always)]
+    pub fn rhs_sampled<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        error_measured: &SVector<D, N>,
+        effort: &SVector<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> LoopState<D, N> {
         let q_ref = self.q_ref.map(D::from);
         let q: SVector<D, N> = x.column(0) + q_ref;
         let qdot: SVector<D, N> = x.column(1).into_owned();
-        let q_measured = held.error_measured + q_ref;
-        let command = held.effort + self.channels.actuator_fault(phi);
+        let q_measured = error_measured + q_ref;
+        let command = effort + self.channels.actuator_fault(phi);
         let qddot = self
             .robot
             .forward_dynamics_compensated(&q, &qdot, &q_measured, &command);
-        LoopState::<D, N>::from_columns(&[qdot, qddot, held.error_measured])
+        LoopState::<D, N>::from_columns(&[qdot, qddot, *error_measured])
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! A benchmark, not a test: it prints figures and asserts nothing about time.
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 use clap::Args;
 use faultpid::closed_loop::LoopState;
 use faultpid::config::Config;
@@ -32,9 +32,14 @@ pub struct BenchArgs {
     /// Timed repetitions (the median is reported).
     #[arg(long, default_value_t = 200)]
     repeat: usize,
-    /// Config file of the robot and case to time (default: the paper's case).
+    /// Config file of the robot and case to time (default: the paper's case). With `--scaling`,
+    /// repeat it for each robot of the table.
     #[arg(long, value_name = "FILE")]
-    config: Option<std::path::PathBuf>,
+    config: Vec<std::path::PathBuf>,
+    /// `bench synth`: the scaling table instead — µs per stage of one exact Newton iteration
+    /// (model, Riccati) for each `--config` robot at N = 500 … 8000.
+    #[arg(long)]
+    scaling: bool,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -44,14 +49,24 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Run `faultpid bench`.
 pub fn run(args: BenchArgs) -> Result<()> {
-    if let Some(BenchTarget::Synth) = args.target {
-        let config = match args.config.as_deref() {
-            Some(path) => Some(super::args::load_config(Some(path))?),
-            None => None,
-        };
-        return super::bench_synth::run(config.as_ref());
+    if args.config.len() > 1 && !args.scaling {
+        bail!("--config is given more than once: only `bench synth --scaling` takes several");
     }
-    let mut config = super::args::load_config(args.config.as_deref())?;
+    if args.scaling && !matches!(args.target, Some(BenchTarget::Synth)) {
+        bail!("--scaling is an option of `bench synth`");
+    }
+    if let Some(BenchTarget::Synth) = args.target {
+        let configs = args
+            .config
+            .iter()
+            .map(|path| super::args::load_config(Some(path)))
+            .collect::<Result<Vec<_>>>()?;
+        if args.scaling {
+            return super::bench_synth::run_scaling(&configs);
+        }
+        return super::bench_synth::run(configs.first());
+    }
+    let mut config = super::args::load_config(args.config.first().map(|p| p.as_path()))?;
     config.horizon.steps = args.steps;
     config.validate()?;
     faultpid::with_dof!(config.dof(), N => run_with::<N>(&args, &config), else Err(super::args::unsupported_dof(config.dof())))

@@ -1,8 +1,10 @@
 //! `faultpid bench synth`: time per exact Newton iteration of the inner problem at N = 500 … 8000
 //! (τ = 1 ms fixed, so the horizon grows with N and the cost must grow linearly), and the
-//! end-to-end synthesis of the default case. With `--config F`: the Newton iteration of that
-//! robot's game at its own horizon, and the cost of one stage derivative (Jacobian, contracted
-//! Hessian) of the inner and the outer problem. A benchmark, not a test: it asserts nothing.
+//! end-to-end synthesis of the default case with its Newton iterations per feasibility test. With
+//! `--config F`: the Newton iteration of that robot's game at its own horizon, and the cost of one
+//! stage derivative (Jacobian, contracted Hessian, hyper-dual passes) of the inner and the outer
+//! problem. With `--scaling --config F…`: µs per stage (model, Riccati) of each robot at
+//! N = 500 … 8000. A benchmark, not a test: it asserts nothing.
 
 use anyhow::{Result, anyhow};
 use faultpid::config::Config;
@@ -124,8 +126,9 @@ fn run_config<const N: usize>(config: &Config) -> Result<()> {
     ] {
         let (jac, hess) = stage_costs::<N>(&s, engine, config)?;
         println!(
-            "{label:>16} {:>6} {jac:>12.1} {hess:>14.1}",
-            engine.layout().ny()
+            "{label:>16} {:>6} {jac:>12.1} {hess:>14.1}   ({} hyper-dual passes)",
+            engine.layout().ny(),
+            engine.second_order_passes(s.game.kind(s.game.steps() - 1))
         );
     }
     // Beyond 3 joints one iteration takes seconds to minutes: one run, not a median.
@@ -207,5 +210,66 @@ pub fn run(config: Option<&Config>) -> Result<()> {
         b.steps.len(),
         mu_star_line("μ*(K0)", mu0, Some(&lanczos0.state()))
     );
+    print_tests(&b.steps);
+    Ok(())
+}
+
+/// Where an end-to-end synthesis spent its time: per feasibility test its seconds and its
+/// Newton iterations (inner, on φ; outer, on k).
+fn print_tests(steps: &[faultpid::synthesis::bisection::BisectionStep]) {
+    let inner: usize = steps.iter().map(|s| s.inner_iterations).sum();
+    let outer: usize = steps.iter().map(|s| s.outer_iterations).sum();
+    println!(
+        "Newton iterations: {inner} inner, {outer} outer; per test (phase, μ, s, inner, outer):"
+    );
+    for s in steps {
+        println!(
+            "  {:>9} {:>14.6e} {:>8.2} {:>5} {:>5}",
+            s.phase, s.mu, s.seconds, s.inner_iterations, s.outer_iterations
+        );
+    }
+}
+
+/// Per-stage costs [µs] of one exact Newton iteration (model, Riccati) of `config`'s game at
+/// N = 500 … 8000 (τ fixed at the config's, so the horizon grows with N), μ = 2 μ*(K0).
+fn scaling_row<const N: usize>(config: &Config) -> Result<()> {
+    let (mu_star, _) = solver::<N>(config, 0.0)
+        .mu_star(&config.gains::<N>())
+        .ok_or_else(|| anyhow!("the nominal loop diverges under K0"))?;
+    let tau = config.horizon.tf / config.horizon.steps as f64;
+    let mut cells = Vec::new();
+    for steps in [500usize, 1000, 2000, 4000, 8000] {
+        let mut c = config.clone();
+        c.horizon.steps = steps;
+        c.horizon.tf = steps as f64 * tau;
+        c.validate()?;
+        let runs = if N <= 3 { 3 } else { 1 };
+        let m = newton_iteration::<N>(&c, 2.0 * mu_star, runs)?;
+        let per = |ms: f64| ms / steps as f64 * 1e3;
+        cells.push(format!("{:>7.1} {:>6.1}", per(m[0]), per(m[1])));
+    }
+    println!(
+        "{:>28} {N:>3} {:>9?}  {}",
+        super::bench::robot_label(config),
+        config.integrator.method,
+        cells.join("  ")
+    );
+    Ok(())
+}
+
+/// `bench synth --scaling`: [`scaling_row`] for each robot.
+pub fn run_scaling(configs: &[Config]) -> Result<()> {
+    println!(
+        "µs per stage of one exact Newton iteration (model, Riccati), K0, φ = 0, μ = 2 μ*(K0)\n{:>28} {:>3} {:>9}  {}",
+        "robot",
+        "n",
+        "method",
+        [500, 1000, 2000, 4000, 8000]
+            .map(|n| format!("{:>14}", format!("N = {n}")))
+            .join("  ")
+    );
+    for config in configs {
+        faultpid::with_dof!(config.dof(), N => scaling_row::<N>(config), else Err(super::args::unsupported_dof(config.dof())))?;
+    }
     Ok(())
 }

@@ -188,6 +188,11 @@ impl<R: Manipulator<N> + Clone, const N: usize> Game<R, N> {
         StageKind::of(i, self.scheme, self.tau())
     }
 
+    /// Whether any stage is an Adams step (then the augmented state carries the history).
+    pub fn has_adams_steps(&self) -> bool {
+        matches!(self.scheme, FixedStep::Ab4(_))
+    }
+
     /// The zero fault path.
     pub fn zero_faults(&self) -> FaultPath<N> {
         vec![FaultVector::zeros(); self.steps()]

@@ -13,6 +13,42 @@ pub enum Op {
     T,
 }
 
+/// Products up to this many multiply–adds take plain loops: below it the blocked kernel's packing
+/// costs more than the product (the Riccati sweep's matrices are 9 … 40 wide).
+const SMALL: usize = 12 * 12 * 12;
+
+/// `c ← alpha·op(a)·op(b) + beta·c` by dot products (small sizes).
+#[allow(clippy::too_many_arguments)]
+fn small_gemm(
+    alpha: f64,
+    a: &DMatrix<f64>,
+    op_a: Op,
+    b: &DMatrix<f64>,
+    op_b: Op,
+    beta: f64,
+    c: &mut DMatrix<f64>,
+    k: usize,
+) {
+    let a_at = |i: usize, p: usize| match op_a {
+        Op::N => a[(i, p)],
+        Op::T => a[(p, i)],
+    };
+    let b_at = |p: usize, j: usize| match op_b {
+        Op::N => b[(p, j)],
+        Op::T => b[(j, p)],
+    };
+    for j in 0..c.ncols() {
+        for i in 0..c.nrows() {
+            let mut sum = 0.0;
+            for p in 0..k {
+                sum += a_at(i, p) * b_at(p, j);
+            }
+            let old = if beta == 0.0 { 0.0 } else { beta * c[(i, j)] };
+            c[(i, j)] = alpha * sum + old;
+        }
+    }
+}
+
 /// `c ← alpha·op(a)·op(b) + beta·c` (column-major nalgebra matrices).
 pub fn gemm(
     alpha: f64,
@@ -44,6 +80,10 @@ pub fn gemm(
     };
     let ldc = c.nrows() as isize;
     if m == 0 || n == 0 {
+        return;
+    }
+    if m * n * k <= SMALL {
+        small_gemm(alpha, a, op_a, b, op_b, beta, c, k);
         return;
     }
     // SAFETY: the pointers and strides describe exactly the matrices' storage (checked shapes

@@ -16,6 +16,7 @@
 //! | [`settings`] | tolerances, limits, the box |
 
 pub mod bisection;
+pub mod flat;
 pub mod game;
 pub mod hessian;
 pub mod inner;
@@ -27,14 +28,16 @@ pub mod proposition;
 pub mod report;
 pub mod result;
 pub mod riccati;
+pub mod rk4_chain;
 pub mod settings;
 pub mod stage;
+pub mod stage_maps;
 
 pub use game::{FaultPath, Game, Rollout, StageKind};
 pub use settings::Settings;
 
 use crate::robot::Manipulator;
-use stage::{HessianPattern, Layout, StageEngine};
+use stage::{Layout, StageEngine};
 
 /// A game together with its two derivative engines (over `(x, φ)` and over `(x, k, φ)`) and the
 /// solver settings: everything the inner, outer and bisection solvers share.
@@ -53,18 +56,16 @@ pub struct Solver<R, const N: usize> {
 impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
     /// Set up the engines for a game.
     pub fn new(game: Game<R, N>, settings: Settings) -> Self {
-        let pattern = HessianPattern::detect(&game.closed_loop);
         let tau = game.tau();
+        let history = game.has_adams_steps();
         let inner_engine = StageEngine::new(
             &game.closed_loop,
-            Layout::new(N, false, &game.active_faults),
-            &pattern,
+            Layout::new(N, false, history, &game.active_faults),
             tau,
         );
         let outer_engine = StageEngine::new(
             &game.closed_loop,
-            Layout::new(N, true, &game.active_faults),
-            &pattern,
+            Layout::new(N, true, history, &game.active_faults),
             tau,
         );
         let mut settings = settings;

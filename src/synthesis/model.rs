@@ -4,7 +4,8 @@
 //! Stage map (SPEC §3, [`StageKind`]): `ζ = [x; h₀; h₁; h₂; k]`,
 //! `ζ⁺ = Π ζ + E Y(y)`, `y = (x, k, φ)`, `Y = [G; f]`, where `Π` is constant (identity on x, the
 //! history weights `c`, the shift, `k⁺ = k`) and `E` puts `G` into `x⁺` and `f` into `h₀⁺` (and into
-//! `h₁⁺`, `h₂⁺` when the history is filled). Adjoint (λ of the constraint `ζᵢ₊₁ = Φᵢ(ζᵢ, φᵢ)`):
+//! `h₁⁺`, `h₂⁺` when the history is filled). Games without Adams steps (RK4, sampled) drop the
+//! history: `ζ = [x; k]`, `Π` the identity and `E` puts `G` into `x⁺` only. Adjoint (λ of the constraint `ζᵢ₊₁ = Φᵢ(ζᵢ, φᵢ)`):
 //!
 //! ```text
 //! λ_N = ∇ℓ_N,   λᵢ = Πᵀλᵢ₊₁ + Sᵀ(Y_yᵀ Eᵀλᵢ₊₁ + ∇_y ℓᵢ),   ∂J/∂φᵢ = (Y_yᵀ Eᵀλᵢ₊₁ + ∇_y ℓᵢ)_φ
@@ -70,15 +71,19 @@ impl Model {
 /// `out = Π v` (forward map of the constant part).
 pub fn pi_apply(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut DVector<f64>) {
     let n = layout.n();
-    let c = kind.history_weights();
-    let fill = kind.fills();
     out.fill(0.0);
-    for r in 0..n {
-        out[r] = v[r] + c[0] * v[n + r] + c[1] * v[2 * n + r] + c[2] * v[3 * n + r];
-        if !fill {
-            out[2 * n + r] = v[n + r];
-            out[3 * n + r] = v[2 * n + r];
+    if layout.history {
+        let c = kind.history_weights();
+        let fill = kind.fills();
+        for r in 0..n {
+            out[r] = v[r] + c[0] * v[n + r] + c[1] * v[2 * n + r] + c[2] * v[3 * n + r];
+            if !fill {
+                out[2 * n + r] = v[n + r];
+                out[3 * n + r] = v[2 * n + r];
+            }
         }
+    } else {
+        out.rows_mut(0, n).copy_from(&v.rows(0, n));
     }
     let nz = layout.nz();
     for r in 0..layout.nk() {
@@ -89,18 +94,32 @@ pub fn pi_apply(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut DV
 /// `out = Πᵀ v`.
 pub fn pi_transpose(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut DVector<f64>) {
     let n = layout.n();
-    let c = kind.history_weights();
-    let fill = kind.fills();
-    for r in 0..n {
-        let vx = v[r];
-        out[r] = vx;
-        out[n + r] = c[0] * vx + if fill { 0.0 } else { v[2 * n + r] };
-        out[2 * n + r] = c[1] * vx + if fill { 0.0 } else { v[3 * n + r] };
-        out[3 * n + r] = c[2] * vx;
+    if layout.history {
+        let c = kind.history_weights();
+        let fill = kind.fills();
+        for r in 0..n {
+            let vx = v[r];
+            out[r] = vx;
+            out[n + r] = c[0] * vx + if fill { 0.0 } else { v[2 * n + r] };
+            out[2 * n + r] = c[1] * vx + if fill { 0.0 } else { v[3 * n + r] };
+            out[3 * n + r] = c[2] * vx;
+        }
+    } else {
+        out.rows_mut(0, n).copy_from(&v.rows(0, n));
     }
     let nz = layout.nz();
     for r in 0..layout.nk() {
         out[nz + r] = v[nz + r];
+    }
+}
+
+/// The weight of `f` in `vᵀ ζ⁺`: the history slots `f` enters (zero without a history).
+fn f_weight(kind: StageKind, layout: &Layout, v: &DVector<f64>, r: usize) -> f64 {
+    let n = layout.n();
+    match (layout.history, kind.fills()) {
+        (false, _) => 0.0,
+        (true, true) => v[n + r] + v[2 * n + r] + v[3 * n + r],
+        (true, false) => v[n + r],
     }
 }
 
@@ -109,11 +128,7 @@ pub fn e_transpose(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut
     let n = layout.n();
     for r in 0..n {
         out[r] = v[r];
-        out[n + r] = if kind.fills() {
-            v[n + r] + v[2 * n + r] + v[3 * n + r]
-        } else {
-            v[n + r]
-        };
+        out[n + r] = f_weight(kind, layout, v, r);
     }
 }
 
@@ -122,10 +137,12 @@ pub fn e_add(kind: StageKind, layout: &Layout, w: &DVector<f64>, out: &mut DVect
     let n = layout.n();
     for r in 0..n {
         out[r] += w[r];
-        out[n + r] += w[n + r];
-        if kind.fills() {
-            out[2 * n + r] += w[n + r];
-            out[3 * n + r] += w[n + r];
+        if layout.history {
+            out[n + r] += w[n + r];
+            if kind.fills() {
+                out[2 * n + r] += w[n + r];
+                out[3 * n + r] += w[n + r];
+            }
         }
     }
 }
@@ -213,16 +230,9 @@ pub fn build_on<R: Manipulator<N> + Clone, const N: usize>(
         let omega = DVector::from_fn(N, |a, _| {
             (0..N).map(|b| 2.0 * tau * w.r[(a, b)] * d.v[b]).sum()
         });
-        let hsum = |r: usize| {
-            if kind.fills() {
-                lambda[n + r] + lambda[2 * n + r] + lambda[3 * n + r]
-            } else {
-                lambda[n + r]
-            }
-        };
         let contraction = Contraction {
             c_g: DVector::from_fn(n, |r, _| lambda[r]),
-            c_f: DVector::from_fn(n, |r, _| hsum(r)),
+            c_f: DVector::from_fn(n, |r, _| f_weight(kind, &layout, &lambda, r)),
             omega,
         };
         // ℓ = τ(q̂ᵀQq̂ + vᵀRv − μφᵀφ): gradient over y.

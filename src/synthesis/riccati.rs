@@ -64,6 +64,10 @@ impl Riccati {
 
 /// `out = M Π` (columns of M combined as Π prescribes).
 fn right_pi(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    if !layout.history {
+        out.copy_from(m); // Π = I on [x; k]
+        return;
+    }
     let n = layout.n();
     let c = kind.history_weights();
     let fill = kind.fills();
@@ -85,6 +89,10 @@ fn right_pi(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatri
 
 /// `out = Πᵀ M` (rows of M combined as Πᵀ prescribes).
 fn left_pi_t(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    if !layout.history {
+        out.copy_from(m);
+        return;
+    }
     let n = layout.n();
     let c = kind.history_weights();
     let fill = kind.fills();
@@ -162,6 +170,7 @@ fn backward_subst(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
 /// Reusable buffers of the backward pass.
 struct Work {
     t1: DMatrix<f64>,
+    ut: DMatrix<f64>,
     pn: DMatrix<f64>,
     u: DMatrix<f64>,
     v1: DMatrix<f64>,
@@ -180,16 +189,18 @@ struct Work {
 
 /// `E'` of a stage: the weights with which the outputs `Y` enter `ζ⁺`. Adams steps have
 /// `G = g·f`, so their `Y` is `f` alone (n outputs) entering `x⁺` with weight g and `h₀⁺` (and
-/// `h₁⁺`, `h₂⁺` when filled) with weight 1; RK4 steps keep `Y = [G; f]` (2n outputs).
-fn outputs(kind: StageKind, n: usize) -> usize {
+/// `h₁⁺`, `h₂⁺` when filled) with weight 1; RK4 steps keep `Y = [G; f]` (2n outputs) when the
+/// layout has a history, and `Y = G` (n outputs, into `x⁺`) when it has none.
+fn outputs(kind: StageKind, layout: &Layout) -> usize {
     match kind {
-        StageKind::Adams { .. } => n,
-        StageKind::Rk4 { .. } => 2 * n,
+        StageKind::Rk4 { .. } if layout.history => 2 * layout.n(),
+        _ => layout.n(),
     }
 }
 
 /// `out = M E'` (columns).
-fn right_e(kind: StageKind, n: usize, m: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+fn right_e(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let n = layout.n();
     let rows = m.nrows();
     match kind {
         StageKind::Adams { g, fill, .. } => {
@@ -208,7 +219,7 @@ fn right_e(kind: StageKind, n: usize, m: &DMatrix<f64>, out: &mut DMatrix<f64>) 
             }
         }
         StageKind::Rk4 { .. } => {
-            for j in 0..2 * n {
+            for j in 0..outputs(kind, layout) {
                 out.column_mut(j).copy_from(&m.column(j));
             }
         }
@@ -216,7 +227,8 @@ fn right_e(kind: StageKind, n: usize, m: &DMatrix<f64>, out: &mut DMatrix<f64>) 
 }
 
 /// `out = E'ᵀ v`.
-fn e_t_vec(kind: StageKind, n: usize, v: &DVector<f64>, out: &mut DVector<f64>) {
+fn e_t_vec(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut DVector<f64>) {
+    let n = layout.n();
     match kind {
         StageKind::Adams { g, fill, .. } => {
             for j in 0..n {
@@ -230,7 +242,7 @@ fn e_t_vec(kind: StageKind, n: usize, v: &DVector<f64>, out: &mut DVector<f64>) 
             }
         }
         StageKind::Rk4 { .. } => {
-            for j in 0..2 * n {
+            for j in 0..outputs(kind, layout) {
                 out[j] = v[j];
             }
         }
@@ -252,6 +264,7 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
     let qmap: Vec<usize> = (0..phi_start).map(|a| layout.q_index(a)).collect();
     let alloc = |no: usize| Work {
         t1: DMatrix::zeros(nzeta, nzeta),
+        ut: DMatrix::zeros(no, nzeta),
         pn: DMatrix::zeros(nzeta, nzeta),
         u: DMatrix::zeros(nzeta, no),
         v1: DMatrix::zeros(nzeta, no),
@@ -268,7 +281,7 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
         neg_qpp: DMatrix::zeros(m, m),
     };
     let mut work_adams = alloc(n);
-    let mut work_rk4 = alloc(2 * n);
+    let mut work_rk4 = alloc(outputs(StageKind::Rk4 { sampled: false }, layout));
     let mut feedback = vec![DMatrix::zeros(0, 0); steps];
     let mut feedforward = vec![DVector::zeros(0); steps];
     let mut min_pivot = f64::INFINITY;
@@ -280,18 +293,16 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
             StageKind::Adams { .. } => &mut work_adams,
             StageKind::Rk4 { .. } => &mut work_rk4,
         };
-        let no = outputs(kind, n);
-        // Y_y: f's Jacobian (Adams) or [G; f]'s (RK4).
+        let no = outputs(kind, layout);
+        // Y_y: f's Jacobian (Adams), [G; f]'s (RK4 with a history) or G's (RK4 without).
         match kind {
             StageKind::Adams { .. } => wk.yy.copy_from(&st.yy.rows(n, n)),
-            StageKind::Rk4 { .. } => wk.yy.copy_from(&st.yy),
+            StageKind::Rk4 { .. } => wk.yy.copy_from(&st.yy.rows(0, no)),
         }
         // U = P'E', W = E'ᵀP'E', V1 = ΠᵀU.
-        right_e(kind, n, &p, &mut wk.u);
-        let ut = wk.u.transpose();
-        let mut wt = DMatrix::zeros(no, no);
-        right_e(kind, n, &ut, &mut wt);
-        wk.w.copy_from(&wt);
+        right_e(kind, layout, &p, &mut wk.u);
+        wk.u.transpose_to(&mut wk.ut);
+        right_e(kind, layout, &wk.ut, &mut wk.w);
         left_pi_t(kind, layout, &wk.u, &mut wk.v1);
         // C = V1·Y_y, YWY = Y_yᵀ W Y_y + L.
         gemm(1.0, &wk.v1, Op::N, &wk.yy, Op::N, 0.0, &mut wk.c);
@@ -299,7 +310,7 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
         gemm(1.0, &wk.yy, Op::T, &wk.z, Op::N, 0.0, &mut wk.ywy);
         wk.ywy += &st.lyy;
         // Linear terms: t = Y_yᵀE'ᵀp' + ∇ℓ, q_ζ = Πᵀp' + S_ζᵀt, q_φ = t_φ.
-        e_t_vec(kind, n, &pv, &mut wk.et);
+        e_t_vec(kind, layout, &pv, &mut wk.et);
         wk.t.gemv_tr(1.0, &wk.yy, &wk.et, 0.0);
         wk.t += &st.ly;
         super::model::pi_transpose(kind, layout, &pv, &mut wk.pit);

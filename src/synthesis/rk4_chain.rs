@@ -1,0 +1,284 @@
+//! RK4 stage derivatives by the chain rule through the step's four right-hand-side evaluations.
+//!
+//! An RK4 step `G = τ/6·(k₁ + 2k₂ + 2k₃ + k₄)`, `kⱼ = F(sⱼ, r)`, `s₁ = x`, `sⱼ₊₁ = x + cⱼτ·kⱼ`
+//! (`c = ½, ½, 1`), is differentiated node by node instead of as one composite:
+//!
+//! - `r` is what the four evaluations share: `(k, φ)` for the plain RK4 step (`F` = the loop's
+//!   right-hand side), or the held signals and the faults `(q̄ − q_d, v, φ)` for the sampled-data
+//!   step (`F` = [`ClosedLoop::rhs_sampled`]); `R = ∂r/∂y`.
+//! - First order (forward): `Aⱼ = ∂F/∂(s, r)` at `(sⱼ, r)`, `∂kⱼ/∂y = A_sⱼ Dⱼ + A_rⱼ R` with
+//!   `Dⱼ = ∂sⱼ/∂y` (`D₁ = [I 0]`, `Dⱼ₊₁ = [I 0] + cⱼτ ∂kⱼ/∂y`).
+//! - Second order (reverse, then a sum): the contraction `c_Gᵀ G + c_fᵀ f + ωᵀ v` (`f = k₁`, `v`
+//!   the effort) gives each evaluation its adjoint `āⱼ` through the RK4 tableau
+//!   (`ā₄ = τ/6·c_G`, `ā₃ = τ/3·c_G + τ·A_s₄ᵀā₄`, `ā₂ = τ/3·c_G + τ/2·A_s₃ᵀā₃`,
+//!   `ā₁ = τ/6·c_G + c_f + τ/2·A_s₂ᵀā₂`), and the exact Hessian is
+//!   `Σⱼ Jⱼᵀ ∇²(āⱼᵀF)(sⱼ, r) Jⱼ + ∇²(ā_hᵀ h)(y)`, `Jⱼ = [Dⱼ; R]`, where `h(y) = (q̄ − q_d, v)` are the
+//!   signals with their own adjoint `ā_h` (the effort's includes ω).
+//!
+//! Only the structurally non-zero pairs of `∇²F` and `∇²h` are evaluated (one hyper-dual pass
+//! each, found once per engine, [`super::stage_maps::StagePatterns`]), so the cost is
+//! `4 × pairs(F)` passes of `F` instead of `ny²/2` passes of the whole four-evaluation composite:
+//! the identity is exact, only the order of the rounding changes.
+
+use super::flat::{contracted_second, values_and_jacobian};
+use super::stage::{Contraction, Layout, Point};
+use super::stage_maps::{LoopMap, Map, StagePatterns, flatten};
+use crate::closed_loop::ClosedLoop;
+use crate::robot::Manipulator;
+use nalgebra::DMatrix;
+
+/// The RK4 tableau's stage offsets `cⱼ` of `sⱼ₊₁ = x + cⱼτ·kⱼ`.
+const OFFSETS: [f64; 3] = [0.5, 0.5, 1.0];
+
+/// Hyper-dual passes one RK4 stage's second order takes: four per pair of `F`, one per pair of
+/// the signals.
+pub fn passes(patterns: &StagePatterns, sampled: bool) -> usize {
+    let node = if sampled {
+        &patterns.sampled
+    } else {
+        &patterns.plain
+    };
+    4 * node.pairs.len() + patterns.signals.pairs.len()
+}
+
+/// `out += A[:, from..from + B.rows] · B` for the small matrices of one stage (plain column
+/// loops over the column-major storage: a blocked kernel's packing costs more than the product at
+/// these sizes; `B`'s zeros — most of `Dⱼ` and `R` — are skipped).
+fn mul_add(out: &mut DMatrix<f64>, a: &DMatrix<f64>, from: usize, b: &DMatrix<f64>) {
+    let rows = out.nrows();
+    let depth = b.nrows();
+    let (av, bv) = (a.as_slice(), b.as_slice());
+    for (c, oc) in out.as_mut_slice().chunks_exact_mut(rows).enumerate() {
+        for t in 0..depth {
+            let bt = bv[c * depth + t];
+            if bt == 0.0 {
+                continue;
+            }
+            let ac = &av[(from + t) * rows..(from + t + 1) * rows];
+            for (o, x) in oc.iter_mut().zip(ac) {
+                *o += x * bt;
+            }
+        }
+    }
+}
+
+/// `out += Aᵀ · B` for a symmetric result (`A`, `B` with equal row counts): the upper triangle by
+/// column dot products, mirrored.
+fn sym_tr_mul_add(out: &mut DMatrix<f64>, a: &DMatrix<f64>, b: &DMatrix<f64>) {
+    let depth = a.nrows();
+    let size = out.nrows();
+    let (av, bv) = (a.as_slice(), b.as_slice());
+    let o = out.as_mut_slice();
+    for c in 0..size {
+        let bc = &bv[c * depth..(c + 1) * depth];
+        for r in 0..=c {
+            let ar = &av[r * depth..(r + 1) * depth];
+            let sum: f64 = ar.iter().zip(bc).map(|(x, y)| x * y).sum();
+            o[c * size + r] += sum;
+            if r != c {
+                o[r * size + c] += sum;
+            }
+        }
+    }
+}
+
+/// What the first-order pass keeps for the second: the evaluation points, their Jacobians, the
+/// chain `Dⱼ`, and `R`.
+#[derive(Debug, Clone)]
+pub struct Rk4Chain {
+    sampled: bool,
+    /// `y` of the stage.
+    y: Vec<f64>,
+    /// `(sⱼ, r)` of the four evaluations.
+    points: Vec<Vec<f64>>,
+    /// `Aⱼ = ∂F/∂(s, r)` (n × |w|).
+    node_jac: Vec<DMatrix<f64>>,
+    /// `Dⱼ = ∂sⱼ/∂y` (n × ny).
+    chain: Vec<DMatrix<f64>>,
+    /// `R = ∂r/∂y` (|r| × ny).
+    shared: DMatrix<f64>,
+}
+
+/// First order of an RK4 step at `p`: `∂G/∂y`, `∂f/∂y`, `∂v/∂y`, and the chain for
+/// [`second_order`].
+pub fn first_order<R: Manipulator<N>, const N: usize>(
+    closed_loop: &ClosedLoop<R, N>,
+    layout: &Layout,
+    patterns: &StagePatterns,
+    sampled: bool,
+    tau: f64,
+    p: &Point<N>,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, Rk4Chain) {
+    let (n, ny, joints) = (layout.n(), layout.ny(), layout.joints);
+    let y = flatten(layout, p);
+    let signals = LoopMap::new(closed_loop, layout, p, Map::Signals);
+    let (h, jh) = values_and_jacobian(&signals, &y, Some(&patterns.signals.live));
+    let jv = jh.rows(joints, joints).into_owned();
+    // r and R = ∂r/∂y.
+    let (r, shared) = if sampled {
+        let m = layout.m();
+        let mut r = h.clone();
+        r.extend_from_slice(&y[layout.phi_start()..]);
+        let mut shared = DMatrix::zeros(2 * joints + m, ny);
+        shared.rows_mut(0, 2 * joints).copy_from(&jh);
+        for slot in 0..m {
+            shared[(2 * joints + slot, layout.phi_start() + slot)] = 1.0;
+        }
+        (r, shared)
+    } else {
+        let mut shared = DMatrix::zeros(ny - n, ny);
+        for a in 0..ny - n {
+            shared[(a, n + a)] = 1.0;
+        }
+        (y[n..].to_vec(), shared)
+    };
+    let (map, structure) = if sampled {
+        (Map::Sampled, &patterns.sampled)
+    } else {
+        (Map::Plain, &patterns.plain)
+    };
+    let node = LoopMap::new(closed_loop, layout, p, map);
+    let mut chain = Vec::with_capacity(4);
+    let mut d1 = DMatrix::zeros(n, ny);
+    for a in 0..n {
+        d1[(a, a)] = 1.0;
+    }
+    chain.push(d1);
+    let mut points = Vec::with_capacity(4);
+    let mut node_jac = Vec::with_capacity(4);
+    let mut jg = DMatrix::zeros(n, ny);
+    let mut jf = DMatrix::zeros(n, ny);
+    let mut dk = DMatrix::zeros(n, ny);
+    let mut s = y[..n].to_vec();
+    let weights = [1.0, 2.0, 2.0, 1.0];
+    for j in 0..4 {
+        let mut w = s.clone();
+        w.extend_from_slice(&r);
+        let (k, a) = values_and_jacobian(&node, &w, Some(&structure.live));
+        // ∂kⱼ/∂y = A_s Dⱼ + A_r R.
+        dk.fill(0.0);
+        mul_add(&mut dk, &a, 0, &chain[j]);
+        mul_add(&mut dk, &a, n, &shared);
+        let wj = weights[j] * tau / 6.0;
+        for (g, d) in jg.iter_mut().zip(dk.iter()) {
+            *g += wj * d;
+        }
+        if j == 0 {
+            jf.copy_from(&dk);
+        }
+        if j < 3 {
+            let c = OFFSETS[j] * tau;
+            s = (0..n).map(|i| y[i] + k[i] * c).collect();
+            let mut next = dk.clone();
+            next *= c;
+            for a in 0..n {
+                next[(a, a)] += 1.0;
+            }
+            chain.push(next);
+        }
+        points.push(w);
+        node_jac.push(a);
+    }
+    let kept = Rk4Chain {
+        sampled,
+        y,
+        points,
+        node_jac,
+        chain,
+        shared,
+    };
+    (jg, jf, jv, kept)
+}
+
+/// `∇²_yy(c_Gᵀ G + c_fᵀ f + ωᵀ v)` of an RK4 step from its [`first_order`] chain.
+#[allow(clippy::too_many_arguments)] // the engine's parts, the point, its chain, weights, output
+pub fn second_order<R: Manipulator<N>, const N: usize>(
+    closed_loop: &ClosedLoop<R, N>,
+    layout: &Layout,
+    patterns: &StagePatterns,
+    tau: f64,
+    p: &Point<N>,
+    kept: &Rk4Chain,
+    w: &Contraction,
+    hess: &mut DMatrix<f64>,
+) {
+    let (n, ny, joints) = (layout.n(), layout.ny(), layout.joints);
+    // Adjoints of k₄ … k₁ through the tableau.
+    let a_s = |j: usize, v: &[f64]| -> Vec<f64> {
+        let a = &kept.node_jac[j];
+        (0..n)
+            .map(|c| (0..n).map(|r| a[(r, c)] * v[r]).sum())
+            .collect()
+    };
+    let mut adj = vec![Vec::new(); 4];
+    adj[3] = (0..n).map(|r| tau / 6.0 * w.c_g[r]).collect();
+    let s4 = a_s(3, &adj[3]);
+    adj[2] = (0..n).map(|r| tau / 3.0 * w.c_g[r] + tau * s4[r]).collect();
+    let s3 = a_s(2, &adj[2]);
+    adj[1] = (0..n)
+        .map(|r| tau / 3.0 * w.c_g[r] + 0.5 * tau * s3[r])
+        .collect();
+    let s2 = a_s(1, &adj[1]);
+    adj[0] = (0..n)
+        .map(|r| tau / 6.0 * w.c_g[r] + w.c_f[r] + 0.5 * tau * s2[r])
+        .collect();
+
+    hess.fill(0.0);
+    let (map, pattern) = if kept.sampled {
+        (Map::Sampled, &patterns.sampled)
+    } else {
+        (Map::Plain, &patterns.plain)
+    };
+    let node = LoopMap::new(closed_loop, layout, p, map);
+    let act = &pattern.active;
+    if !act.is_empty() {
+        let mut jact = DMatrix::zeros(act.len(), ny);
+        let mut prod = DMatrix::zeros(act.len(), ny);
+        for (j, adj_j) in adj.iter().enumerate() {
+            // Rows of Jⱼ = [Dⱼ; R] at the active inputs.
+            for (s, &a) in act.iter().enumerate() {
+                if a < n {
+                    jact.row_mut(s).copy_from(&kept.chain[j].row(a));
+                } else {
+                    jact.row_mut(s).copy_from(&kept.shared.row(a - n));
+                }
+            }
+            // prod = ∇²(āⱼᵀF)[act, act] · Jⱼ[act, :], from the non-zero pairs.
+            prod.fill(0.0);
+            for &(a, b) in &pattern.pairs {
+                let h = contracted_second(&node, &kept.points[j], adj_j, a, b);
+                let (sa, sb) = (pattern.slot[a], pattern.slot[b]);
+                for c in 0..ny {
+                    prod[(sa, c)] += h * jact[(sb, c)];
+                }
+                if a != b {
+                    for c in 0..ny {
+                        prod[(sb, c)] += h * jact[(sa, c)];
+                    }
+                }
+            }
+            sym_tr_mul_add(hess, &jact, &prod);
+        }
+    }
+    // The signals' own curvature: adjoint of (q̄ − q_d, v) = Σⱼ A_rⱼᵀāⱼ (sampled) + (0, ω).
+    let mut adj_h = vec![0.0; 2 * joints];
+    if kept.sampled {
+        for (j, adj_j) in adj.iter().enumerate() {
+            let a = &kept.node_jac[j];
+            for (c, slot) in adj_h.iter_mut().enumerate() {
+                *slot += (0..n).map(|r| a[(r, n + c)] * adj_j[r]).sum::<f64>();
+            }
+        }
+    }
+    for r in 0..joints {
+        adj_h[joints + r] += w.omega[r];
+    }
+    let signals = LoopMap::new(closed_loop, layout, p, Map::Signals);
+    for &(a, b) in &patterns.signals.pairs {
+        let h = contracted_second(&signals, &kept.y, &adj_h, a, b);
+        hess[(a, b)] += h;
+        if a != b {
+            hess[(b, a)] += h;
+        }
+    }
+}

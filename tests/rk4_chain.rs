@@ -1,0 +1,178 @@
+//! The chain-rule RK4 stage derivatives against the direct way of computing the same numbers:
+//! dual and hyper-dual numbers pushed through the whole four-evaluation RK4 step (the core's
+//! `rk4::step_with`, the same code the simulation steps with), one pass per Jacobian column and
+//! one per Hessian entry. Both are exact; they differ only in the order of rounding, so they must
+//! agree to a few hundred ulps of the entries' scale — far tighter than the finite-difference
+//! checks of `synthesis_derivatives.rs`, which these derivatives also pass.
+
+use faultpid::closed_loop::ClosedLoop;
+use faultpid::config::Config;
+use faultpid::controller::Gains;
+use faultpid::faults::FaultVector;
+use faultpid::integrators::{Method, rk4};
+use faultpid::robot::Robot;
+use faultpid::scalar::Real;
+use faultpid::synthesis::stage::{Contraction, Input, Layout, Point, StageDerivatives};
+use faultpid::synthesis::{Game, Settings, Solver, StageKind};
+use nalgebra::{DMatrix, DVector, SMatrix};
+use num_dual::{Dual64, HyperDual64};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// `(G, f, v)` of an RK4 stage over any scalar, straight through the composite step.
+fn composite<D: Real>(
+    cl: &ClosedLoop<Robot<3>, 3>,
+    sampled: bool,
+    tau: f64,
+    x: &SMatrix<D, 3, 3>,
+    k: &Gains<D, 3>,
+    phi: &FaultVector<D, 3>,
+) -> Vec<D> {
+    let (f, v) = cl.rhs_and_effort(x, k, phi);
+    let held = cl.signals(x, k, phi);
+    let step = rk4::step_with(
+        |s| {
+            if sampled {
+                cl.rhs_held(s, &held, phi)
+            } else {
+                cl.rhs(s, k, phi)
+            }
+        },
+        x,
+        tau,
+        Some(f),
+    );
+    (step - x)
+        .iter()
+        .chain(f.iter())
+        .chain(v.iter())
+        .copied()
+        .collect()
+}
+
+/// The point over scalar `D` with `seed(input index)` added to each layout input.
+fn lifted<D: Real>(
+    layout: &Layout,
+    p: &Point<3>,
+    seed: impl Fn(usize) -> D,
+) -> (SMatrix<D, 3, 3>, Gains<D, 3>, FaultVector<D, 3>) {
+    let mut x = p.x.map(D::from);
+    let mut k = p.k.as_columns().map(D::from);
+    let mut phi = p.phi.map(D::from);
+    for (a, input) in layout.inputs().iter().enumerate() {
+        match *input {
+            Input::X(j) => x.as_mut_slice()[j] += seed(a),
+            Input::K(j) => k.as_mut_slice()[j] += seed(a),
+            Input::Phi(j) => phi.as_mut_slice()[j] += seed(a),
+        }
+    }
+    (x, Gains::from_columns(&k), phi)
+}
+
+/// Largest `|a − b|` over the entries, and the larger of the two matrices' largest entries.
+fn gap(a: &DMatrix<f64>, b: &DMatrix<f64>) -> (f64, f64) {
+    let diff = (a - b).amax();
+    (diff, a.amax().max(b.amax()))
+}
+
+/// Jacobians `∂(G, f, v)/∂y` and the contracted Hessian of the plain and the sampled RK4 stage,
+/// outer layout (x, k, φ: 27 inputs), at 5 random points with random weights, chain rule vs the
+/// composite differentiated directly. Tolerance: `|Δ| ≤ 100·ε·scale` (scale = the matrix's
+/// largest entry, or 1 for G's Jacobian, whose composite `Φ(x) − x` cancels the identity).
+#[test]
+fn chain_rule_rk4_derivatives_equal_the_composite_differentiated_directly() {
+    let mut config = Config::engineering();
+    config.horizon.steps = 20;
+    config.horizon.tf = 0.02;
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for method in [Method::Sampled, Method::Rk4] {
+        config.integrator.method = method;
+        let game = Game::from_case(&config.case::<3>(), 1e3, true);
+        let s = Solver::new(game, Settings::with_gains(9));
+        let engine = &s.outer_engine;
+        let layout = engine.layout().clone();
+        let (n, ny) = (layout.n(), layout.ny());
+        let tau = s.game.tau();
+        let cl = &s.game.closed_loop;
+        let kind = s.game.kind(0);
+        let sampled = matches!(kind, StageKind::Rk4 { sampled: true });
+        assert!(matches!(kind, StageKind::Rk4 { .. }));
+        let (mut worst_j, mut worst_h) = (0.0_f64, 0.0_f64);
+        for _ in 0..5 {
+            let p = Point {
+                x: SMatrix::<f64, 3, 3>::from_fn(|_, _| rng.random_range(-1.0..1.0)),
+                k: Gains::from_columns(&SMatrix::<f64, 3, 3>::from_fn(|_, _| {
+                    rng.random_range(5.0..100.0)
+                })),
+                phi: SMatrix::<f64, 3, 3>::from_fn(|_, _| rng.random_range(-0.5..0.5)),
+            };
+            let w = Contraction {
+                c_g: DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)),
+                c_f: DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)),
+                omega: DVector::from_fn(3, |_, _| rng.random_range(-1.0..1.0)),
+            };
+            let mut d = StageDerivatives::new(&layout);
+            engine.evaluate(kind, &p, |_| w.clone(), &mut d);
+
+            // Jacobians: one Dual64 pass per input through the composite.
+            let mut jac = DMatrix::zeros(2 * n + 3, ny);
+            for col in 0..ny {
+                let (x, k, phi) = lifted(&layout, &p, |a| {
+                    Dual64::new(0.0, if a == col { 1.0 } else { 0.0 })
+                });
+                for (r, o) in composite(cl, sampled, tau, &x, &k, &phi).iter().enumerate() {
+                    jac[(r, col)] = o.eps;
+                }
+            }
+            for (block, mine, scale_floor) in [
+                (jac.rows(0, n).into_owned(), &d.jg, 1.0),
+                (jac.rows(n, n).into_owned(), &d.jf, 0.0),
+                (jac.rows(2 * n, 3).into_owned(), &d.jv, 0.0),
+            ] {
+                let (diff, scale) = gap(&block, mine);
+                let bound = 1e2 * f64::EPSILON * scale.max(scale_floor);
+                assert!(
+                    diff <= bound,
+                    "{method:?} Jacobian: |Δ| {diff:e} > {bound:e}"
+                );
+                worst_j = worst_j.max(diff / bound);
+            }
+
+            // Contracted Hessian: one HyperDual64 pass per pair through the composite.
+            let weight: Vec<f64> = w
+                .c_g
+                .iter()
+                .chain(w.c_f.iter())
+                .chain(w.omega.iter())
+                .copied()
+                .collect();
+            let mut hess = DMatrix::zeros(ny, ny);
+            for a in 0..ny {
+                for b in a..ny {
+                    let (x, k, phi) = lifted(&layout, &p, |i| {
+                        let e1 = if i == a { 1.0 } else { 0.0 };
+                        let e2 = if i == b { 1.0 } else { 0.0 };
+                        HyperDual64::new(0.0, e1, e2, 0.0)
+                    });
+                    let h: f64 = composite(cl, sampled, tau, &x, &k, &phi)
+                        .iter()
+                        .zip(&weight)
+                        .map(|(o, c)| c * o.eps1eps2)
+                        .sum();
+                    hess[(a, b)] = h;
+                    hess[(b, a)] = h;
+                }
+            }
+            let (diff, scale) = gap(&hess, &d.hess);
+            let bound = 1e2 * f64::EPSILON * scale;
+            assert!(
+                diff <= bound,
+                "{method:?} Hessian: |Δ| {diff:e} > {bound:e}"
+            );
+            worst_h = worst_h.max(diff / bound);
+        }
+        println!(
+            "{method:?}: chain rule vs composite, worst |Δ| {worst_j:.3} (Jacobians) and {worst_h:.3} (Hessian) of the bound"
+        );
+    }
+}
