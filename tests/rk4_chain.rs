@@ -5,6 +5,8 @@
 //! agree to a few hundred ulps of the entries' scale — far tighter than the finite-difference
 //! checks of `synthesis_derivatives.rs`, which these derivatives also pass.
 
+mod common;
+
 use faultpid::closed_loop::ClosedLoop;
 use faultpid::config::Config;
 use faultpid::controller::Gains;
@@ -99,13 +101,7 @@ fn chain_rule_rk4_derivatives_equal_the_composite_differentiated_directly() {
         assert!(matches!(kind, StageKind::Rk4 { .. }));
         let (mut worst_j, mut worst_h) = (0.0_f64, 0.0_f64);
         for _ in 0..5 {
-            let p = Point {
-                x: SMatrix::<f64, 3, 3>::from_fn(|_, _| rng.random_range(-1.0..1.0)),
-                k: Gains::from_columns(&SMatrix::<f64, 3, 3>::from_fn(|_, _| {
-                    rng.random_range(5.0..100.0)
-                })),
-                phi: SMatrix::<f64, 3, 3>::from_fn(|_, _| rng.random_range(-0.5..0.5)),
-            };
+            let p = common::random_stage_point(&mut rng);
             let w = Contraction {
                 c_g: DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)),
                 c_f: DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)),

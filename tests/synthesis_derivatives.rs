@@ -2,6 +2,8 @@
 //! against central finite differences and a dense Hessian (small N: the point of these tests is
 //! the algebra, not the horizon).
 
+mod common;
+
 use faultpid::config::Config;
 use faultpid::controller::Gains;
 use faultpid::faults::FaultVector;
@@ -145,16 +147,6 @@ fn compare(what: &str, exact: &DMatrix<f64>, fd: &DMatrix<f64>, rtol: f64, atol:
     w
 }
 
-fn random_point(rng: &mut ChaCha8Rng) -> Point<3> {
-    Point {
-        x: nalgebra::SMatrix::<f64, 3, 3>::from_fn(|_, _| rng.random_range(-1.0..1.0)),
-        k: Gains::from_columns(&nalgebra::SMatrix::<f64, 3, 3>::from_fn(|_, _| {
-            rng.random_range(5.0..100.0)
-        })),
-        phi: nalgebra::SMatrix::<f64, 3, 3>::from_fn(|_, _| rng.random_range(-0.5..0.5)),
-    }
-}
-
 /// Move input `a` of a point by `h`.
 fn shifted(layout: &Layout, p: &Point<3>, a: usize, h: f64) -> Point<3> {
     use faultpid::synthesis::stage::Input;
@@ -215,7 +207,7 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
         StageKind::of(0, FixedStep::Sampled, tau),
     ] {
         for _ in 0..5 {
-            let p = random_point(&mut rng);
+            let p = common::random_stage_point(&mut rng);
             let w = Contraction {
                 c_g: DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)),
                 c_f: DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)),

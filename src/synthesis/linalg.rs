@@ -1,6 +1,6 @@
 //! Small dense kernels for the Riccati pass: `C ← α·op(A)·op(B) + β·C` through `matrixmultiply`
 //! with strides, so transposes cost nothing (nalgebra's `gemm_tr` on dynamic matrices does not use
-//! a blocked kernel).
+//! a blocked kernel); the smallest products by plain loops, below the size where packing pays.
 
 use nalgebra::DMatrix;
 

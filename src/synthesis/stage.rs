@@ -4,8 +4,8 @@
 //!
 //! Everything is evaluated through the core's generic loop code ([`ClosedLoop::rhs_and_effort`],
 //! [`ClosedLoop::rhs_sampled`], [`ClosedLoop::signals`]) as flat maps of `y`
-//! ([`super::stage_maps`]) with num-dual numbers ([`super::flat`]): Jacobians by vector dual
-//! numbers, one [`num_dual::HyperDual64`] pass per structurally non-zero Hessian entry. The loop is
+//! ([`super::stage_maps`]) with num-dual numbers ([`super::flat`]): Jacobians by one dual pass
+//! per live input, one [`num_dual::HyperDual64`] pass per structurally non-zero Hessian entry. The loop is
 //! linear in most inputs, so most entries vanish identically; the structure is found once per
 //! engine (from exact evaluations at random points): a robot with denser coupling only gets
 //! slower, never wrong. Adams steps differentiate `(f, v)` directly; RK4 steps by the chain rule

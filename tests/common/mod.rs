@@ -42,3 +42,18 @@ pub fn max_state_difference(
         .map(|i| (a[i * stride_a] - b[i * stride_b]).amax())
         .fold(0.0, f64::max)
 }
+
+/// A random stage operating point of the 3-joint loop: state in (−1, 1), gains in (5, 100),
+/// faults in (−0.5, 0.5) — where the derivative tests evaluate the stage maps.
+pub fn random_stage_point(
+    rng: &mut rand_chacha::ChaCha8Rng,
+) -> faultpid::synthesis::stage::Point<3> {
+    use rand::Rng;
+    faultpid::synthesis::stage::Point {
+        x: nalgebra::SMatrix::<f64, 3, 3>::from_fn(|_, _| rng.random_range(-1.0..1.0)),
+        k: faultpid::controller::Gains::from_columns(&nalgebra::SMatrix::<f64, 3, 3>::from_fn(
+            |_, _| rng.random_range(5.0..100.0),
+        )),
+        phi: nalgebra::SMatrix::<f64, 3, 3>::from_fn(|_, _| rng.random_range(-0.5..0.5)),
+    }
+}
