@@ -8,7 +8,7 @@
 mod common;
 
 use faultpid::closed_loop::ClosedLoop;
-use faultpid::config::Config;
+use faultpid::config::{Config, RobotModel};
 use faultpid::controller::Gains;
 use faultpid::faults::FaultVector;
 use faultpid::integrators::{Method, rk4};
@@ -81,9 +81,26 @@ fn gap(a: &DMatrix<f64>, b: &DMatrix<f64>) -> (f64, f64) {
 /// outer layout (x, k, φ: 27 inputs), at 5 random points with random weights, chain rule vs the
 /// composite differentiated directly. Tolerance: `|Δ| ≤ 100·ε·scale` (scale = the matrix's
 /// largest entry, or 1 for G's Jacobian, whose composite `Φ(x) − x` cancels the identity).
+///
+/// Twice: on the closed-form cylindrical robot (dual numbers through the loop), and on the same
+/// robot read from `examples/cylindrical.urdf`, whose sampled step is differentiated by the
+/// chain's own forward-dynamics derivatives (`synthesis::robot_node`).
 #[test]
 fn chain_rule_rk4_derivatives_equal_the_composite_differentiated_directly() {
-    let mut config = Config::engineering();
+    for urdf in [false, true] {
+        let mut config = Config::engineering();
+        if urdf {
+            config.robot.model = RobotModel::Urdf;
+            config.robot.urdf = Some(
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/cylindrical.urdf"),
+            );
+            config.resolve(None).expect("cylindrical.urdf loads");
+        }
+        check_against_composite(config, if urdf { "URDF" } else { "closed form" });
+    }
+}
+
+fn check_against_composite(mut config: Config, robot: &str) {
     config.horizon.steps = 20;
     config.horizon.tf = 0.02;
     let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -92,6 +109,11 @@ fn chain_rule_rk4_derivatives_equal_the_composite_differentiated_directly() {
         let game = Game::from_case(&config.case::<3>(), 1e3, true);
         let s = Solver::new(game, Settings::with_gains(9));
         let engine = &s.outer_engine;
+        assert_eq!(
+            engine.uses_robot_derivatives(),
+            robot == "URDF",
+            "the URDF robot's sampled step uses its own derivatives"
+        );
         let layout = engine.layout().clone();
         let (n, ny) = (layout.n(), layout.ny());
         let tau = s.game.tau();
@@ -168,7 +190,7 @@ fn chain_rule_rk4_derivatives_equal_the_composite_differentiated_directly() {
             worst_h = worst_h.max(diff / bound);
         }
         println!(
-            "{method:?}: chain rule vs composite, worst |Δ| {worst_j:.3} (Jacobians) and {worst_h:.3} (Hessian) of the bound"
+            "{robot}, {method:?}: chain rule vs composite, worst |Δ| {worst_j:.3} (Jacobians) and {worst_h:.3} (Hessian) of the bound"
         );
     }
 }

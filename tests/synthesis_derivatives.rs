@@ -221,7 +221,7 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
                 e
             };
             // G from its definition: G = g·f (Adams) or Φ − x (RK4), Φ by the core's RK4 step.
-            let g_of = |e: &StageDerivatives, q: &Point<3>| -> DVector<f64> {
+            let g_of = |e: &StageDerivatives<3>, q: &Point<3>| -> DVector<f64> {
                 match kind {
                     StageKind::Adams { g, .. } => &e.f * g,
                     StageKind::Rk4 { sampled } => {
@@ -294,7 +294,7 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
                     atol(g0.amax().max(x_scale)),
                 ));
             // The contracted Hessian against differences of the engine's exact gradient.
-            let grad = |e: &StageDerivatives| -> DVector<f64> {
+            let grad = |e: &StageDerivatives<3>| -> DVector<f64> {
                 e.jg.tr_mul(&w.c_g) + e.jf.tr_mul(&w.c_f) + e.jv.tr_mul(&w.omega)
             };
             let mut fd_h = DMatrix::zeros(ny, ny);

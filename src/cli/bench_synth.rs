@@ -125,10 +125,19 @@ fn run_config<const N: usize>(config: &Config) -> Result<()> {
         ("outer (x, k, φ)", &s.outer_engine),
     ] {
         let (jac, hess) = stage_costs::<N>(&s, engine, config)?;
+        let passes = engine.second_order_passes(s.game.kind(s.game.steps() - 1));
+        let gradient = if passes.gradient > 0 {
+            format!(
+                " + {} dual passes of the robot's inverse-dynamics gradient",
+                passes.gradient
+            )
+        } else {
+            String::new()
+        };
         println!(
-            "{label:>16} {:>6} {jac:>12.1} {hess:>14.1}   ({} hyper-dual passes)",
+            "{label:>16} {:>6} {jac:>12.1} {hess:>14.1}   ({} hyper-dual passes{gradient})",
             engine.layout().ny(),
-            engine.second_order_passes(s.game.kind(s.game.steps() - 1))
+            passes.hyper_dual
         );
     }
     // Beyond 3 joints one iteration takes seconds to minutes: one run, not a median.

@@ -7,7 +7,7 @@
 //! monomorphised for every supported `N` ([`MAX_DOF`]).
 
 use super::chain::{ChainModel, ChainRobot, RobotError};
-use super::{CylindricalParams, CylindricalRobot, JointKind, Manipulator};
+use super::{CylindricalParams, CylindricalRobot, DynamicsDerivatives, JointKind, Manipulator};
 use crate::limits::JointLimits;
 use crate::scalar::Real;
 use nalgebra::{SMatrix, SVector};
@@ -262,6 +262,13 @@ impl<const N: usize> Manipulator<N> for Robot<N> {
                 from3(&r.forward_dynamics_compensated(&to3(q), &to3(qdot), &to3(q_c), &to3(u)))
             }
             Robot::Chain(r) => r.forward_dynamics_compensated(q, qdot, q_c, u),
+        }
+    }
+
+    fn dynamics_derivatives(&self) -> Option<&dyn DynamicsDerivatives<N>> {
+        match self {
+            Robot::Cylindrical(_) => None,
+            Robot::Chain(r) => r.dynamics_derivatives(),
         }
     }
 

@@ -8,10 +8,12 @@
 mod any;
 pub mod chain;
 mod cylindrical;
+pub mod derivatives;
 
 pub use any::{MAX_DOF, Robot, RobotDescription};
 pub use chain::{BodyInfo, ChainModel, ChainRobot, ChainSelection, JointInfo, RobotError};
 pub use cylindrical::{CylindricalParams, CylindricalRobot, Table3Constants};
+pub use derivatives::{DynamicsArg, DynamicsCurvature, DynamicsDerivatives, DynamicsJacobians};
 
 use crate::scalar::Real;
 use nalgebra::{SMatrix, SVector};
@@ -80,6 +82,13 @@ pub trait Manipulator<const N: usize>: Send + Sync {
         let lu = num_dual::linalg::LU::new(self.inertia(q))
             .expect("the inertia matrix of a manipulator is positive definite");
         lu.solve(b)
+    }
+
+    /// The robot's own exact derivatives of [`forward_dynamics_compensated`](Self::forward_dynamics_compensated)
+    /// (by the adjoint of its inverse dynamics, [`derivatives`]), or `None`: the synthesis then
+    /// differentiates the loop by dual numbers.
+    fn dynamics_derivatives(&self) -> Option<&dyn DynamicsDerivatives<N>> {
+        None
     }
 
     /// Viscous joint friction `D q'` (URDF `<dynamics damping>`), a generalised force that opposes

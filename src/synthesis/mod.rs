@@ -29,6 +29,7 @@ pub mod report;
 pub mod result;
 pub mod riccati;
 pub mod rk4_chain;
+pub mod robot_node;
 pub mod settings;
 pub mod stage;
 pub mod stage_maps;

@@ -207,11 +207,12 @@ pub fn build_on<R: Manipulator<N> + Clone, const N: usize>(
     }
 
     // (1) Values and Jacobians of every stage.
-    let derivatives: Vec<StageDerivatives> = parallel_map(threads, (0..steps).collect(), |i, _| {
-        let mut d = StageDerivatives::new(&layout);
-        engine.first_order(game.kind(i), &point(i), &mut d);
-        d
-    });
+    let derivatives: Vec<StageDerivatives<N>> =
+        parallel_map(threads, (0..steps).collect(), |i, _| {
+            let mut d = StageDerivatives::new(&layout);
+            engine.first_order(game.kind(i), &point(i), &mut d);
+            d
+        });
 
     // (2) The adjoint sweep: contraction weights, ∇ℓ, Y_y and ∂J/∂φ per stage.
     let mut lambda = DVector::zeros(nzeta);

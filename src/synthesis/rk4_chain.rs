@@ -21,24 +21,43 @@
 //! the identity is exact, only the order of the rounding changes.
 
 use super::flat::{contracted_second, values_and_jacobian};
-use super::stage::{Contraction, Layout, Point};
+use super::robot_node::RobotNode;
+use super::stage::{Contraction, Layout, Point, SecondOrderPasses};
 use super::stage_maps::{LoopMap, Map, StagePatterns, flatten};
 use crate::closed_loop::ClosedLoop;
-use crate::robot::Manipulator;
+use crate::robot::{DynamicsJacobians, Manipulator};
 use nalgebra::DMatrix;
 
 /// The RK4 tableau's stage offsets `cⱼ` of `sⱼ₊₁ = x + cⱼτ·kⱼ`.
 const OFFSETS: [f64; 3] = [0.5, 0.5, 1.0];
 
-/// Hyper-dual passes one RK4 stage's second order takes: four per pair of `F`, one per pair of
-/// the signals.
-pub fn passes(patterns: &StagePatterns, sampled: bool) -> usize {
-    let node = if sampled {
-        &patterns.sampled
-    } else {
-        &patterns.plain
-    };
-    4 * node.pairs.len() + patterns.signals.pairs.len()
+/// The passes one RK4 stage's second order takes: four per pair of `F`, one per pair of the
+/// signals — or, for a sampled step with the robot's own derivatives, `3N` dual passes of the
+/// inverse-dynamics gradient per evaluation instead of `F`'s pairs.
+pub fn passes(
+    patterns: &StagePatterns,
+    robot_node: Option<&RobotNode>,
+    sampled: bool,
+    joints: usize,
+) -> SecondOrderPasses {
+    let signals = patterns.signals.pairs.len();
+    match (sampled, robot_node) {
+        (true, Some(_)) => SecondOrderPasses {
+            hyper_dual: signals,
+            gradient: 4 * 3 * joints,
+        },
+        _ => {
+            let node = if sampled {
+                &patterns.sampled
+            } else {
+                &patterns.plain
+            };
+            SecondOrderPasses {
+                hyper_dual: 4 * node.pairs.len() + signals,
+                gradient: 0,
+            }
+        }
+    }
 }
 
 /// `out += A[:, from..from + B.rows] · B` for the small matrices of one stage (plain column
@@ -85,7 +104,7 @@ fn sym_tr_mul_add(out: &mut DMatrix<f64>, a: &DMatrix<f64>, b: &DMatrix<f64>) {
 /// What the first-order pass keeps for the second: the evaluation points, their Jacobians, the
 /// chain `Dⱼ`, and `R`.
 #[derive(Debug, Clone)]
-pub struct Rk4Chain {
+pub struct Rk4Chain<const N: usize> {
     sampled: bool,
     /// `y` of the stage.
     y: Vec<f64>,
@@ -97,18 +116,23 @@ pub struct Rk4Chain {
     chain: Vec<DMatrix<f64>>,
     /// `R = ∂r/∂y` (|r| × ny).
     shared: DMatrix<f64>,
+    /// The forward dynamics' Jacobians at the four evaluations, when the robot's own derivatives
+    /// differentiate them ([`RobotNode`]; empty otherwise).
+    dynamics: Vec<DynamicsJacobians<N>>,
 }
 
 /// First order of an RK4 step at `p`: `∂G/∂y`, `∂f/∂y`, `∂v/∂y`, and the chain for
-/// [`second_order`].
+/// [`second_order`]. A sampled step's evaluations are differentiated by `robot_node` when given.
+#[allow(clippy::too_many_arguments)] // the engine's parts, the step, the point
 pub fn first_order<R: Manipulator<N>, const N: usize>(
     closed_loop: &ClosedLoop<R, N>,
     layout: &Layout,
     patterns: &StagePatterns,
+    robot_node: Option<&RobotNode>,
     sampled: bool,
     tau: f64,
     p: &Point<N>,
-) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, Rk4Chain) {
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, Rk4Chain<N>) {
     let (n, ny, joints) = (layout.n(), layout.ny(), layout.joints);
     let y = flatten(layout, p);
     let signals = LoopMap::new(closed_loop, layout, p, Map::Signals);
@@ -138,6 +162,8 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         (Map::Plain, &patterns.plain)
     };
     let node = LoopMap::new(closed_loop, layout, p, map);
+    let robot_node = robot_node.filter(|_| sampled);
+    let mut dynamics = Vec::new();
     let mut chain = Vec::with_capacity(4);
     let mut d1 = DMatrix::zeros(n, ny);
     for a in 0..n {
@@ -154,7 +180,14 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     for j in 0..4 {
         let mut w = s.clone();
         w.extend_from_slice(&r);
-        let (k, a) = values_and_jacobian(&node, &w, Some(&structure.live));
+        let (k, a) = match robot_node {
+            Some(rn) => {
+                let (k, a, d) = rn.first_order(closed_loop, layout, p, &w);
+                dynamics.push(d);
+                (k, a)
+            }
+            None => values_and_jacobian(&node, &w, Some(&structure.live)),
+        };
         // ∂kⱼ/∂y = A_s Dⱼ + A_r R.
         dk.fill(0.0);
         mul_add(&mut dk, &a, 0, &chain[j]);
@@ -186,6 +219,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         node_jac,
         chain,
         shared,
+        dynamics,
     };
     (jg, jf, jv, kept)
 }
@@ -197,8 +231,9 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     layout: &Layout,
     patterns: &StagePatterns,
     tau: f64,
+    robot_node: Option<&RobotNode>,
     p: &Point<N>,
-    kept: &Rk4Chain,
+    kept: &Rk4Chain<N>,
     w: &Contraction,
     hess: &mut DMatrix<f64>,
 ) {
@@ -245,8 +280,20 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
             }
             // prod = ∇²(āⱼᵀF)[act, act] · Jⱼ[act, :], from the non-zero pairs.
             prod.fill(0.0);
+            // With the robot's own derivatives: the curvature of λᵀq'' (λ = the q'' rows).
+            let curvature = robot_node.filter(|_| !kept.dynamics.is_empty()).map(|rn| {
+                let dynamics = closed_loop
+                    .robot
+                    .dynamics_derivatives()
+                    .expect("the first order used the robot's derivatives");
+                let lambda = nalgebra::SVector::<f64, N>::from_column_slice(&adj_j[N..2 * N]);
+                (rn, dynamics.dynamics_curvature(&kept.dynamics[j], &lambda))
+            });
             for &(a, b) in &pattern.pairs {
-                let h = contracted_second(&node, &kept.points[j], adj_j, a, b);
+                let h = match &curvature {
+                    Some((rn, c)) => rn.second(c, a, b),
+                    None => contracted_second(&node, &kept.points[j], adj_j, a, b),
+                };
                 let (sa, sb) = (pattern.slot[a], pattern.slot[b]);
                 for c in 0..ny {
                     prod[(sa, c)] += h * jact[(sb, c)];

@@ -14,6 +14,7 @@
 use super::flat::{contracted_second, values_and_jacobian};
 use super::game::StageKind;
 use super::rk4_chain::{self, Rk4Chain};
+use super::robot_node::RobotNode;
 use super::stage_maps::{LoopMap, Map, StagePatterns, flatten};
 use crate::closed_loop::{ClosedLoop, LoopState};
 use crate::controller::Gains;
@@ -127,6 +128,16 @@ pub struct Point<const N: usize> {
     pub phi: FaultVector<f64, N>,
 }
 
+/// The passes one stage's contracted Hessian takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SecondOrderPasses {
+    /// Hyper-dual evaluations of the loop's maps (one per structurally non-zero pair).
+    pub hyper_dual: usize,
+    /// Dual evaluations of the robot's inverse-dynamics gradient (one per input of the forward
+    /// dynamics' curvature, [`super::robot_node`]).
+    pub gradient: usize,
+}
+
 /// Contraction weights of the stage Hessian: `∇²(c_Gᵀ G + c_fᵀ f + ωᵀ v)`.
 #[derive(Debug, Clone)]
 pub struct Contraction {
@@ -140,7 +151,7 @@ pub struct Contraction {
 
 /// Values, Jacobians and the contracted Hessian of one stage in a [`Layout`].
 #[derive(Debug, Clone)]
-pub struct StageDerivatives {
+pub struct StageDerivatives<const N: usize> {
     /// `f(x, k, φ)` (flat, length n).
     pub f: DVector<f64>,
     /// Effort `v` (length N).
@@ -154,10 +165,10 @@ pub struct StageDerivatives {
     /// `∇²_yy(c_Gᵀ G + c_fᵀ f + ωᵀ v)` (ny × ny, symmetric).
     pub hess: DMatrix<f64>,
     /// RK4 stages: what the first-order pass keeps for the chain-rule second order.
-    rk4: Option<Rk4Chain>,
+    rk4: Option<Rk4Chain<N>>,
 }
 
-impl StageDerivatives {
+impl<const N: usize> StageDerivatives<N> {
     /// Zeroed buffers for a layout.
     pub fn new(layout: &Layout) -> Self {
         let (n, ny, j) = (layout.n(), layout.ny(), layout.joints);
@@ -180,6 +191,8 @@ pub struct StageEngine<R, const N: usize> {
     closed_loop: ClosedLoop<R, N>,
     layout: Layout,
     patterns: StagePatterns,
+    /// The sampled step by the robot's own dynamics derivatives, when it has them.
+    robot_node: Option<RobotNode>,
     tau: f64,
 }
 
@@ -188,21 +201,34 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
     pub fn new(closed_loop: &ClosedLoop<R, N>, layout: Layout, tau: f64) -> Self {
         assert_eq!(layout.joints, N);
         let patterns = StagePatterns::detect(closed_loop, &layout);
+        let robot_node = RobotNode::new(closed_loop, &layout);
         StageEngine {
             closed_loop: closed_loop.clone(),
             layout,
             patterns,
+            robot_node,
             tau,
         }
     }
 
-    /// Hyper-dual passes of one stage's second order (what [`second_order`](Self::second_order)
-    /// costs, in evaluations of the loop).
-    pub fn second_order_passes(&self, kind: StageKind) -> usize {
+    /// What one stage's second order ([`second_order`](Self::second_order)) costs: hyper-dual
+    /// passes of the loop's maps, and dual passes of the robot's inverse-dynamics gradient.
+    pub fn second_order_passes(&self, kind: StageKind) -> SecondOrderPasses {
         match kind {
-            StageKind::Adams { .. } => self.patterns.adams.pairs.len(),
-            StageKind::Rk4 { sampled } => rk4_chain::passes(&self.patterns, sampled),
+            StageKind::Adams { .. } => SecondOrderPasses {
+                hyper_dual: self.patterns.adams.pairs.len(),
+                gradient: 0,
+            },
+            StageKind::Rk4 { sampled } => {
+                rk4_chain::passes(&self.patterns, self.robot_node.as_ref(), sampled, N)
+            }
         }
+    }
+
+    /// Whether the sampled step is differentiated by the robot's own dynamics derivatives
+    /// ([`super::robot_node`]) rather than by dual numbers through the loop.
+    pub fn uses_robot_derivatives(&self) -> bool {
+        self.robot_node.is_some()
     }
 
     /// The layout.
@@ -223,7 +249,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
         kind: StageKind,
         p: &Point<N>,
         weights: impl FnOnce(&DVector<f64>) -> Contraction,
-        out: &mut StageDerivatives,
+        out: &mut StageDerivatives<N>,
     ) {
         self.first_order(kind, p, out);
         let w = weights(&out.v);
@@ -233,7 +259,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
     /// Fill the values `f`, `v` and the Jacobians `jf`, `jv`, `jg` of `out` (Adams steps: one
     /// `Dual64` pass per input; RK4 steps: by the chain rule, [`rk4_chain::first_order`]).
     /// Independent of the adjoint, so the stages can be evaluated in any order.
-    pub fn first_order(&self, kind: StageKind, p: &Point<N>, out: &mut StageDerivatives) {
+    pub fn first_order(&self, kind: StageKind, p: &Point<N>, out: &mut StageDerivatives<N>) {
         let cl = &self.closed_loop;
         let (f, v) = cl.rhs_and_effort(&p.x, &p.k, &p.phi);
         out.f.copy_from_slice(f.as_slice());
@@ -250,8 +276,15 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                 out.jg.copy_from(&(&out.jf * g));
             }
             StageKind::Rk4 { sampled } => {
-                let (jg, jf, jv, kept) =
-                    rk4_chain::first_order(cl, &self.layout, &self.patterns, sampled, self.tau, p);
+                let (jg, jf, jv, kept) = rk4_chain::first_order(
+                    cl,
+                    &self.layout,
+                    &self.patterns,
+                    self.robot_node.as_ref(),
+                    sampled,
+                    self.tau,
+                    p,
+                );
                 out.jg.copy_from(&jg);
                 out.jf.copy_from(&jf);
                 out.jv.copy_from(&jv);
@@ -268,7 +301,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
         kind: StageKind,
         p: &Point<N>,
         w: &Contraction,
-        out: &mut StageDerivatives,
+        out: &mut StageDerivatives<N>,
     ) {
         let cl = &self.closed_loop;
         out.hess.fill(0.0);
@@ -296,6 +329,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                     &self.layout,
                     &self.patterns,
                     self.tau,
+                    self.robot_node.as_ref(),
                     p,
                     &kept,
                     w,

@@ -42,7 +42,7 @@ fn gains_and_faults<D: Real, const N: usize>(
 }
 
 /// `φ` over `D`: the active entries from `active`, the others from `base`.
-fn faults_from<D: Real, const N: usize>(
+pub(super) fn faults_from<D: Real, const N: usize>(
     layout: &Layout,
     base: &Point<N>,
     active: &[D],

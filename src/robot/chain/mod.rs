@@ -7,9 +7,13 @@
 //! scalar [`Real`] so the synthesis can differentiate through it with (hyper-)dual numbers.
 //!
 //! Files: `urdf.rs` (loading and reduction), `model.rs` (the data and its validation),
-//! `spatial.rs` (spatial algebra), `algorithms.rs` (RNEA, CRBA, `LDLᵀ`), `error.rs`.
+//! `spatial.rs` (spatial algebra), `algorithms.rs` (RNEA, CRBA, `LDLᵀ`), `adjoint.rs` (the RNEA's
+//! gradient by reverse mode), `derivatives.rs` (exact derivatives of the forward dynamics from
+//! it), `error.rs`.
 
+mod adjoint;
 mod algorithms;
+mod derivatives;
 mod error;
 mod model;
 mod spatial;
@@ -18,7 +22,7 @@ mod urdf;
 pub use error::RobotError;
 pub use model::{BodyInfo, ChainJoint, ChainModel, DEFAULT_GRAVITY, JointInfo};
 
-use super::{JointKind, Manipulator};
+use super::{DynamicsDerivatives, JointKind, Manipulator};
 use crate::scalar::Real;
 use algorithms::{JointData, RneaWork, crba, ldlt_in_place, ldlt_solve, rnea, transforms};
 use nalgebra::{SMatrix, SVector};
@@ -220,6 +224,11 @@ impl<const N: usize> Manipulator<N> for ChainRobot<N> {
     /// CRBA + `LDLᵀ`.
     fn solve_inertia<D: Real>(&self, q: &SVector<D, N>, b: &SVector<D, N>) -> SVector<D, N> {
         Self::solve_with(self.inertia(q), b)
+    }
+
+    /// By the adjoint of the RNEA ([`DynamicsDerivatives`]).
+    fn dynamics_derivatives(&self) -> Option<&dyn DynamicsDerivatives<N>> {
+        Some(self)
     }
 
     /// `D q'` with the URDF joints' `<dynamics damping>`.

@@ -1,0 +1,195 @@
+//! [`DynamicsDerivatives`] for a URDF chain: the implicit differentiation of the module doc of
+//! [`crate::robot::derivatives`], with the inverse dynamics' Jacobians by one dual RNEA pass per
+//! input and its weighted Hessian by one dual pass of the RNEA's gradient ([`super::adjoint`]) per
+//! input: `3N` passes of `O(N)` work each for `q''`'s Jacobians, `3N` for the curvature.
+
+use super::ChainRobot;
+use super::adjoint::{GradientWork, rnea_gradient};
+use super::algorithms::RneaWork;
+use super::spatial::{Force, Motion, Pose};
+use crate::robot::Manipulator;
+use crate::robot::derivatives::{DynamicsCurvature, DynamicsDerivatives, DynamicsJacobians};
+use crate::scalar::Real;
+use nalgebra::{SMatrix, SVector};
+use num_dual::Dual64;
+
+/// `v` over dual numbers with entry `k` seeded (`k = None`: no seed).
+fn seeded<const N: usize>(v: &SVector<f64, N>, k: Option<usize>) -> SVector<Dual64, N> {
+    SVector::from_fn(|i, _| Dual64::new(v[i], if Some(i) == k { 1.0 } else { 0.0 }))
+}
+
+/// The derivative parts of a dual vector.
+fn eps<const N: usize>(v: &SVector<Dual64, N>) -> SVector<f64, N> {
+    v.map(|d| d.eps)
+}
+
+/// `(∂/∂q, ∂/∂q', ∂/∂q'')` of `μᵀ rnea(q, q', q'')` over `D`, `qd`/`qdd` `None` for zero.
+type Gradient<D, const N: usize> = (SVector<D, N>, SVector<D, N>, SVector<D, N>);
+
+impl<const N: usize> ChainRobot<N> {
+    /// `∇ μᵀ rnea` at transforms `xs` ([`rnea_gradient`] on this robot's stack arrays), with or
+    /// without gravity.
+    fn rnea_gradient_with<D: Real>(
+        &self,
+        xs: &[Pose<D>; N],
+        qd: Option<&SVector<D, N>>,
+        qdd: Option<&SVector<D, N>>,
+        gravity: bool,
+        mu: &SVector<D, N>,
+    ) -> Gradient<D, N> {
+        let mut v = [Motion::zero(); N];
+        let mut a = [Motion::zero(); N];
+        let mut f = [Force::zero(); N];
+        let mut f_bar = [Motion::zero(); N];
+        let (mut gq, mut gqd, mut gqdd) = (
+            SVector::<D, N>::zeros(),
+            SVector::<D, N>::zeros(),
+            SVector::<D, N>::zeros(),
+        );
+        let base = if gravity { self.base_accel } else { [0.0; 3] };
+        rnea_gradient(
+            &self.joints,
+            xs,
+            qd.map(|x| x.as_slice()),
+            qdd.map(|x| x.as_slice()),
+            &base,
+            mu.as_slice(),
+            &mut GradientWork {
+                rnea: RneaWork {
+                    v: &mut v,
+                    a: &mut a,
+                    f: &mut f,
+                },
+                f_bar: &mut f_bar,
+            },
+            gq.as_mut_slice(),
+            gqd.as_mut_slice(),
+            gqdd.as_mut_slice(),
+        );
+        (gq, gqd, gqdd)
+    }
+
+    /// `∇ μᵀ ID(q, q', q'')` of the full inverse dynamics `M q'' + C q' + g + D q'` (gravity
+    /// and joint damping included): the gradient [`DynamicsDerivatives`] differentiates once more.
+    /// Public for the tests that check it against dual numbers.
+    pub fn inverse_dynamics_gradient<D: Real>(
+        &self,
+        q: &SVector<D, N>,
+        qdot: &SVector<D, N>,
+        qddot: &SVector<D, N>,
+        mu: &SVector<D, N>,
+    ) -> Gradient<D, N> {
+        let (gq, mut gqd, gqdd) =
+            self.rnea_gradient_with(&self.poses(q), Some(qdot), Some(qddot), true, mu);
+        for i in 0..N {
+            gqd[i] += mu[i] * self.joints[i].damping;
+        }
+        (gq, gqd, gqdd)
+    }
+
+    /// `∇ μᵀ g(q)`.
+    pub fn gravity_gradient<D: Real>(
+        &self,
+        q: &SVector<D, N>,
+        mu: &SVector<D, N>,
+    ) -> SVector<D, N> {
+        self.rnea_gradient_with(&self.poses(q), None, None, true, mu)
+            .0
+    }
+
+    /// `ID(q, q', q'')` over `D`: the RNEA with gravity plus the joint damping.
+    fn inverse_dynamics<D: Real>(
+        &self,
+        xs: &[Pose<D>; N],
+        qdot: &SVector<D, N>,
+        qddot: &SVector<D, N>,
+    ) -> SVector<D, N> {
+        self.rnea_with(xs, Some(qdot), Some(qddot), true) + self.damping_force(qdot)
+    }
+}
+
+impl<const N: usize> DynamicsDerivatives<N> for ChainRobot<N> {
+    fn dynamics_jacobians(
+        &self,
+        q: &SVector<f64, N>,
+        qdot: &SVector<f64, N>,
+        q_c: &SVector<f64, N>,
+        u: &SVector<f64, N>,
+    ) -> DynamicsJacobians<N> {
+        let acceleration = self.forward_dynamics_compensated(q, qdot, q_c, u);
+        // M(q)⁻¹, column by column from one LDLᵀ factor.
+        let mut factor = self.mass_matrix_with(&self.poses(q));
+        let _ = super::algorithms::ldlt_in_place(factor.as_mut_slice(), N, None);
+        let mut d_u = SMatrix::<f64, N, N>::identity();
+        for mut column in d_u.column_iter_mut() {
+            super::algorithms::ldlt_solve(factor.as_slice(), N, column.as_mut_slice());
+        }
+        // ∂ID/∂q and ∂ID/∂q' at q'' = FD, ∂g/∂q_c: one dual pass per input.
+        let (qd_const, acc_const) = (seeded(qdot, None), seeded(&acceleration, None));
+        let xs_const = self.poses(&seeded(q, None));
+        let mut id_q = SMatrix::<f64, N, N>::zeros();
+        let mut id_qdot = SMatrix::<f64, N, N>::zeros();
+        let mut g_qc = SMatrix::<f64, N, N>::zeros();
+        for k in 0..N {
+            let xs = self.poses(&seeded(q, Some(k)));
+            id_q.set_column(k, &eps(&self.inverse_dynamics(&xs, &qd_const, &acc_const)));
+            let tau = self.inverse_dynamics(&xs_const, &seeded(qdot, Some(k)), &acc_const);
+            id_qdot.set_column(k, &eps(&tau));
+            g_qc.set_column(k, &eps(&self.gravity(&seeded(q_c, Some(k)))));
+        }
+        DynamicsJacobians {
+            q: *q,
+            qdot: *qdot,
+            q_c: *q_c,
+            u: *u,
+            acceleration,
+            d_q: -(d_u * id_q),
+            d_qdot: -(d_u * id_qdot),
+            d_qc: d_u * g_qc,
+            d_u,
+        }
+    }
+
+    fn dynamics_curvature(
+        &self,
+        at: &DynamicsJacobians<N>,
+        lambda: &SVector<f64, N>,
+    ) -> DynamicsCurvature<N> {
+        // μ = M⁻ᵀ λ, held fixed while μᵀ ID is differentiated.
+        let mu = seeded(&at.d_u.tr_mul(lambda), None);
+        let (qd_const, acc_const) = (seeded(&at.qdot, None), seeded(&at.acceleration, None));
+        let xs_const = self.poses(&seeded(&at.q, None));
+        let mut h_qq = SMatrix::<f64, N, N>::zeros();
+        let mut h_qdq = SMatrix::<f64, N, N>::zeros(); // row q', column q
+        let mut h_aq = SMatrix::<f64, N, N>::zeros(); // row q'', column q
+        let mut h_qqd = SMatrix::<f64, N, N>::zeros(); // row q, column q'
+        let mut h_qdqd = SMatrix::<f64, N, N>::zeros();
+        let mut g_cc = SMatrix::<f64, N, N>::zeros();
+        for k in 0..N {
+            let q_k = seeded(&at.q, Some(k));
+            let (gq, gqd, gqdd) = self.inverse_dynamics_gradient(&q_k, &qd_const, &acc_const, &mu);
+            h_qq.set_column(k, &eps(&gq));
+            h_qdq.set_column(k, &eps(&gqd));
+            h_aq.set_column(k, &eps(&gqdd));
+            let qd_k = seeded(&at.qdot, Some(k));
+            let (gq, gqd, _) =
+                self.rnea_gradient_with(&xs_const, Some(&qd_k), Some(&acc_const), true, &mu);
+            h_qqd.set_column(k, &eps(&gq));
+            h_qdqd.set_column(k, &eps(&gqd));
+            let qc_k = seeded(&at.q_c, Some(k));
+            g_cc.set_column(k, &eps(&self.gravity_gradient(&qc_k, &mu)));
+        }
+        let sym = |m: SMatrix<f64, N, N>| (m + m.transpose()) * 0.5;
+        // H_qa = ∂²(μᵀ ID)/∂q∂q'' and its products with A (the q rows of H_ya·A).
+        let h_qa = h_aq.transpose();
+        let e_q = h_qa * at.d_q;
+        DynamicsCurvature {
+            q_q: -sym(h_qq + e_q + e_q.transpose()),
+            q_qdot: -((h_qqd + h_qdq.transpose()) * 0.5 + h_qa * at.d_qdot),
+            qdot_qdot: -sym(h_qdqd),
+            q_qc: -(h_qa * at.d_qc),
+            q_u: -(h_qa * at.d_u),
+            qc_qc: sym(g_cc),
+        }
+    }
+}

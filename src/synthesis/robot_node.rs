@@ -1,0 +1,126 @@
+//! The sampled-data step's right-hand side differentiated by the robot's own derivatives of its
+//! forward dynamics ([`crate::robot::derivatives`]) instead of dual numbers through the whole
+//! right-hand side.
+//!
+//! The right-hand side one RK4 evaluation of the sampled step sees,
+//! `F(s, e, v, φ) = [q'; q''(q̂ + q_d, q', e + q_d, v + Fa·φa); e]` over the inputs
+//! `w = (s = [q̂; q'; υ], e = q̄ − q_d, v, φ_active)` ([`super::stage_maps::Map::Sampled`]), is linear
+//! except through `q''`. So its Jacobian is the forward dynamics' four Jacobians placed in the
+//! `q''` rows (plus the identities of `q'` and `e`), and the Hessian of `λᵀF` is the curvature of
+//! `λ_{q''}ᵀ q''` with each input of `w` mapped to the argument it feeds (with the weights of
+//! `Fa` for an actuator fault). Robots without their own derivatives keep the dual-number path.
+
+use super::stage::Layout;
+use super::stage_maps::faults_from;
+use crate::closed_loop::{ClosedLoop, LoopState};
+use crate::faults::ChannelGroup;
+use crate::robot::{DynamicsArg, DynamicsCurvature, DynamicsJacobians, Manipulator};
+use nalgebra::{DMatrix, SVector};
+
+use super::stage::Point;
+
+/// One argument a sampled-step input feeds: `(argument, joint, weight)`.
+type Feed = (DynamicsArg, usize, f64);
+
+/// How each input of the sampled step's right-hand side feeds the forward dynamics.
+#[derive(Debug, Clone)]
+pub struct RobotNode {
+    /// Per input of `w`, the arguments of `q''` it enters and with which weight.
+    feeds: Vec<Vec<Feed>>,
+}
+
+impl RobotNode {
+    /// The map for `layout`, or `None` when the loop's robot has no derivatives of its own.
+    pub fn new<R: Manipulator<N>, const N: usize>(
+        closed_loop: &ClosedLoop<R, N>,
+        layout: &Layout,
+    ) -> Option<Self> {
+        closed_loop.robot.dynamics_derivatives()?;
+        let fa = closed_loop.channels.matrix(ChannelGroup::Actuator);
+        let mut feeds: Vec<Vec<Feed>> = Vec::with_capacity(5 * N + layout.m());
+        for arg in [DynamicsArg::Q, DynamicsArg::Qdot] {
+            feeds.extend((0..N).map(|j| vec![(arg, j, 1.0)]));
+        }
+        feeds.extend((0..N).map(|_| Vec::new())); // υ: not read by F
+        for arg in [DynamicsArg::Qc, DynamicsArg::U] {
+            feeds.extend((0..N).map(|j| vec![(arg, j, 1.0)]));
+        }
+        for &flat in &layout.faults {
+            // Column-major N×3 faults: the third column is φa, entering as u += Fa·φa.
+            let feed = if flat / N == 2 {
+                let c = flat % N;
+                (0..N)
+                    .filter(|&l| fa[(l, c)] != 0.0)
+                    .map(|l| (DynamicsArg::U, l, fa[(l, c)]))
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            feeds.push(feed);
+        }
+        Some(RobotNode { feeds })
+    }
+
+    /// `F(w)` and `∂F/∂w` (3N × |w|), and the forward dynamics' Jacobians for
+    /// [`second`](Self::second). `base` provides the faults the layout does not vary.
+    pub fn first_order<R: Manipulator<N>, const N: usize>(
+        &self,
+        closed_loop: &ClosedLoop<R, N>,
+        layout: &Layout,
+        base: &Point<N>,
+        w: &[f64],
+    ) -> (Vec<f64>, DMatrix<f64>, DynamicsJacobians<N>) {
+        let dynamics = closed_loop
+            .robot
+            .dynamics_derivatives()
+            .expect("a RobotNode exists only for robots with their own derivatives");
+        let n = 3 * N;
+        // The same arithmetic as ClosedLoop::rhs_sampled, so the values are the simulation's.
+        let x = LoopState::<f64, N>::from_column_slice(&w[..n]);
+        let q: SVector<f64, N> = x.column(0) + closed_loop.q_ref;
+        let qdot: SVector<f64, N> = x.column(1).into_owned();
+        let e = SVector::<f64, N>::from_column_slice(&w[n..n + N]);
+        let v = SVector::<f64, N>::from_column_slice(&w[n + N..n + 2 * N]);
+        let phi = faults_from(layout, base, &w[n + 2 * N..]);
+        let q_c = e + closed_loop.q_ref;
+        let u = v + closed_loop.channels.actuator_fault(&phi);
+        let jac = dynamics.dynamics_jacobians(&q, &qdot, &q_c, &u);
+        let values = LoopState::<f64, N>::from_columns(&[qdot, jac.acceleration, e]);
+
+        let mut a = DMatrix::zeros(n, w.len());
+        for i in 0..N {
+            a[(i, N + i)] = 1.0; // (q̂)' = q'
+            a[(2 * N + i, n + i)] = 1.0; // υ' = e
+        }
+        for (col, feed) in self.feeds.iter().enumerate() {
+            for &(arg, j, weight) in feed {
+                let block = match arg {
+                    DynamicsArg::Q => &jac.d_q,
+                    DynamicsArg::Qdot => &jac.d_qdot,
+                    DynamicsArg::Qc => &jac.d_qc,
+                    DynamicsArg::U => &jac.d_u,
+                };
+                for i in 0..N {
+                    a[(N + i, col)] += weight * block[(i, j)];
+                }
+            }
+        }
+        (values.as_slice().to_vec(), a, jac)
+    }
+
+    /// `∂²(λᵀF)/∂w_a∂w_b` from the curvature of `λ_{q''}ᵀ q''` (the only non-linear rows).
+    pub fn second<const N: usize>(
+        &self,
+        curvature: &DynamicsCurvature<N>,
+        a: usize,
+        b: usize,
+    ) -> f64 {
+        let mut sum = 0.0;
+        for &(ea, ia, wa) in &self.feeds[a] {
+            for &(eb, ib, wb) in &self.feeds[b] {
+                sum += wa * wb * curvature.entry(ea, ia, eb, ib);
+            }
+        }
+        sum
+    }
+}
