@@ -61,6 +61,37 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         LoopState::<f64, N>::from_columns(&[q0 - self.q_ref, *qdot0, SVector::zeros()])
     }
 
+    /// The readings `q̄ − q_d`, `q̄'` and the PID effort `v` at state `x` with gains `k` and faults
+    /// `φ`: the part of [`signals`](Self::signals) that does not need the robot.
+    #[inline(always)]
+    fn readings_and_effort<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        gains: &Gains<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> (SVector<D, N>, SVector<D, N>, SVector<D, N>) {
+        let q_hat: SVector<D, N> = x.column(0).into_owned();
+        let qdot: SVector<D, N> = x.column(1).into_owned();
+        let ups: SVector<D, N> = x.column(2).into_owned();
+        let error_measured = self.channels.measured_position(&q_hat, phi);
+        let qdot_measured = self.channels.measured_velocity(&qdot, phi);
+        let effort = pid_effort(gains, &error_measured, &qdot_measured, &ups);
+        (error_measured, qdot_measured, effort)
+    }
+
+    /// The two signals a sampled step holds, `(q̄ − q_d, v)` ([`rhs_sampled`](Self::rhs_sampled)'s
+    /// inputs), without the gravity compensation [`signals`](Self::signals) also evaluates.
+    #[inline(always)]
+    pub fn held_signals<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        gains: &Gains<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> (SVector<D, N>, SVector<D, N>) {
+        let (error_measured, _, effort) = self.readings_and_effort(x, gains, phi);
+        (error_measured, effort)
+    }
+
     /// The loop's signals at state `x` with gains `k` and faults `φ`.
     #[inline(always)]
     pub fn signals<D: Real>(
@@ -69,14 +100,9 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         gains: &Gains<D, N>,
         phi: &FaultVector<D, N>,
     ) -> LoopSignals<D, N> {
-        let q_hat: SVector<D, N> = x.column(0).into_owned();
-        let qdot: SVector<D, N> = x.column(1).into_owned();
-        let ups: SVector<D, N> = x.column(2).into_owned();
         let q_ref = self.q_ref.map(D::from);
-        let q = q_hat + q_ref;
-        let error_measured = self.channels.measured_position(&q_hat, phi);
-        let qdot_measured = self.channels.measured_velocity(&qdot, phi);
-        let effort = pid_effort(gains, &error_measured, &qdot_measured, &ups);
+        let q = x.column(0) + q_ref;
+        let (error_measured, qdot_measured, effort) = self.readings_and_effort(x, gains, phi);
         let q_measured = error_measured + q_ref;
         let command = effort + self.robot.gravity(&q_measured);
         let applied = command + self.channels.actuator_fault(phi);

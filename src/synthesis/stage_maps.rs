@@ -120,10 +120,10 @@ impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
             }
             Map::Signals => {
                 let (k, phi) = gains_and_faults(layout, base, &w[n..]);
-                let s = cl.signals(&x, &k, &phi);
-                s.error_measured
+                let (error_measured, effort) = cl.held_signals(&x, &k, &phi);
+                error_measured
                     .iter()
-                    .chain(s.effort.iter())
+                    .chain(effort.iter())
                     .copied()
                     .collect()
             }

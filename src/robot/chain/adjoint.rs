@@ -52,7 +52,7 @@ fn neg_force<D: Real>(f: &Force<D>) -> Force<D> {
 /// `μᵀ rnea(q, q', q'')` differentiated in `q`, `q'` and `q''` (into `gq`, `gqd`, `gqdd`), with
 /// the same inputs as [`super::algorithms::rnea`]: body transforms `xs` at `q`, `qd = None` or
 /// `qdd = None` for zero, and the base acceleration that produces gravity. Joint damping is not
-/// part of the RNEA; the caller adds it.
+/// part of the RNEA; the caller adds it. The RNEA, then [`rnea_adjoint`].
 #[allow(clippy::too_many_arguments)] // the RNEA's inputs, the weight, the workspace, three outputs
 pub(crate) fn rnea_gradient<D: Real>(
     joints: &[JointData],
@@ -66,9 +66,27 @@ pub(crate) fn rnea_gradient<D: Real>(
     gqd: &mut [D],
     gqdd: &mut [D],
 ) {
-    let n = joints.len();
     // The RNEA itself: velocities, accelerations and (accumulated) transmitted forces F_i.
     rnea(joints, xs, qd, qdd, base_accel, &mut work.rnea, gqdd);
+    rnea_adjoint(joints, xs, qd, base_accel, mu, work, gq, gqd, gqdd);
+}
+
+/// The reverse sweeps of [`rnea_gradient`] for the weight `μ`, on `work` as the RNEA left it
+/// (same `xs`, `qd`, base acceleration). Several weights can share one RNEA: `N` of them give
+/// the whole Jacobian of the inverse dynamics, `M(q)` included, from one forward sweep.
+#[allow(clippy::too_many_arguments)] // the RNEA's inputs, the weight, the workspace, three outputs
+pub(crate) fn rnea_adjoint<D: Real>(
+    joints: &[JointData],
+    xs: &[Pose<D>],
+    qd: Option<&[D]>,
+    base_accel: &V3<f64>,
+    mu: &[D],
+    work: &mut GradientWork<'_, '_, D>,
+    gq: &mut [D],
+    gqd: &mut [D],
+    gqdd: &mut [D],
+) {
+    let n = joints.len();
     let (v, a, f) = (&*work.rnea.v, &*work.rnea.a, &*work.rnea.f);
     let base = Motion {
         w: [D::zero(); 3],

@@ -1,11 +1,11 @@
 //! [`DynamicsDerivatives`] for a URDF chain: the implicit differentiation of the module doc of
-//! [`crate::robot::derivatives`], with the inverse dynamics' Jacobians by one dual RNEA pass per
-//! input and its weighted Hessian by one dual pass of the RNEA's gradient ([`super::adjoint`]) per
-//! input: `3N` passes of `O(N)` work each for `q''`'s Jacobians, `3N` for the curvature.
+//! [`crate::robot::derivatives`]: the inverse dynamics' Jacobians (and `M(q)`) by one RNEA and one
+//! reverse sweep per joint ([`super::adjoint`]), its weighted Hessian by one dual pass of the
+//! RNEA's gradient per input (`3N` passes of `O(N)` work each).
 
 use super::ChainRobot;
-use super::adjoint::{GradientWork, rnea_gradient};
-use super::algorithms::RneaWork;
+use super::adjoint::{GradientWork, rnea_adjoint, rnea_gradient};
+use super::algorithms::{RneaWork, ldlt_in_place, ldlt_solve, rnea};
 use super::spatial::{Force, Motion, Pose};
 use crate::robot::Manipulator;
 use crate::robot::derivatives::{DynamicsCurvature, DynamicsDerivatives, DynamicsJacobians};
@@ -87,6 +87,56 @@ impl<const N: usize> ChainRobot<N> {
         (gq, gqd, gqdd)
     }
 
+    /// The Jacobians of `rnea` at transforms `xs` in `q`, `q'` and `q''` (the last is `M(q)`),
+    /// row by row: one RNEA in `f64`, then one reverse sweep per joint (`μ = e_i`).
+    fn rnea_jacobians(
+        &self,
+        xs: &[Pose<f64>; N],
+        qd: Option<&SVector<f64, N>>,
+        qdd: Option<&SVector<f64, N>>,
+        gravity: bool,
+    ) -> [SMatrix<f64, N, N>; 3] {
+        let mut v = [Motion::zero(); N];
+        let mut a = [Motion::zero(); N];
+        let mut f = [Force::zero(); N];
+        let mut f_bar = [Motion::zero(); N];
+        let mut work = GradientWork {
+            rnea: RneaWork {
+                v: &mut v,
+                a: &mut a,
+                f: &mut f,
+            },
+            f_bar: &mut f_bar,
+        };
+        let base = if gravity { self.base_accel } else { [0.0; 3] };
+        let (qd, qdd) = (qd.map(|x| x.as_slice()), qdd.map(|x| x.as_slice()));
+        let mut tau = [0.0; N];
+        rnea(&self.joints, xs, qd, qdd, &base, &mut work.rnea, &mut tau);
+        let mut rows = [SMatrix::<f64, N, N>::zeros(); 3];
+        for i in 0..N {
+            let mut mu = [0.0; N];
+            mu[i] = 1.0;
+            let (mut gq, mut gqd, mut gqdd) = ([0.0; N], [0.0; N], [0.0; N]);
+            rnea_adjoint(
+                &self.joints,
+                xs,
+                qd,
+                &base,
+                &mu,
+                &mut work,
+                &mut gq,
+                &mut gqd,
+                &mut gqdd,
+            );
+            for (block, g) in rows.iter_mut().zip([gq, gqd, gqdd]) {
+                for (j, x) in g.into_iter().enumerate() {
+                    block[(i, j)] = x;
+                }
+            }
+        }
+        rows
+    }
+
     /// `∇ μᵀ g(q)`.
     pub fn gravity_gradient<D: Real>(
         &self,
@@ -95,16 +145,6 @@ impl<const N: usize> ChainRobot<N> {
     ) -> SVector<D, N> {
         self.rnea_gradient_with(&self.poses(q), None, None, true, mu)
             .0
-    }
-
-    /// `ID(q, q', q'')` over `D`: the RNEA with gravity plus the joint damping.
-    fn inverse_dynamics<D: Real>(
-        &self,
-        xs: &[Pose<D>; N],
-        qdot: &SVector<D, N>,
-        qddot: &SVector<D, N>,
-    ) -> SVector<D, N> {
-        self.rnea_with(xs, Some(qdot), Some(qddot), true) + self.damping_force(qdot)
     }
 }
 
@@ -117,25 +157,20 @@ impl<const N: usize> DynamicsDerivatives<N> for ChainRobot<N> {
         u: &SVector<f64, N>,
     ) -> DynamicsJacobians<N> {
         let acceleration = self.forward_dynamics_compensated(q, qdot, q_c, u);
-        // M(q)⁻¹, column by column from one LDLᵀ factor.
-        let mut factor = self.mass_matrix_with(&self.poses(q));
-        let _ = super::algorithms::ldlt_in_place(factor.as_mut_slice(), N, None);
+        // ∂ID/∂q, ∂ID/∂q' and M(q) at q'' = FD, and ∂g/∂q_c, by reverse sweeps.
+        let [id_q, mut id_qdot, mut factor] =
+            self.rnea_jacobians(&self.poses(q), Some(qdot), Some(&acceleration), true);
+        for i in 0..N {
+            id_qdot[(i, i)] += self.joints[i].damping;
+        }
+        let [g_qc, _, _] = self.rnea_jacobians(&self.poses(q_c), None, None, true);
+        // M(q)⁻¹, column by column from one LDLᵀ factor of M's symmetric part (its rows come
+        // from separate reverse sweeps, symmetric only to rounding).
+        factor = (factor + factor.transpose()) * 0.5;
+        let _ = ldlt_in_place(factor.as_mut_slice(), N, None);
         let mut d_u = SMatrix::<f64, N, N>::identity();
         for mut column in d_u.column_iter_mut() {
-            super::algorithms::ldlt_solve(factor.as_slice(), N, column.as_mut_slice());
-        }
-        // ∂ID/∂q and ∂ID/∂q' at q'' = FD, ∂g/∂q_c: one dual pass per input.
-        let (qd_const, acc_const) = (seeded(qdot, None), seeded(&acceleration, None));
-        let xs_const = self.poses(&seeded(q, None));
-        let mut id_q = SMatrix::<f64, N, N>::zeros();
-        let mut id_qdot = SMatrix::<f64, N, N>::zeros();
-        let mut g_qc = SMatrix::<f64, N, N>::zeros();
-        for k in 0..N {
-            let xs = self.poses(&seeded(q, Some(k)));
-            id_q.set_column(k, &eps(&self.inverse_dynamics(&xs, &qd_const, &acc_const)));
-            let tau = self.inverse_dynamics(&xs_const, &seeded(qdot, Some(k)), &acc_const);
-            id_qdot.set_column(k, &eps(&tau));
-            g_qc.set_column(k, &eps(&self.gravity(&seeded(q_c, Some(k)))));
+            ldlt_solve(factor.as_slice(), N, column.as_mut_slice());
         }
         DynamicsJacobians {
             q: *q,
