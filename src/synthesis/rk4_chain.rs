@@ -18,7 +18,9 @@
 //! Only the structurally non-zero pairs of `∇²F` and `∇²h` are evaluated (one hyper-dual pass
 //! each, found once per engine, [`super::stage_maps::StagePatterns`]), so the cost is
 //! `4 × pairs(F)` passes of `F` instead of `ny²/2` passes of the whole four-evaluation composite:
-//! the identity is exact, only the order of the rounding changes.
+//! the identity is exact, only the order of the rounding changes. A sampled step on a robot with
+//! its own dynamics derivatives takes `Aⱼ` and `∇²(āⱼᵀF)` from them instead
+//! ([`super::robot_node`]): the same pairs, no hyper-dual passes of `F`.
 
 use super::flat::{contracted_second, values_and_jacobian};
 use super::robot_node::RobotNode;

@@ -10,14 +10,12 @@
 //! `λ_{q''}ᵀ q''` with each input of `w` mapped to the argument it feeds (with the weights of
 //! `Fa` for an actuator fault). Robots without their own derivatives keep the dual-number path.
 
-use super::stage::Layout;
+use super::stage::{Layout, Point};
 use super::stage_maps::faults_from;
 use crate::closed_loop::{ClosedLoop, LoopState};
 use crate::faults::ChannelGroup;
 use crate::robot::{DynamicsArg, DynamicsCurvature, DynamicsJacobians, Manipulator};
 use nalgebra::{DMatrix, SVector};
-
-use super::stage::Point;
 
 /// One argument a sampled-step input feeds: `(argument, joint, weight)`.
 type Feed = (DynamicsArg, usize, f64);

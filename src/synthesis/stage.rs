@@ -3,13 +3,14 @@
 //! `∇²(c_Gᵀ G + c_fᵀ f + ωᵀ v)`.
 //!
 //! Everything is evaluated through the core's generic loop code ([`ClosedLoop::rhs_and_effort`],
-//! [`ClosedLoop::rhs_sampled`], [`ClosedLoop::signals`]) as flat maps of `y`
+//! [`ClosedLoop::rhs_sampled`], [`ClosedLoop::held_signals`]) as flat maps of `y`
 //! ([`super::stage_maps`]) with num-dual numbers ([`super::flat`]): Jacobians by one dual pass
 //! per live input, one [`num_dual::HyperDual64`] pass per structurally non-zero Hessian entry. The loop is
 //! linear in most inputs, so most entries vanish identically; the structure is found once per
 //! engine (from exact evaluations at random points): a robot with denser coupling only gets
 //! slower, never wrong. Adams steps differentiate `(f, v)` directly; RK4 steps by the chain rule
-//! through their four evaluations ([`super::rk4_chain`]).
+//! through their four evaluations ([`super::rk4_chain`]), a sampled step's evaluations by the
+//! robot's own dynamics derivatives when it has them ([`super::robot_node`]).
 
 use super::flat::{contracted_second, values_and_jacobian};
 use super::game::StageKind;
