@@ -232,8 +232,11 @@ fn print_tests(steps: &[faultpid::synthesis::bisection::BisectionStep]) {
         "Newton iterations: {inner} inner, {outer} outer; per test (phase, μ, s, inner, outer):"
     );
     for s in steps {
+        let placed = s.placed_at_mu_star.map_or(String::new(), |m| {
+            format!("  (re-based: start_factor·μ*(k₁), μ*(k₁) ≥ {m:.6})")
+        });
         println!(
-            "  {:>9} {:>14.6e} {:>8.2} {:>5} {:>5}",
+            "  {:>9} {:>14.6e} {:>8.2} {:>5} {:>5}{placed}",
             s.phase, s.mu, s.seconds, s.inner_iterations, s.outer_iterations
         );
     }

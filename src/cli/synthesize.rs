@@ -151,7 +151,7 @@ fn fmt_bracket(b: (Option<f64>, Option<f64>)) -> String {
     format!("[{}, {}]", f(b.0), f(b.1))
 }
 
-/// Where the halving from the initial gains stopped, when the floor was reached by a direct test.
+/// Where the descent from the initial gains stopped, when the floor was reached by a direct test.
 fn path_note(steps: &[BisectionStep]) -> String {
     let floor = steps.iter().rposition(|s| s.phase == "floor");
     match floor {
@@ -159,7 +159,7 @@ fn path_note(steps: &[BisectionStep]) -> String {
             let failed = steps[..f].iter().rev().find(|s| !s.feasible).map(|s| s.mu);
             let last_ok = steps[..f].iter().rev().find(|s| s.feasible).map(|s| s.mu);
             format!(
-                " (halving from the initial gains was feasible down to μ = {}, not at μ = {}; the floor itself was \
+                " (the descent from the initial gains was feasible down to μ = {}, not at μ = {}; the floor itself was \
                  then found feasible{})",
                 last_ok.map_or("?".into(), |m| format!("{m:.6}")),
                 failed.map_or("?".into(), |m| format!("{m:.6}")),
@@ -170,7 +170,7 @@ fn path_note(steps: &[BisectionStep]) -> String {
                 }
             )
         }
-        _ => " (reached by halving)".to_string(),
+        _ => " (reached by the descent)".to_string(),
     }
 }
 
@@ -355,8 +355,8 @@ fn run_with<const N: usize>(
                     (
                         "bound_not_attained",
                         format!(
-                            "the bound is not attained: μ is feasible down to the floor μ = {mu_floor:.6e} (floor_fraction × first \
-                             feasible μ){}; the criterion rewards ever weaker control. Gains on the box: {}",
+                            "the bound is not attained: μ is feasible down to the floor μ = {mu_floor:.6e} (floor_fraction × the \
+                             descent's start){}; the criterion rewards ever weaker control. Gains on the box: {}",
                             path_note(&b.steps),
                             if names.is_empty() {
                                 "none".to_string()
@@ -461,8 +461,12 @@ fn run_with<const N: usize>(
         .collect();
     let h = &solution.reduced_hessian;
     let sub = nalgebra::DMatrix::from_fn(free.len(), free.len(), |a, b| h[(free[a], free[b])]);
-    let mut free_eigenvalues: Vec<f64> =
-        sub.symmetric_eigen().eigenvalues.iter().copied().collect();
+    // Every gain on the box leaves no free block (nalgebra's eigensolver rejects an empty matrix).
+    let mut free_eigenvalues: Vec<f64> = if free.is_empty() {
+        Vec::new()
+    } else {
+        sub.symmetric_eigen().eigenvalues.iter().copied().collect()
+    };
     free_eigenvalues.sort_by(f64::total_cmp);
     let inner = &solution.inner;
     let result = SynthesisResult {

@@ -121,12 +121,14 @@ pub struct SynthesisConfig {
     pub eps_newton: f64,
     /// ε_bis: relative width at which the bisection stops.
     pub eps_bisection: f64,
-    /// Initial bracket `[μ_l, μ_u]`; empty: found by doubling/halving from the initial gains.
+    /// Initial bracket `[μ_l, μ_u]`; empty: found by doubling, then the descent, from the initial gains.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub bracket: Vec<f64>,
-    /// Where the bracket search starts, as a multiple of μ*(K0) (default 2).
+    /// Where the bracket search starts, as a multiple of μ*(K0) (default 2); the descent, when
+    /// re-based, starts at the same multiple of the first feasible gains' μ*(k₁).
     pub start_factor: f64,
-    /// Halving floor as a fraction of the first feasible μ (default 1e-6).
+    /// Descent floor as a fraction of the first feasible μ, or of the re-based descent's start
+    /// (default 1e-6).
     pub floor_fraction: f64,
     /// Inner Newton iteration limit.
     pub max_inner_iterations: usize,

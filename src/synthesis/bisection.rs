@@ -1,17 +1,30 @@
 //! Bisection on μ (SPEC §7): `feasible(μ)` ⇔ the outer solve converges at μ and its final inner
-//! problem is certified concave. The bracket is given or found by doubling/halving from the initial
-//! gains; every solve is warm-started from the last feasible point; the search stops on the
-//! relative width `(μ_u − μ_l)/μ_u ≤ ε_bis`, or reports that no infeasible μ exists above the floor.
+//! problem is certified concave. The bracket is given or found from the initial gains: doubling
+//! up to a feasible μ_u, then a descent to the first infeasible μ; every solve is warm-started from
+//! the last feasible point; the search stops on the relative width `(μ_u − μ_l)/μ_u ≤ ε_bis`, or
+//! reports that no infeasible μ exists above the floor.
+//!
+//! The descent halves μ. Its first step is re-based once: the first test sits at
+//! `start_factor·μ*(K0)`, a scale set by the user's initial gains, and when the gains k₁ it found
+//! have a threshold μ*(k₁) more than 16 times lower (light wrists on K0 give μ*(K0) ~ 1e7), the
+//! descent starts at `start_factor·μ*(k₁)` instead, the same margin over k₁'s threshold as the
+//! first test had over K0's, and the floor becomes `floor_fraction` times that start (a floor on
+//! K0's scale can sit at the problem's own threshold: ur5like's did, 1e-6·7.7e7 = 77.3). Only
+//! once: every jump changes the path of warm starts, and the predicate is path-dependent (a jump
+//! at every feasible test moved the engineering case's μ_min by −1.7 %, see the README's
+//! "Synthesis speed" sections); later tests halve as before. While the bracket spans more than a
+//! factor 2 the bisection splits it at the geometric mean (the width is relative), then at the
+//! arithmetic mean. Neither changes the predicate or the stopping rule.
 //!
 //! Starts: every test is warm-started from the last feasible point; when that start fails (its
 //! own threshold may lie between μ and μ_u), the floor test and the bisection tests make a second
 //! outer solve cold from the lower corner of the box (the weakest control), and μ is infeasible
-//! only when both fail (the halving tests use the warm start alone: their failure only triggers
+//! only when both fail (the descent tests use the warm start alone: their failure only triggers
 //! the floor test). Only an interior
 //! saddle counts as feasible: an outer solve that ends on the boundary of the certified gains
 //! ([`Stop::Boundary`]: V_μ still decreasing towards gains whose inner problem is not concave) has
 //! no saddle at μ. The predicate is path-dependent (the outer problem is non-convex); the report
-//! lists every test and its start. When halving first fails, the floor itself is tested before
+//! lists every test and its start. When the descent first fails, the floor itself is tested before
 //! bisecting: feasible there means the bound is not attained.
 
 use super::Solver;
@@ -32,7 +45,7 @@ type WarmStart<'a, const N: usize> = (
 /// One feasibility test, for the report.
 #[derive(Debug, Clone, Serialize)]
 pub struct BisectionStep {
-    /// The phase: `bracket` (doubling/halving), `floor` (the floor itself, tested when halving
+    /// The phase: `bracket` (doubling, then the descent), `floor` (the floor itself, tested when the descent
     /// first fails) or `bisect`.
     pub phase: &'static str,
     /// μ tested.
@@ -61,7 +74,10 @@ pub struct BisectionStep {
     /// Whether the feasible point was found from the box's lower corner (the warm start having
     /// failed).
     pub from_corner: bool,
-    /// Wall time of the test [s].
+    /// μ*(k₁) of the first feasible gains when it re-based the descent at this test
+    /// (`start_factor·μ*(k₁)`); `None` for every other test.
+    pub placed_at_mu_star: Option<f64>,
+    /// Wall time of the test [s] (the Lanczos run that placed it included).
     pub seconds: f64,
 }
 
@@ -77,7 +93,7 @@ pub enum BisectionOutcome<const N: usize> {
         /// The outer solution at μ_u.
         solution: Box<OuterSolution<N>>,
     },
-    /// The floor is feasible (reached by halving, or tested directly when halving first failed):
+    /// The floor is feasible (reached by the descent, or tested directly when it first failed):
     /// the bound is not attained.
     NotAttained {
         /// The smallest μ tested (feasible), at the floor.
@@ -127,7 +143,51 @@ pub struct Progress {
     pub residual: f64,
 }
 
+/// How the first descent test was placed: μ*(k_u) when it re-based the descent, and the seconds
+/// its Lanczos run took (charged to that test).
+#[derive(Debug, Clone, Copy)]
+struct Placement {
+    mu_star: Option<f64>,
+    seconds: f64,
+}
+
 impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
+    /// Lanczos tolerance and iteration limit for placing the re-based descent (a placement, not
+    /// a reported value: the Ritz value is a lower bound of μ*(k) at any iteration count).
+    const PLACEMENT_TOLERANCE: f64 = 1e-3;
+    const PLACEMENT_ITERATIONS: usize = 40;
+    /// The descent is re-based only when it saves at least four halvings.
+    const REBASE_RATIO: f64 = 16.0;
+
+    /// The first descent test below the first feasible `mu_u` (gains `k_u`): `start_factor·μ*(k_u)`
+    /// when that lies more than [`REBASE_RATIO`](Self::REBASE_RATIO) times below μ_u (K0's
+    /// threshold, which placed the first test, says little about k_u's; the caller then re-bases
+    /// the floor on it too), else the halving μ_u/2, never below the floor.
+    fn first_descent(&self, mu_u: f64, k_u: &Gains<f64, N>, floor: f64) -> (f64, Placement) {
+        let start = Instant::now();
+        let threshold = self
+            .mu_star_to(k_u, Self::PLACEMENT_ITERATIONS, Self::PLACEMENT_TOLERANCE)
+            .map(|(m, _)| m)
+            .filter(|m| m.is_finite() && *m > 0.0);
+        let seconds = start.elapsed().as_secs_f64();
+        match threshold {
+            Some(m) if self.settings.start_factor * m * Self::REBASE_RATIO < mu_u => (
+                self.settings.start_factor * m,
+                Placement {
+                    mu_star: Some(m),
+                    seconds,
+                },
+            ),
+            _ => (
+                (0.5 * mu_u).max(floor),
+                Placement {
+                    mu_star: None,
+                    seconds,
+                },
+            ),
+        }
+    }
+
     /// Run the search from gains `k0`; `mu_start` seeds the bracket search when no bracket is
     /// configured (the caller passes 2·μ*(k0)).
     pub fn bisect(
@@ -215,6 +275,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 projected_gradient: result.as_ref().ok().map(|r| r.projected_gradient),
                 corner_solves,
                 from_corner,
+                placed_at_mu_star: None,
                 seconds,
             });
             result.ok()
@@ -257,34 +318,49 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             }
         }
         let mu_u0 = upper.as_ref().map(|u| u.0).expect("found above");
-        let floor = s.floor_fraction * mu_u0;
-        // 2. A lower end: the configured μ_l, or halving down to the floor.
+        let mut floor = s.floor_fraction * mu_u0;
+        // 2. A lower end: the configured μ_l, or the descent down to the floor.
         if lower.is_none() {
-            let mut mu = match s.bracket {
-                Some((mu_l, _)) => mu_l,
-                None => 0.5 * mu_u0,
+            let (mut mu, mut placement) = match s.bracket {
+                Some((mu_l, _)) => (mu_l, None),
+                None => {
+                    let (_, sol) = upper.as_ref().expect("upper end known");
+                    let (mu, p) = self.first_descent(mu_u0, &sol.gains, floor);
+                    if p.mu_star.is_some() {
+                        // The re-based start is the problem's scale, K0's was not.
+                        floor = s.floor_fraction * mu;
+                    }
+                    (mu, Some(p))
+                }
             };
             loop {
                 let (mu_u, sol) = upper.as_ref().expect("upper end known");
                 let warm = (sol.gains, sol.inner.phi.clone(), *mu_u);
                 let up = Some(*mu_u);
-                match test(
+                let outcome = test(
                     mu,
                     "bracket",
                     (&warm.0, Some(&warm.1), Some(warm.2)),
                     None,
                     up,
                     &mut steps,
-                ) {
+                );
+                if let (Some(last), Some(p)) = (steps.last_mut(), placement.take()) {
+                    last.placed_at_mu_star = p.mu_star;
+                    last.seconds += p.seconds;
+                }
+                match outcome {
                     Some(sol) => {
-                        upper = Some((mu, Box::new(sol)));
                         if mu <= floor {
-                            let (mu_floor, solution) = upper.expect("just set");
                             return Bisection {
-                                outcome: BisectionOutcome::NotAttained { mu_floor, solution },
+                                outcome: BisectionOutcome::NotAttained {
+                                    mu_floor: mu,
+                                    solution: Box::new(sol),
+                                },
                                 steps,
                             };
                         }
+                        upper = Some((mu, Box::new(sol)));
                         mu = (0.5 * mu).max(floor);
                     }
                     None => {
@@ -350,7 +426,11 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     steps,
                 };
             }
-            let mu = 0.5 * (mu_l + mu_u);
+            let mu = if *mu_u > 2.0 * mu_l {
+                (mu_l * mu_u).sqrt()
+            } else {
+                0.5 * (mu_l + mu_u)
+            };
             let warm = (sol.gains, sol.inner.phi.clone(), *mu_u);
             let up = Some(*mu_u);
             match test(

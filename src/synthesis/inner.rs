@@ -258,6 +258,21 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
     /// ([`LanczosResult::state`]); when not, the value is a lower bound of μ*(k) (the largest
     /// Ritz value never exceeds λ_max), still the one that seeds the bisection.
     pub fn mu_star(&self, k: &Gains<f64, N>) -> Option<(f64, LanczosResult)> {
+        self.mu_star_to(
+            k,
+            self.settings.lanczos_iterations,
+            self.settings.lanczos_tolerance,
+        )
+    }
+
+    /// [`mu_star`](Self::mu_star) to a given Lanczos iteration limit and relative residual
+    /// tolerance (the bisection places tests with a looser one than the reported μ*).
+    pub fn mu_star_to(
+        &self,
+        k: &Gains<f64, N>,
+        iterations: usize,
+        tolerance: f64,
+    ) -> Option<(f64, LanczosResult)> {
         let game = self.game.with_mu(0.0);
         let phi = game.zero_faults();
         let roll = game.rollout(k, &phi).ok()?;
@@ -272,8 +287,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 let hv = hessian_vector(&model, &parts);
                 DVector::from_iterator(m * steps, hv.iter().flat_map(|h| h.iter().copied()))
             },
-            self.settings.lanczos_iterations,
-            self.settings.lanczos_tolerance,
+            iterations,
+            tolerance,
         );
         Some((result.lambda_max / (2.0 * game.tau()), result))
     }

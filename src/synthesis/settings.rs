@@ -22,8 +22,12 @@ pub struct Settings {
     pub armijo: f64,
     /// Stability guard limit on `τ·KDⱼ/Mⱼⱼ` along the trajectories; `None` disables (forced).
     pub stability_limit: Option<f64>,
-    /// Bracket floor as a fraction of the first feasible μ (SPEC §7: 1e-6).
+    /// Bracket floor as a fraction of the first feasible μ, or of the re-based descent's start
+    /// (SPEC §7: 1e-6).
     pub floor_fraction: f64,
+    /// Margin over a threshold at which a test starts from gains k: the first test is at
+    /// `start_factor·μ*(K0)`, and a descent test jumps to `start_factor·μ*(k_u)` at the lowest.
+    pub start_factor: f64,
     /// Optional initial bracket `[μ_l, μ_u]`.
     pub bracket: Option<(f64, f64)>,
     /// Lanczos iteration limit for μ*(k).
@@ -46,6 +50,7 @@ impl Settings {
             armijo: 1e-4,
             stability_limit: Some(0.3),
             floor_fraction: 1e-6,
+            start_factor: 2.0,
             bracket: None,
             lanczos_iterations: 200,
             lanczos_tolerance: 1e-8,
@@ -68,6 +73,7 @@ impl Settings {
             armijo: 1e-4,
             stability_limit: (!sy.force).then_some(config.integrator.stability_limit),
             floor_fraction: sy.floor_fraction,
+            start_factor: sy.start_factor,
             bracket: match sy.bracket.as_slice() {
                 [l, h] => Some((*l, *h)),
                 _ => None,

@@ -119,10 +119,16 @@ def test_cosimulated_worst_case_reproduces_the_synthesis_j(tuned, case, tmp_path
     qdot = np.column_stack([run[f"qdot[{j}]"] for j in (1, 2, 3)])
     q_meas = np.column_stack([run[f"q_meas[{j}]"] for j in (1, 2, 3)])
     qdot_meas = np.column_stack([run[f"qdot_meas[{j}]"] for j in (1, 2, 3)])
-    err_p = np.max(np.abs(q_meas - (q + phi[:, 0:3] @ fp.T)))
-    err_v = np.max(np.abs(qdot_meas - (qdot + phi[:, 3:6] @ fv.T)))
-    print(f"{case}: readings vs q + Fp·φp, q̇ + Fv·φv: max |error| {err_p:.2e}, {err_v:.2e}")
-    assert err_p <= 1e-14 and err_v <= 1e-14  # a few ulps of values of size ≤ 2
+    fault_p, fault_v = phi[:, 0:3] @ fp.T, phi[:, 3:6] @ fv.T
+    err_p = np.max(np.abs(q_meas - (q + fault_p)))
+    err_v = np.max(np.abs(qdot_meas - (qdot + fault_v)))
+    # A few ulps of the largest term (the paper case's φ* at its tiny floor μ is large).
+    scale_p = max(np.max(np.abs(q)), np.max(np.abs(fault_p)), 1.0)
+    scale_v = max(np.max(np.abs(qdot)), np.max(np.abs(fault_v)), 1.0)
+    ulp = np.finfo(float).eps
+    print(f"{case}: readings vs q + Fp·φp, q̇ + Fv·φv: max |error| {err_p:.2e}, {err_v:.2e} "
+          f"({err_p / (ulp * scale_p):.1f}, {err_v / (ulp * scale_v):.1f} ulps of {scale_p:.3g}, {scale_v:.3g})")
+    assert err_p <= 8 * ulp * scale_p and err_v <= 8 * ulp * scale_v
 
 
 @pytest.mark.parametrize("case", ["paper", "engineering"])
