@@ -45,8 +45,8 @@ type WarmStart<'a, const N: usize> = (
 /// One feasibility test, for the report.
 #[derive(Debug, Clone, Serialize)]
 pub struct BisectionStep {
-    /// The phase: `bracket` (doubling, then the descent), `floor` (the floor itself, tested when the descent
-    /// first fails) or `bisect`.
+    /// The phase: `bracket` (doubling, then the descent), `floor` (the floor itself, tested when
+    /// the descent first fails) or `bisect`.
     pub phase: &'static str,
     /// μ tested.
     pub mu: f64,
@@ -170,22 +170,10 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             .map(|(m, _)| m)
             .filter(|m| m.is_finite() && *m > 0.0);
         let seconds = start.elapsed().as_secs_f64();
-        match threshold {
-            Some(m) if self.settings.start_factor * m * Self::REBASE_RATIO < mu_u => (
-                self.settings.start_factor * m,
-                Placement {
-                    mu_star: Some(m),
-                    seconds,
-                },
-            ),
-            _ => (
-                (0.5 * mu_u).max(floor),
-                Placement {
-                    mu_star: None,
-                    seconds,
-                },
-            ),
-        }
+        let factor = self.settings.start_factor;
+        let mu_star = threshold.filter(|m| factor * m * Self::REBASE_RATIO < mu_u);
+        let mu = mu_star.map_or((0.5 * mu_u).max(floor), |m| factor * m);
+        (mu, Placement { mu_star, seconds })
     }
 
     /// Run the search from gains `k0`; `mu_start` seeds the bracket search when no bracket is

@@ -26,7 +26,7 @@ pub struct Settings {
     /// (SPEC §7: 1e-6).
     pub floor_fraction: f64,
     /// Margin over a threshold at which a test starts from gains k: the first test is at
-    /// `start_factor·μ*(K0)`, and a descent test jumps to `start_factor·μ*(k_u)` at the lowest.
+    /// `start_factor·μ*(K0)`, and a re-based descent starts at `start_factor·μ*(k₁)`.
     pub start_factor: f64,
     /// Optional initial bracket `[μ_l, μ_u]`.
     pub bracket: Option<(f64, f64)>,
