@@ -21,8 +21,10 @@ rows are the values at t_k, as here; fmpy.ssp records them at t_{k-1}.
 
 Usage (command line):
   scripts/fmu_cosim.py --plant faultpid_plant.fmu --pid faultpid_pid.fmu \
-      [--parameters faultpid_loop.ssv] [--faults phi_star.csv] [--step 1e-3] [--stop 2] \
-      [--set NAME=VALUE ...] [--coupling feedthrough|jacobi] [--out result.csv]
+      [--faults-fmu faultpid_faults.fmu | --faults phi_star.csv] [--parameters faultpid_loop.ssv] \
+      [--step 1e-3] [--stop 2] [--set FMU.NAME=VALUE ...] [--coupling feedthrough|jacobi] [--out result.csv]
+`--faults-fmu` adds the bundle's faults FMU as a third slave (its phi_* outputs drive the plant's
+inputs; `--set faults.table=0` switches its table off).
 `--score result.json` scores the run with `faultpid fmu score` (J_mu, final error, settling, peak
 torque, the one implementation of the objective the synthesis uses) against the case of that result.
 `--parameters` applies an SSP parameter set (`plant.NAME`, `pid.NAME`, as `faultpid synthesize
@@ -132,21 +134,39 @@ def read_parameters(ssv, skip=()):
     return plant, pid
 
 
+FAULT_GROUPS = ("phi_p", "phi_v", "phi_a")
+
+
+def fault_names(n):
+    """The fault signals of n joints: phi_p[1..n], phi_v[1..n], phi_a[1..n]."""
+    return [name for g in FAULT_GROUPS for name in names(g, n)]
+
+
 def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start=None, pid_start=None,
-               coupling="feedthrough"):
-    """Run the coupled simulation; returns a numpy structured array with `columns(n)`."""
+               coupling="feedthrough", faults_fmu=None, faults_start=None):
+    """Run the coupled simulation; returns a numpy structured array with `columns(n)`.
+
+    With `faults_fmu` (a faultpid_faults.fmu) the fault signals come from that FMU instead of the
+    `faults` CSV: it is a third co-simulation slave whose outputs phi_* feed the plant's inputs, and
+    the result gets the columns phi_*[j] it played."""
     if coupling not in COUPLINGS:
         raise ValueError(f"coupling {coupling!r}: expected one of {COUPLINGS}")
     steps = int(round(stop / step))
     if steps < 1 or abs(steps * step - stop) > 1e-9 * stop:
         raise ValueError(f"stop time {stop} is not a multiple of the step {step}")
+    if faults and faults_fmu:
+        raise ValueError("give the fault signals as a CSV or as a faults FMU, not both")
     plant = Component(plant_fmu, "plant")
     pid = Component(pid_fmu, "pid")
+    source = Component(faults_fmu, "faults") if faults_fmu else None
     n = plant.joints
     try:
         if pid.joints != n:
             raise ValueError(f"{plant_fmu} has {n} joints, {pid_fmu} has {pid.joints}")
-        for c, start in ((plant, plant_start or {}), (pid, pid_start or {})):
+        slaves = [(plant, plant_start or {}), (pid, pid_start or {})]
+        if source:
+            slaves.append((source, faults_start or {}))
+        for c, start in slaves:
             c.fmu.setupExperiment(startTime=0.0, stopTime=stop)
             if start:
                 c.set(list(start), list(start.values()))
@@ -161,54 +181,78 @@ def cosimulate(plant_fmu, pid_fmu, step=1e-3, stop=2.0, faults=None, plant_start
             if not line.startswith('Warning: missing input for variable "u['):
                 print(line)
         if coupling == "jacobi":
-            return _jacobi(plant, pid, step, steps, fault_input, n)
+            return _jacobi(plant, pid, step, steps, fault_input, n, source)
         rows = []
         readings_names = names("q_meas", n) + names("qdot_meas", n)
+        phi_names = fault_names(n)
         for k in range(steps + 1):
             t = k * step
             fault_input.apply(t, continuous=True, discrete=True, after_event=True)
+            phi = []
+            if source:
+                phi = source.get(phi_names)
+                plant.set(phi_names, phi)
             readings = plant.get(readings_names)
             pid.set(readings_names, readings)
             u = pid.get(names("u", n))
             plant.set(names("u", n), u)
-            rows.append([t] + plant.get(names("q", n) + names("qdot", n)) + readings + u + pid.get(names("ups", n)))
+            rows.append([t] + plant.get(names("q", n) + names("qdot", n)) + readings + u + pid.get(names("ups", n))
+                        + phi)
             if k == steps:
                 break
             h = (k + 1) * step - t
-            plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            pid.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            for c in (plant, pid, source):
+                if c:
+                    c.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
     finally:
-        plant.close()
-        pid.close()
-    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in columns(n)])
+        for c in (plant, pid, source):
+            if c:
+                c.close()
+    cols = columns(n) + (fault_names(n) if source else [])
+    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in cols])
 
 
-def _jacobi(plant, pid, step, steps, fault_input, n):
-    """fmpy.ssp's scheme (see the module docs): inputs from the previous exchange, then step all."""
+def _jacobi(plant, pid, step, steps, fault_input, n, source=None):
+    """fmpy.ssp's scheme (see the module docs): inputs from the previous exchange, then step all.
+    With a faults FMU (`source`), its outputs after each step reach the plant at the next one."""
     readings = names("q_meas", n) + names("qdot_meas", n)
-    faults = [name for g in ("phi_p", "phi_v", "phi_a") for name in names(g, n)]
+    faults = fault_names(n)
     u, pid_in = [0.0] * n, [0.0] * (2 * n)
     plant_faults = [0.0] * (3 * n)
     plant.set(names("u", n), u)
     plant.set(faults, plant_faults)
     rows = [[0.0] + plant.get(names("q", n) + names("qdot", n)) + plant.get(readings) + pid.get(names("u", n))
-            + pid.get(names("ups", n))]
+            + pid.get(names("ups", n)) + (plant_faults if source else [])]
     for k in range(steps):
         t = k * step
         plant.set(names("u", n), u)
         plant.set(faults, plant_faults)
         pid.set(readings, pid_in)
         h = (k + 1) * step - t
-        plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-        pid.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        for c in (plant, pid, source):
+            if c:
+                c.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         pid_in = plant.get(readings)
         u = pid.get(names("u", n))
-        # The system inputs sampled at t_k reach the plant's connectors after the step.
-        fault_input.apply(t, continuous=True, discrete=True, after_event=True)
-        plant_faults = plant.get(faults)
+        if source:
+            plant_faults = source.get(faults)
+        else:
+            # The system inputs sampled at t_k reach the plant's connectors after the step.
+            fault_input.apply(t, continuous=True, discrete=True, after_event=True)
+            plant_faults = plant.get(faults)
         rows.append([(k + 1) * step] + plant.get(names("q", n) + names("qdot", n)) + pid_in + u
-                    + pid.get(names("ups", n)))
-    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in columns(n)])
+                    + pid.get(names("ups", n)) + (plant_faults if source else []))
+    cols = columns(n) + (fault_names(n) if source else [])
+    return np.array([tuple(r) for r in rows], dtype=[(c, np.float64) for c in cols])
+
+
+def write_faults_csv(result, path):
+    """The phi_* columns of a run with a faults FMU as an fmpy input CSV (what `score` reads)."""
+    n = sum(1 for c in result.dtype.names if c.startswith("u["))
+    cols = ["time"] + fault_names(n)
+    header = ",".join(cols)
+    np.savetxt(path, np.column_stack([result[c] for c in cols]), delimiter=",", header=header, comments="",
+               fmt="%.17g")
 
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -242,14 +286,15 @@ def score(csv, result_json, faults=None, mu=None, label="run", plots=None, compa
 
 
 def parse_start(items):
-    plant, pid = {}, {}
+    """`--set` items as start values per FMU: (plant, pid, faults) dicts."""
+    starts = {"plant": {}, "pid": {}, "faults": {}}
     for item in items:
         target, _, assignment = item.partition(".")
         name, eq, value = assignment.partition("=")
-        if target not in ("plant", "pid") or not eq:
-            raise SystemExit(f"--set {item}: expected plant.NAME=VALUE or pid.NAME=VALUE")
-        (plant if target == "plant" else pid)[name] = float(value)
-    return plant, pid
+        if target not in starts or not eq:
+            raise SystemExit(f"--set {item}: expected plant.NAME=VALUE, pid.NAME=VALUE or faults.NAME=VALUE")
+        starts[target][name] = float(value)
+    return starts["plant"], starts["pid"], starts["faults"]
 
 
 def main(argv=None):
@@ -257,6 +302,7 @@ def main(argv=None):
     parser.add_argument("--plant", required=True)
     parser.add_argument("--pid", required=True)
     parser.add_argument("--faults", help="fmpy input CSV with phi_* columns")
+    parser.add_argument("--faults-fmu", help="a faultpid_faults.fmu whose outputs phi_* drive the plant instead")
     parser.add_argument("--parameters", help="SSP parameter set (.ssv) with plant.NAME / pid.NAME start values")
     parser.add_argument("--coupling", choices=COUPLINGS, default="feedthrough")
     parser.add_argument("--step", type=float, default=1e-3)
@@ -266,11 +312,11 @@ def main(argv=None):
     parser.add_argument("--score", metavar="RESULT.json", help="score the run against this synthesis result")
     args = parser.parse_args(argv)
     plant_start, pid_start = read_parameters(args.parameters) if args.parameters else ({}, {})
-    extra_plant, extra_pid = parse_start(args.set)
+    extra_plant, extra_pid, faults_start = parse_start(args.set)
     plant_start.update(extra_plant)
     pid_start.update(extra_pid)
     result = cosimulate(args.plant, args.pid, args.step, args.stop, args.faults, plant_start, pid_start,
-                        coupling=args.coupling)
+                        coupling=args.coupling, faults_fmu=args.faults_fmu, faults_start=faults_start)
     if args.out:
         write_csv(result, args.out)
         print(f"wrote {args.out} ({len(result)} rows)")
@@ -288,7 +334,11 @@ def main(argv=None):
             csv = args.out or os.path.join(tmp, "run.csv")
             if not args.out:
                 write_csv(result, csv)
-            s = score(csv, args.score, faults=args.faults)
+            faults = args.faults
+            if args.faults_fmu:
+                faults = os.path.join(tmp, "phi.csv")
+                write_faults_csv(result, faults)
+            s = score(csv, args.score, faults=faults)
         c, p = s["cost"], s["performance"]
         print(f"J_mu = {c['J']:.9g} (mu {c['mu']:g}: state {c['state']:.6g}, control {c['control']:.6g}, "
               f"fault energy {c['fault_energy']:.6g}); final error {p['final_error']}, "

@@ -4,7 +4,7 @@
 #     six sensor-fault scenarios (out/main/<run>/);
 #  2. builds the two FMI 2.0 FMUs, robot plant and fault-aware PID (out/main/fmu/);
 #  3. runs the min–max synthesis on both built-in cases, paper and engineering, as the sampled-data
-#     game the FMUs run (out/main/synthesis-<case>/; the paper case also under SPEC's AB4,
+#     game the FMUs run (out/main/synthesis-<case>/; the paper case also under the method's AB4,
 #     out/main/synthesis-paper-ab4/), and writes each k* into a tuned PID FMU with the SSP and the
 #     worst-case faults φ* (out/main/tuned-<case>/);
 #  4. simulates every example robot of examples/ with its default gains and synthesises the 2-link
@@ -37,11 +37,11 @@ run sensor-noise --fault noise:channel=p1,sigma=0.005,cutoff=20,seed=1 \
 echo "== fmu"
 "$faultpid" fmu build --out "$out/fmu"
 
-# The min–max synthesis on both built-in cases (SPEC §4–8), k* into the PID FMU. The game is the
+# The min–max synthesis on both built-in cases (docs/method.md), k* into the bundle's FMUs. The game is the
 # sampled-data loop the FMUs run (`--method sampled`; the engineering case's default), so the
-# co-simulation reproduces J*; the paper case is also solved as SPEC §3 states it (AB4), for the
+# co-simulation reproduces J*; the paper case is also solved as the method discretises it (AB4), for the
 # record (no FMUs: no co-simulation reproduces an AB4 game).
-echo "== synthesis: paper case, AB4 (SPEC §3)"
+echo "== synthesis: paper case, AB4 (the method's discretisation)"
 "$faultpid" synthesize --case paper --out "$out/synthesis-paper-ab4"
 for case in paper engineering; do
   echo "== synthesis: $case case, sampled-data game"
@@ -51,7 +51,7 @@ done
 
 # The example robots of examples/ (URDF files the project writes, docs/your-own-robot.md): each
 # simulated with its default gains K0; the 2-link arm also synthesised, tuned FMUs and all (the
-# 6-DOF synthesis does not fit the main job's time yet: see the README's benchmarks).
+# 6-DOF synthesis does not fit the main job's time yet: see docs/benchmarks.md).
 for config in examples/*.toml; do
   name=$(basename "$config" .toml)
   echo "== robot $name: faultpid robot, simulate with K0"

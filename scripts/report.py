@@ -172,21 +172,16 @@ class Case:
         }
 
     def ssp_check(self):
-        """Run the SSP in fmpy.ssp (φ* injected) and compare it with the master's jacobi coupling."""
+        """Run the SSP in fmpy.ssp as shipped (no parameter set, no input: the faults FMU plays φ*)
+        and compare it with the master's jacobi coupling of the same three FMUs."""
         from fmpy.ssp.simulation import simulate_ssp
-        from fmpy.ssp.ssd import read_ssd
 
         ssp_file = self.tuned / "faultpid_loop.ssp"
-        parameters = read_ssd(str(ssp_file)).system.parameterBindings[0].parameterValues[0]
-        phi = read_csv(self.phi_star)
-        inputs = {c: (lambda t, c=c: float(np.interp(t, phi["time"], phi[c]))) for c in CHANNELS}
-        ssp = simulate_ssp(str(ssp_file), stop_time=self.tf, step_size=self.tau, parameter_set=parameters,
-                           input=inputs)
-        plant_start, pid_start = master.read_parameters(self.tuned / "faultpid_loop.ssv")
-        kw = dict(step=self.tau, stop=self.tf, faults=self.phi_star, plant_start=plant_start, pid_start=pid_start)
-        jacobi = master.cosimulate(self.tuned / "faultpid_plant.fmu", self.tuned / "faultpid_pid.fmu",
-                                   coupling="jacobi", **kw)
-        feedthrough = master.cosimulate(self.tuned / "faultpid_plant.fmu", self.tuned / "faultpid_pid.fmu", **kw)
+        ssp = simulate_ssp(str(ssp_file), stop_time=self.tf, step_size=self.tau)
+        plant, pid = self.tuned / "faultpid_plant.fmu", self.tuned / "faultpid_pid.fmu"
+        kw = dict(step=self.tau, stop=self.tf, faults_fmu=self.tuned / "faultpid_faults.fmu")
+        jacobi = master.cosimulate(plant, pid, coupling="jacobi", **kw)
+        feedthrough = master.cosimulate(plant, pid, **kw)
         n = int(round(self.tf / self.tau))
         q = np.column_stack([ssp[f"plant.q[{j}]"][:n] for j in (1, 2, 3)])
 
@@ -249,7 +244,7 @@ def case_markdown(c, out):
               f"J_μ(k*, φ*) at μ = {c['mu']:.6g}: synthesis {c['J_star']:.6f}, FMU co-simulation {c['J_star_fmu']:.6f} "
               f"(relative {c['J_star_relative_gap']:+.2e}; game discretisation `{c['method']}`"
               + ("" if c["method"] == "sampled" else ", which the co-simulation does not reproduce") + ").", "",
-              f"SSP (`faultpid_loop.ssp` in `fmpy.ssp.simulate_ssp`, φ* injected): max |Δq| against the master with "
+              f"SSP (`faultpid_loop.ssp` in `fmpy.ssp.simulate_ssp` as shipped: no parameter set, no input; its faults FMU plays φ*): max |Δq| against the master with "
               f"the same one-step-delay coupling {c['ssp']['max_abs_q_vs_master_jacobi']:.1e}, against the "
               f"feedthrough master {c['ssp']['max_abs_q_vs_master_feedthrough']:.1e}.", ""]
     head = "| quantity | " + " | ".join(f"{s['label']} FMU | {s['label']} engine" for s in c["gain_sets"]) + " |"
@@ -323,7 +318,7 @@ def markdown(report, out):
 
 
 def spec_ab4_markdown(out):
-    """The paper case as SPEC §3 discretises it (AB4), when the main job solved it: for the record,
+    """The paper case as the method discretises it (AB4), when the main job solved it: for the record,
     without FMUs (no co-simulation reproduces an AB4 game: its start-up evaluates the controller
     inside the first steps)."""
     path = out / "synthesis-paper-ab4" / "result.json"
@@ -332,7 +327,7 @@ def spec_ab4_markdown(out):
     r = json.loads(path.read_text())
     g = r["gains"]
     mu_min = "none (bound not attained)" if r["mu_min"] is None else f"{r['mu_min']:.6f}"
-    return ["## The paper case under SPEC §3's AB4 (for the record, no FMUs)", "",
+    return ["## The paper case under the method's AB4 (for the record, no FMUs)", "",
             f"`synthesis-paper-ab4/`: status `{r['status']}`, μ_min {mu_min}, reported μ = {r['mu']:.6g}, "
             f"J_μ(k*, φ*) = {r['J_star']:.6f}, μ*(k*): {mu_star_text(r['mu_star'], lanczos_state(r))}; "
             f"k*: KP {fmt_list(g['kp'])}, "

@@ -2,8 +2,8 @@
 //!
 //! Robust PID tuning for robot manipulators whose sensors fail, after Milić, Kasać & Lukas,
 //! "Min–Max Optimal Control of Robot Manipulators Affected by Sensor Faults", *Sensors* 2023,
-//! 23(4), 1952 — following the project's decided specification (`SPEC.md`), which wins where the
-//! paper is inconsistent.
+//! 23(4), 1952 — as the project's method document (`docs/method.md`) states it, with its
+//! departures from the paper where the paper is inconsistent.
 //!
 //! The crate is layered bottom-up, one concept per module:
 //!
@@ -21,6 +21,7 @@
 //! | [`limits`] | joint limits and the limits a trajectory violates |
 //! | [`config`] | the TOML configuration, its defaults (the paper's case) and validation |
 //! | [`output`] | CSV, JSON and plots, written atomically |
+//! | [`packaging`] | FMU archives for a robot and case, the tuned bundle (SSP) of a synthesis |
 //! | [`report`] | the summary of a simulation |
 
 pub mod closed_loop;
@@ -32,6 +33,7 @@ pub mod limits;
 pub mod metrics;
 pub mod objective;
 pub mod output;
+pub mod packaging;
 pub mod report;
 pub mod robot;
 pub mod scalar;

@@ -16,7 +16,8 @@
 //! `scripts/fmu_cosim.py --plant faultpid_plant.fmu --pid faultpid_pid.fmu --step 1e-3 --stop 2
 //! --out cosim.csv` with the FMUs of `faultpid fmu build` (plant `integrator = 1`, AB4 with RK4
 //! start-up, the default; H = τ = 1 ms), scored by `faultpid fmu score --config <the default
-//! config> --csv cosim.csv`: J(K0, 0) = 137.97088098568892 for the paper case (README: 137.970881).
+//! config> --csv cosim.csv`: J(K0, 0) = 137.97088098568892 for the paper case (docs/fmus.md,
+//! "The FMUs and the game": 137.970881).
 
 use faultpid::closed_loop::LoopState;
 use faultpid::config::{BuiltInCase, Config};

@@ -1,4 +1,4 @@
-//! The packaged FMUs through a second importer and validator, CATIA-Systems' `fmi-rs`: each
+//! The packaged FMUs (plant, PID, faults) through a second importer and validator, CATIA-Systems' `fmi-rs`: each
 //! `.fmu` is unpacked and loaded by fmi-rs, its model description passes `validate()`, and it
 //! runs in both interfaces against the core library's own equations.
 //!
@@ -50,8 +50,8 @@ macro_rules! ok {
 }
 
 #[test]
-fn fmi_rs_validates_both_model_descriptions() {
-    for model in ["faultpid_plant", "faultpid_pid"] {
+fn fmi_rs_validates_every_model_description() {
+    for model in ["faultpid_plant", "faultpid_pid", "faultpid_faults"] {
         let b = builder(model);
         let problems = b.model_description.validate();
         assert!(problems.is_empty(), "{model}: {problems:?}");
@@ -160,6 +160,32 @@ fn plant_rk4_integrator_through_fmi_rs_set_integer() {
     assert!(err <= 1e-13, "{err}");
     assert!(state[0].abs() > 0.01, "{state:?}");
     ok!(fmu.terminate());
+}
+
+/// The faults FMU's documented drift, `rate·(t − onset)` from the onset on, set by parameter.
+#[test]
+fn faults_cosimulation_through_fmi_rs_plays_a_drift() {
+    let b = builder("faultpid_faults");
+    let md = &b.model_description;
+    let fmu = b.instantiate_cs("faults").expect("instantiate CS");
+    ok!(fmu.setupExperiment(None, 0.0, None));
+    ok!(fmu.setReal(
+        &[vr(md, "phi_v_drift[2]"), vr(md, "phi_v_drift_onset[2]")],
+        &[2.0, 0.1]
+    ));
+    ok!(fmu.enterInitializationMode());
+    ok!(fmu.exitInitializationMode());
+    let outputs: Vec<u32> = ["phi_p[1]", "phi_v[2]", "phi_a[3]"]
+        .iter()
+        .map(|n| vr(md, n))
+        .collect();
+    let mut phi = [1.0; 3];
+    ok!(fmu.getReal(&outputs, &mut phi));
+    assert_eq!(phi, [0.0; 3]);
+    ok!(fmu.doStep(0.0, 0.25, 1));
+    ok!(fmu.getReal(&outputs, &mut phi));
+    assert!((phi[1] - 2.0 * (0.25 - 0.1)).abs() < 1e-15, "{phi:?}");
+    assert_eq!([phi[0], phi[2]], [0.0, 0.0]);
 }
 
 #[test]

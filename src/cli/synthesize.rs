@@ -5,18 +5,21 @@
 //! `result.json` last. A failure (no feasible μ, non-convergence, the stability guard) exits
 //! non-zero, writes `failure.json` without gains, and no other file.
 //!
-//! `--fmu-out DIR` then writes k* into the PID FMU, with the SSP and φ* (see [`super::fmu_tune`]);
-//! the untuned FMUs and the describe binary are located (or built) before the solve, and nothing
-//! is written to DIR unless the synthesis succeeded.
+//! `--fmu-out DIR` then writes the self-contained bundle — both FMUs carrying the case and k*, the
+//! SSP, φ* ([`faultpid::packaging::bundle`]); the untuned FMUs and the describe binaries are
+//! located (or built) before the solve, and nothing is written to DIR unless the synthesis
+//! succeeded.
 
 use super::args::{load_config, unsupported_dof};
-use super::fmu_tune::{self, Tuning};
+use super::fmu_tune::warn_if_not_attained;
 use super::synthesis_out::{write_evaluation, write_json, write_phi_csv};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use faultpid::config::{BuiltInCase, Config};
 use faultpid::integrators::Method;
 use faultpid::output::write_atomically;
+use faultpid::packaging::bundle::{self, BundlePlan};
+use faultpid::packaging::tuning::Tuning;
 use faultpid::report::IntegratorInfo;
 use faultpid::synthesis::bisection::{BisectionOutcome, BisectionStep, Progress};
 use faultpid::synthesis::game::game_scheme;
@@ -39,7 +42,7 @@ use std::time::{Duration, Instant};
 pub enum CaseArg {
     /// The paper's case (Fa = 0, Q = R = I): the default.
     Paper,
-    /// Actuator faults and engineering weights (see the README).
+    /// Actuator faults and engineering weights (see docs/method.md, "The two built-in cases").
     Engineering,
 }
 
@@ -210,7 +213,7 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
     }
     // Locate (or build) the FMUs to tune before solving, so a bad set-up fails fast.
     let fmu_plan = match &args.fmu_out {
-        Some(dir) => Some(fmu_tune::plan(dir, args.fmu_from.as_deref())?),
+        Some(dir) => Some(bundle::plan(dir, args.fmu_from.as_deref())?),
         None => None,
     };
     if fmu_plan.is_some() && config.integrator.method != Method::Sampled {
@@ -229,7 +232,7 @@ fn run_with<const N: usize>(
     args: &SynthesizeArgs,
     config: &Config,
     case_name: String,
-    fmu_plan: Option<fmu_tune::FmuPlan>,
+    fmu_plan: Option<BundlePlan>,
     t_start: Instant,
 ) -> Result<()> {
     let config = config.clone();
@@ -546,7 +549,20 @@ fn run_with<const N: usize>(
                 &dir.join("result.json").display().to_string(),
             )?;
             let phi = std::fs::read(dir.join("phi_star.csv"))?;
-            fmu_tune::write_bundle(plan, &tuning, &phi)?
+            let written = bundle::write_bundle(plan, &tuning, &phi)?;
+            warn_if_not_attained(&tuning);
+            println!(
+                "bundle {}: {} GUID {}, {} GUID {}, {} GUID {} (playing φ*), {}",
+                written.ssp.parent().unwrap_or(Path::new(".")).display(),
+                bundle::PID_FMU,
+                written.pid.guid,
+                bundle::PLANT_FMU,
+                written.plant.guid,
+                bundle::FAULTS_FMU,
+                written.faults.guid,
+                bundle::SSP
+            );
+            written.files
         }
         None => Vec::new(),
     };

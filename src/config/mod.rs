@@ -384,7 +384,8 @@ impl Config {
     ///   PID samples at 1 kHz and holds its command, the plant moves by RK4 — which is what the
     ///   FMUs compute under co-simulation, so the tuned FMUs reproduce the synthesis' `J`.
     ///
-    /// The choice and the resulting design are documented (with measured numbers) in the README.
+    /// The choice and the resulting design are documented (with measured numbers) in docs/method.md
+    /// ("The two built-in cases", "What the AB4 worst case exploits").
     pub fn engineering() -> Config {
         let mut c = Config::default();
         c.channels.fa = identity(DOF);
@@ -393,9 +394,9 @@ impl Config {
         c.objective.q = diagonal(&[2000.0, 50000.0, 200000.0]);
         // The game is the sampled-data loop (PID command held per step, plant by RK4): AB4's
         // worst case for these channels is a step-to-step alternating fault that AB4
-        // over-weights by up to 160/24 and the continuous loop barely feels (README, "What the
-        // AB4 worst case exploits"), and no co-simulation reproduces AB4's start-up. The sampled
-        // game is the loop the tuned FMUs run.
+        // over-weights by up to 160/24 and the continuous loop barely feels (docs/method.md,
+        // "What the AB4 worst case exploits"), and no co-simulation reproduces AB4's start-up.
+        // The sampled game is the loop the tuned FMUs run.
         c.integrator.method = Method::Sampled;
         c
     }

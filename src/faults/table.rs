@@ -5,6 +5,10 @@
 //! (`phi_p[1]` … `phi_a[3]`). Between samples the value is interpolated linearly; before the first
 //! and after the last sample it is held; two rows with the same time are a step, and at that time
 //! the value after the step applies (what fmpy's co-simulation master applies at events).
+//!
+//! A table can also be read with **sample-and-hold** semantics ([`FaultTable::held_value`]): the
+//! value of the last sample at or before `t`, held until the next. That is how the sampled-data
+//! game holds φ over each step, and what the fault-injection FMU plays.
 
 use super::Channel;
 use crate::output::format_f64;
@@ -31,6 +35,11 @@ pub fn interpolate(times: &[f64], values: &[f64], t: f64) -> f64 {
     values[i] + w * (values[i + 1] - values[i])
 }
 
+/// A communication point this fraction of the table's smallest sample interval before a sample
+/// time counts as that time in [`FaultTable::held_value`]: masters that accumulate `t += H`
+/// arrive ulps early, and a hold must not fall back a whole sample for that.
+pub const HOLD_SLACK: f64 = 1e-6;
+
 /// A fault table: sample times and, per listed channel, its samples. Unlisted channels are zero.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FaultTable {
@@ -38,6 +47,8 @@ pub struct FaultTable {
     channels: Vec<Channel>,
     /// `values[c][i]`: channel `c` at `times[i]`.
     values: Vec<Vec<f64>>,
+    /// [`HOLD_SLACK`] × the smallest positive sample interval (0 for a single time).
+    slack: f64,
 }
 
 /// Why a fault table could not be used.
@@ -101,11 +112,43 @@ impl FaultTable {
                 return Err(format!("column `{}` appears twice", a.csv_name()));
             }
         }
+        let smallest = times
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .filter(|d| *d > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        let slack = if smallest.is_finite() {
+            HOLD_SLACK * smallest
+        } else {
+            0.0
+        };
         Ok(FaultTable {
             times,
             channels,
             values,
+            slack,
         })
+    }
+
+    /// Index of the sample a hold plays at `t`: the last sample at or before `t` (within the
+    /// slack of [`HOLD_SLACK`]); `None` before the first sample.
+    fn held_index(&self, t: f64) -> Option<usize> {
+        self.times
+            .partition_point(|&ti| ti <= t + self.slack)
+            .checked_sub(1)
+    }
+
+    /// Value of channel index `c` at `t` under sample-and-hold: the last sample at or before `t`
+    /// (of a repeated time, the last row), the first sample before the table starts.
+    pub fn held_value(&self, c: usize, t: f64) -> f64 {
+        self.values[c][self.held_index(t).unwrap_or(0)]
+    }
+
+    /// The first sample time after `t` at which [`FaultTable::held_value`] moves on (beyond the
+    /// slack), if any: the next time event of a hold.
+    pub fn next_sample_after(&self, t: f64) -> Option<f64> {
+        let next = self.held_index(t).map_or(0, |i| i + 1);
+        self.times.get(next).copied()
     }
 
     /// Sample times.
@@ -210,5 +253,58 @@ impl FaultTable {
             writeln!(out, "{line}")?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::faults::ChannelGroup;
+
+    fn table() -> FaultTable {
+        let p1 = Channel {
+            group: ChannelGroup::Position,
+            joint: 0,
+        };
+        FaultTable::new(
+            vec![0.0, 0.001, 0.002, 0.002, 0.004],
+            vec![p1],
+            vec![vec![1.0, 2.0, 3.0, 4.0, 5.0]],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn hold_plays_the_last_sample_at_or_before_t() {
+        let t = table();
+        // At the samples, between them, before the first and after the last.
+        for (at, want) in [
+            (-1.0, 1.0),
+            (0.0, 1.0),
+            (0.0005, 1.0),
+            (0.001, 2.0),
+            (0.0019, 2.0),
+            (0.002, 4.0), // a repeated time: the last row (right-continuous step)
+            (0.003, 4.0),
+            (0.004, 5.0),
+            (9.0, 5.0),
+        ] {
+            assert_eq!(t.held_value(0, at), want, "t = {at}");
+        }
+        // A communication point a few ulps early (0.1 + 0.2 style accumulation) is that sample.
+        let early = 0.001 - 4.0 * f64::EPSILON * 0.001;
+        assert_eq!(t.held_value(0, early), 2.0);
+        // But a real fraction of a step before is not (1e-6 of the 1 ms interval is the slack).
+        assert_eq!(t.held_value(0, 0.001 - 1e-8), 1.0);
+    }
+
+    #[test]
+    fn next_sample_is_the_next_time_the_hold_moves() {
+        let t = table();
+        assert_eq!(t.next_sample_after(-1.0), Some(0.0));
+        assert_eq!(t.next_sample_after(0.0), Some(0.001));
+        assert_eq!(t.next_sample_after(0.0015), Some(0.002));
+        assert_eq!(t.next_sample_after(0.002), Some(0.004));
+        assert_eq!(t.next_sample_after(0.004), None);
     }
 }

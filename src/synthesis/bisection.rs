@@ -11,10 +11,10 @@
 //! first test had over K0's, and the floor becomes `floor_fraction` times that start (a floor on
 //! K0's scale can sit at the problem's own threshold: ur5like's did, 1e-6·7.7e7 = 77.3). Only
 //! once: every jump changes the path of warm starts, and the predicate is path-dependent (a jump
-//! at every feasible test moved the engineering case's μ_min by −1.7 %, see the README's
-//! "Synthesis speed" sections); later tests halve as before. While the bracket spans more than a
-//! factor 2 the bisection splits it at the geometric mean (the width is relative), then at the
-//! arithmetic mean. Neither changes the predicate or the stopping rule.
+//! at every feasible test moved the engineering case's μ_min by −1.7 %, see docs/benchmarks.md,
+//! the "Synthesis speed" sections); later tests halve as before. While the bracket spans more
+//! than a factor 2 the bisection splits it at the geometric mean (the width is relative), then at
+//! the arithmetic mean. Neither changes the predicate or the stopping rule.
 //!
 //! Starts: every test is warm-started from the last feasible point; when that start fails (its
 //! own threshold may lie between μ and μ_u), the floor test and the bisection tests make a second

@@ -19,8 +19,8 @@
 //! `rk4` and `sampled` are departures offered because AB4 over-weights a fault that alternates
 //! from step to step: its weights sum to 160/24 ≈ 6.7 for a sign-alternating sequence instead of
 //! 1, so the AB4 game's worst case can be a grid-scale oscillation the continuous loop barely
-//! feels (README, "What the AB4 worst case exploits"). And an AB4 game cannot be reproduced by a
-//! co-simulation: its start-up re-evaluates the controller inside the first steps.
+//! feels (docs/method.md, "What the AB4 worst case exploits"). And an AB4 game cannot be
+//! reproduced by a co-simulation: its start-up re-evaluates the controller inside the first steps.
 
 use crate::closed_loop::{ClosedLoop, LoopState};
 use crate::controller::Gains;

@@ -38,15 +38,15 @@ def simulate(faultpid_bin, tmp_path):
 
 @pytest.fixture(scope="session")
 def fmu_dir(faultpid_bin, tmp_path_factory):
-    """Directory with faultpid_plant.fmu and faultpid_pid.fmu.
+    """Directory with faultpid_plant.fmu, faultpid_pid.fmu and faultpid_faults.fmu.
 
     scripts/test.sh builds them once (`faultpid fmu build`) and sets FAULTPID_FMU_DIR; otherwise
     the fixture builds them here (once per session)."""
     given = os.environ.get("FAULTPID_FMU_DIR")
     if given:
         path = pathlib.Path(given)
-        if not all((path / f"{m}.fmu").is_file() for m in ("faultpid_plant", "faultpid_pid")):
-            pytest.fail(f"FAULTPID_FMU_DIR={given} does not hold both FMUs")
+        if not all((path / f"{m}.fmu").is_file() for m in ("faultpid_plant", "faultpid_pid", "faultpid_faults")):
+            pytest.fail(f"FAULTPID_FMU_DIR={given} does not hold the three FMUs")
         return path
     out = tmp_path_factory.mktemp("fmus")
     subprocess.run([str(faultpid_bin), "fmu", "build", "--out", str(out)], check=True)
@@ -85,7 +85,7 @@ def reference(faultpid_bin, tmp_path):
 
 class Tuned:
     """One built-in case synthesised with `--fmu-out`: the synthesis directory, the FMU bundle
-    (tuned PID, plant, SSP, parameter set, phi_star.csv) and result.json."""
+    (tuned PID, plant and faults FMUs, SSP, parameter set, phi_star.csv) and result.json."""
 
     def __init__(self, case, synthesis, fmu):
         self.case = case
@@ -95,6 +95,7 @@ class Tuned:
         self.result = json.loads(self.result_path.read_text())
         self.plant = fmu / "faultpid_plant.fmu"
         self.pid = fmu / "faultpid_pid.fmu"
+        self.faults = fmu / "faultpid_faults.fmu"
         self.ssv = fmu / "faultpid_loop.ssv"
         self.ssp = fmu / "faultpid_loop.ssp"
         self.phi_star = fmu / "phi_star.csv"

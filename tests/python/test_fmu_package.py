@@ -15,7 +15,7 @@ from fmpy.validation import validate_fmu
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMPY = [sys.executable, "-m", "fmpy"]
-MODELS = ["faultpid_plant", "faultpid_pid"]
+MODELS = ["faultpid_plant", "faultpid_pid", "faultpid_faults"]
 
 # The 44 functions of FMI 2.0 (fmi2Functions.h): common, model exchange, co-simulation.
 FMI2_FUNCTIONS = sorted("""
@@ -130,6 +130,10 @@ def test_fmpy_simulate_runs_each_fmu_in_both_interfaces(model, interface, tmp_pa
         assert last["q[2]"] == pytest.approx(-9.81 * 2.0**2 / 2, rel=1e-9)
         assert last["qdot[2]"] == pytest.approx(-9.81 * 2.0, rel=1e-9)
         assert last["q[1]"] == 0.0 and last["q[3]"] == 0.0
+    elif name == "faultpid_faults":
+        # No table and no scenario: every fault signal is zero.
+        phi = [k for k in last if k.startswith("phi_")]
+        assert len(phi) == 9 and all(last[k] == 0.0 for k in phi)
     else:
         # Readings stuck at 0: u1 = KP1*q_ref1 + KI1*q_ref1*t (ups1 = -q_ref1*t).
         q_ref = np.pi / 2

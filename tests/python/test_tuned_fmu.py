@@ -1,5 +1,6 @@
 """The tuned PID FMU of `faultpid synthesize --fmu-out` / `faultpid fmu tune`: every importer sees
-k* (XML start values, the binary's own defaults), the GUID is new, the untuned FMU is untouched,
+k* (XML start values, the binary's own defaults), the GUID is new, the untuned FMU is untouched, the
+bundle's plant carries the case on the untuned binary,
 and a failed synthesis (or a result without gains) leaves an existing FMU byte for byte as it was."""
 
 import hashlib
@@ -15,6 +16,7 @@ from fmpy.validation import validate_fmu
 
 from fmu_helpers import Instance, load_master, names
 
+master = load_master()
 GAINS = [f"{g}[{j}]" for g in ("KP", "KD", "KI") for j in (1, 2, 3)]
 
 
@@ -62,8 +64,20 @@ def test_tuned_guid_is_new_and_the_untuned_fmu_is_unchanged(tuned, pid_fmu):
         assert record["status"] == t.result["status"] and record["guid"] == guids[case]
         assert record["untuned_guid"] == untuned_guid
         assert [*record["gains"]["kp"], *record["gains"]["kd"], *record["gains"]["ki"]] == kstar(t.result)
-        # The plant in the bundle is the untuned plant, unchanged.
-        assert (t.plant.read_bytes() == (pid_fmu.parent / "faultpid_plant.fmu").read_bytes())
+        # The plant in the bundle carries the case as its own defaults (a new GUID), on the
+        # untuned plant's binary byte for byte; its start values are the case's parameters.
+        untuned_plant = pid_fmu.parent / "faultpid_plant.fmu"
+        with zipfile.ZipFile(untuned_plant) as a, zipfile.ZipFile(t.plant) as b:
+            so = "binaries/linux64/faultpid_plant.so"
+            assert a.read(so) == b.read(so)
+        plant_md = read_model_description(str(t.plant))
+        assert plant_md.guid != read_model_description(str(untuned_plant)).guid
+        plant_case, pid_case = master.read_parameters(t.ssv)
+        starts = {v.name: float(v.start) for v in plant_md.modelVariables if v.start is not None}
+        assert {k: starts[k] for k in plant_case} == plant_case
+        pid_starts = {v.name: float(v.start) for v in read_model_description(str(t.pid)).modelVariables
+                      if v.start is not None}
+        assert {k: pid_starts[k] for k in pid_case} == pid_case
 
 
 def test_the_paper_case_fmu_says_the_bound_was_not_attained(tuned):
@@ -151,8 +165,8 @@ def test_the_tuned_pid_drives_the_plant_with_kstar_in_an_fmpy_instance(tuned):
     hand (feedthrough, H = τ, 200 steps): with no PID parameter set, the PID's parameters are k*, its
     command at every step is the documented law u = −KP(q̄ − q_ref) − KD·q̄̇ − KI·υ + g(q̄) evaluated
     here with numpy from the readings it was given, its integral advances by υ += H·(q̄ − q_ref), and
-    the plant, driven by it, moves toward q_ref. (The plant takes the case's parameters from the
-    bundle's .ssv, as a user of this bundle does.)"""
+    the plant, driven by it, moves toward q_ref. (No parameter is applied to either FMU: both carry
+    the case as their own defaults.)"""
     t = tuned["cases"]["engineering"]
     cfg, g = t.result["config"], t.result["gains"]
     tau = t.result["integrator"]["tau"]
@@ -160,8 +174,7 @@ def test_the_tuned_pid_drives_the_plant_with_kstar_in_an_fmpy_instance(tuned):
     q_ref = np.array(cfg["controller"]["q_ref"])
     r = cfg["robot"]["cylindrical"]
     grav = np.array([0.0, r["g"] * (r["m2"] + r["m3"]), 0.0])  # g(q) of this robot is constant
-    plant_start, _ = load_master().read_parameters(t.ssv)
-    plant = Instance(t.plant, name="plant").instantiate().init(start=plant_start, stop=1.0)
+    plant = Instance(t.plant, name="plant").instantiate().init(stop=1.0)
     pid = Instance(t.pid, name="pid").instantiate().init(stop=1.0)
     readings = names("q_meas") + names("qdot_meas")
     try:

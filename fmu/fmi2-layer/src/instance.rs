@@ -228,6 +228,8 @@ impl<M: Model> Instance<M> {
             .model
             .as_ref()
             .ok_or_else(|| Failure::error("internal: the model is not configured"))?;
+        // Time first: a model whose outputs depend on time reads it from `values[0]`.
+        self.values[0] = self.time;
         model.calculate(&mut self.values);
         self.values[0] = self.time;
         self.dirty = false;
@@ -650,17 +652,23 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2NewDiscreteStates`: the models have no discrete states and no events.
+    /// `fmi2NewDiscreteStates`: the models have no discrete states; the next time event is the
+    /// model's ([`Model::next_event_time`], none for most models).
     pub fn new_discrete_states(&mut self, info: &mut fmi2EventInfo) -> FmiResult {
         self.require_interface("fmi2NewDiscreteStates", Interface::ModelExchange)?;
         self.require("fmi2NewDiscreteStates", mode::EVENT_ONLY)?;
+        self.update()?;
+        let next = self
+            .model
+            .as_ref()
+            .and_then(|m| m.next_event_time(self.time));
         *info = fmi2EventInfo {
             newDiscreteStatesNeeded: fmi2False,
             terminateSimulation: fmi2False,
             nominalsOfContinuousStatesChanged: fmi2False,
             valuesOfContinuousStatesChanged: fmi2False,
-            nextEventTimeDefined: fmi2False,
-            nextEventTime: 0.0,
+            nextEventTimeDefined: if next.is_some() { fmi2True } else { fmi2False },
+            nextEventTime: next.unwrap_or(0.0),
         };
         Ok(())
     }

@@ -405,6 +405,13 @@ pub trait Model: Sized + Send + 'static {
     /// Reset the co-simulation solver memory at the end of initialization.
     fn cs_reset(&self, memory: &mut [f64]);
 
+    /// The first time after `time` at which the model's outputs jump (a time event for model
+    /// exchange, reported by `fmi2NewDiscreteStates`); `None`, the default, for models without
+    /// time events. Outputs that depend on time read it from `values[0]` in [`Model::calculate`].
+    fn next_event_time(&self, _time: f64) -> Option<f64> {
+        None
+    }
+
     /// Advance the continuous states in `values` from `time` by `step` with the inputs held,
     /// updating the solver memory. Calculated variables are recomputed by the layer afterwards.
     fn cs_step(

@@ -28,6 +28,9 @@ pub fn unit(name: &'static str) -> Option<Unit> {
         "N.s/m" => [1, 0, -1, 0, 0, 0, 0, 0],
         "N.m/(rad.s)" => [1, 2, -3, 0, 0, 0, 0, -1],
         "N/(m.s)" => [1, 0, -3, 0, 0, 0, 0, 0],
+        "N.m/s" => [1, 2, -3, 0, 0, 0, 0, 0],
+        "N/s" => [1, 1, -3, 0, 0, 0, 0, 0],
+        "Hz" => [0, 0, -1, 0, 0, 0, 0, 0],
         _ => return None,
     };
     Some(Unit { name, exponents: e })
@@ -74,6 +77,9 @@ fn all() -> Vec<Unit> {
         "N.s/m",
         "N.m/(rad.s)",
         "N/(m.s)",
+        "N.m/s",
+        "N/s",
+        "Hz",
     ]
     .into_iter()
     .filter_map(unit)
@@ -92,6 +98,19 @@ pub fn ratio(a: &str, b: &str) -> &'static str {
         ("N.m", "N") => "m",
         ("N", "N.m") => "1/m",
         _ => panic!("no unit for {a}/{b}"),
+    }
+}
+
+/// The unit of a joint signal's rate of change (`rad` → `rad/s`, `N.m` → `N.m/s`, …).
+pub fn per_second(unit: &str) -> &'static str {
+    match unit {
+        "rad" => "rad/s",
+        "m" => "m/s",
+        "rad/s" => "rad/s2",
+        "m/s" => "m/s2",
+        "N.m" => "N.m/s",
+        "N" => "N/s",
+        _ => panic!("no rate unit for {unit}"),
     }
 }
 

@@ -154,6 +154,10 @@ fn render(info: &ModelInfo, structure: &Structure, guid: &str) -> String {
         ("Derivatives", &structure.derivatives),
         ("InitialUnknowns", &structure.initial_unknowns),
     ] {
+        // The schema wants at least one Unknown in each list that is present.
+        if list.is_empty() {
+            continue;
+        }
         let _ = writeln!(x, "    <{tag}>");
         for (u, d) in list {
             let _ = writeln!(

@@ -182,7 +182,11 @@ impl<T: Target> Fmu<T> {
     /// An instance of `kind` with loggingOn = `logging_on`; panics (with the log) if
     /// instantiation fails.
     pub fn with_logging(kind: fmi2TypeRaw, logging_on: bool) -> Self {
-        let (c, log, functions) = Self::instantiate(kind, &T::guid(), None, logging_on);
+        Self::from_raw(Self::instantiate(kind, &T::guid(), None, logging_on))
+    }
+    /// The instance of a successful [`Fmu::instantiate`] (e.g. with resources), freed on drop;
+    /// panics (with the log) if instantiation failed.
+    pub fn from_raw((c, log, functions): Raw) -> Self {
         assert!(
             !c.is_null(),
             "instantiate failed: {:?}",

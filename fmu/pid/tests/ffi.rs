@@ -1,7 +1,7 @@
 //! The PID's C interface called directly (the exports are ordinary Rust functions of the rlib),
 //! after `fmu/plant/tests/ffi.rs`: every class of bad call returns the right status and logs;
 //! state round trips are bit-exact; reset and independent instances; and the PID's own
-//! semantics checked against its documented law (README "FMUs", `fmu/pid/src/lib.rs` docs):
+//! semantics checked against its documented law (docs/fmus.md, "Variables"; `fmu/pid/src/lib.rs` docs):
 //! `u = −KP(q_meas − q_ref) − KD·qdot_meas − KI·ups + g(q_meas)` with, for the paper's
 //! cylindrical robot, `g = [0, g·(m2 + m3), 0]`; `der(ups) = q_meas − q_ref`; in co-simulation
 //! `ups(t + H) = ups(t) + H·(q_meas − q_ref)` under held inputs. Expected values are computed here
@@ -910,7 +910,7 @@ fn optional_functions_status_inquiries_strings_and_nominals() {
         assert_eq!(fmu.step(0.0, 0.004), fmi2OK);
         // Debug logging on: FMI 2.0 §2.1.3 expects a Discard's message to be shown in debug mode
         // (and says the logger "should not show a message" otherwise; the layer logs discards
-        // always, as the README documents; not asserted either way here).
+        // always, as docs/fmus.md ("Assumptions and choices (named)") documents; not asserted either way here).
         assert_eq!(fmi2SetDebugLogging(fmu.c, 1, 0, std::ptr::null()), fmi2OK);
         let mut r = f64::NAN;
         assert_eq!(

@@ -135,10 +135,10 @@ fn ur5like_gravity_compensation_is_the_descriptions_gravity() {
         assert_eq!(v[l.u() + j], g[j], "u[{}]", j + 1);
     }
     assert!(g.norm() > 1.0, "gravity acts on the UR5-class arm: {g}");
-    // Known limit (README, left to do): the ModelStructure is detected at one probe point, where
-    // roundoff-level partials of the chain's gravity (joint 1's axis is vertical, so its torque is
-    // zero up to rounding) do not change any bit; they show up at other points. Any undeclared
-    // partial must be at rounding level.
+    // Known limit (left to do; the detection: docs/fmus.md, "Variables"): the ModelStructure is
+    // detected at one probe point, where roundoff-level partials of the chain's gravity (joint 1's
+    // axis is vertical, so its torque is zero up to rounding) do not change any bit; they show up
+    // at other points. Any undeclared partial must be at rounding level.
     if let Err(e) = structure::verify_with_duals::<Pid>(&setup, &info, 3, 0.3) {
         println!("ur5like PID dependency check: {e}");
         let size: f64 = e

@@ -1,0 +1,189 @@
+"""The bundle of `faultpid synthesize --fmu-out` runs as it is, with nothing applied by the user:
+
+* its three FMUs (faults → plant ↔ PID) through fmpy's low-level API, no parameter and no input
+  set, feedthrough coupling at H = τ: the faults FMU plays φ* bit for bit and J_μ(k*, φ*) equals the
+  synthesis' J* (≤ 1e-9 relative); with the faults FMU's one parameter `table = 0`, J(k*, 0) equals
+  the synthesis' J_nominal;
+* the SSP in `fmpy.ssp.simulate_ssp` with no `parameter_set` and no `input` is the same experiment
+  under fmpy's Jacobi coupling (every connection one step late, all starting at 0): it matches this
+  suite's Jacobi master to rounding, and its J_μ against J* is printed and bounded;
+* the SSD and every SSV validate against the SSP 1.0 XSDs (shipped by pyssp-standard); every
+  connection names both elements, and each component binds its own parameter set."""
+
+import json
+import pathlib
+import zipfile
+
+import lxml.etree as etree
+import numpy as np
+import pytest
+import pyssp_standard
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.util import read_csv
+
+from fmu_helpers import Instance, load_master
+
+master = load_master()
+XSD = pathlib.Path(pyssp_standard.__file__).parent / "resources"
+SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+
+
+def score_run(t, run, tmp_path, name):
+    """`faultpid fmu score` of a run whose faults came from the faults FMU (its phi_* columns)."""
+    csv, phi = tmp_path / f"{name}.csv", tmp_path / f"{name}_phi.csv"
+    master.write_csv(run, csv)
+    master.write_faults_csv(run, phi)
+    return master.score(csv, t.result_path, faults=phi)["cost"]["J"]
+
+
+@pytest.mark.parametrize("case", ["paper", "engineering"])
+def test_the_three_fmus_with_nothing_applied_reproduce_j_star(tuned, case, tmp_path):
+    t = tuned["cases"][case]
+    tau, tf = t.result["integrator"]["tau"], t.result["integrator"]["tf"]
+    run = master.cosimulate(t.plant, t.pid, step=tau, stop=tf, faults_fmu=t.faults)
+    phi = read_csv(t.phi_star)
+    channels = [c for c in phi.dtype.names if c != "time"]
+    assert len(run) == len(phi)
+    played = max(float(np.max(np.abs(run[c] - phi[c]))) for c in channels)
+    assert played == 0.0, "the faults FMU plays phi_star.csv bit for bit at H = τ"
+    j = score_run(t, run, tmp_path, "worst")
+    nominal = master.cosimulate(t.plant, t.pid, step=tau, stop=tf, faults_fmu=t.faults,
+                                faults_start={"table": 0})
+    assert all(float(np.max(np.abs(nominal[c]))) == 0.0 for c in channels)
+    j0 = score_run(t, nominal, tmp_path, "nominal")
+    rel, rel0 = (j - t.result["J_star"]) / t.result["J_star"], (j0 - t.result["J_nominal"]) / t.result["J_nominal"]
+    print(f"{case}: no parameter, no input: J_mu(k*, phi*) {j!r} vs J* {t.result['J_star']!r} ({rel:.1e}); "
+          f"table = 0: J(k*, 0) {j0!r} vs {t.result['J_nominal']!r} ({rel0:.1e})")
+    assert abs(rel) <= 1e-9 and abs(rel0) <= 1e-9
+
+
+@pytest.mark.parametrize("case", ["paper", "engineering"])
+def test_the_ssp_with_nothing_applied_is_the_worst_case_under_jacobi_coupling(tuned, case, tmp_path):
+    t = tuned["cases"][case]
+    tau, tf = t.result["integrator"]["tau"], t.result["integrator"]["tf"]
+    ssp = simulate_ssp(str(t.ssp), stop_time=tf, step_size=tau)
+    jacobi = master.cosimulate(t.plant, t.pid, step=tau, stop=tf, faults_fmu=t.faults, coupling="jacobi")
+    n = int(round(tf / tau))
+    assert len(ssp) >= n
+    # fmpy.ssp records the values after the step from t_k at t_k: rows 1..n of the master.
+    worst = 0.0
+    for signal, component in (("q", "plant"), ("qdot", "plant"), ("u", "pid"), ("phi_p", "faults"),
+                              ("phi_v", "faults"), ("phi_a", "faults")):
+        for j in (1, 2, 3):
+            c = f"{signal}[{j}]"
+            worst = max(worst, float(np.max(np.abs(ssp[f"{component}.{c}"][:n] - jacobi[c][1:n + 1]))))
+    j = score_run(t, jacobi, tmp_path, "jacobi")
+    rel = (j - t.result["J_star"]) / t.result["J_star"]
+    print(f"{case}: fmpy.ssp, no parameter set, no input: max |SSP - Jacobi master| {worst:.1e}; "
+          f"J_mu under Jacobi coupling {j!r} vs J* {t.result['J_star']!r} ({rel:+.2e})")
+    assert worst <= 1e-9
+    # The game assumes the readings of t_i drive the command over [t_i, t_i+1); a Jacobi master
+    # delivers them one step later and starts every connection at 0. That costs a few 1e-3 of J*
+    # here (measured: the figure above); a bound, not an equality.
+    assert abs(rel) <= 2e-2
+
+
+def validate(xml_bytes, xsd):
+    schema = etree.XMLSchema(etree.parse(str(XSD / xsd)))
+    doc = etree.fromstring(xml_bytes)
+    assert schema.validate(doc), schema.error_log
+    return doc
+
+
+@pytest.mark.parametrize("case", ["paper", "engineering"])
+def test_ssd_and_ssv_are_schema_valid_and_portable(tuned, case):
+    t = tuned["cases"][case]
+    with zipfile.ZipFile(t.ssp) as z:
+        names = set(z.namelist())
+        ssd = validate(z.read("SystemStructure.ssd"), "SystemStructureDescription.xsd")
+        ns = {"ssd": SSD_NS}
+        components = ssd.findall(".//ssd:Component", ns)
+        assert [c.get("name") for c in components] == ["faults", "plant", "pid"]
+        for c in components:
+            assert c.get("source") in names
+            (binding,) = c.findall("ssd:ParameterBindings/ssd:ParameterBinding", ns)
+            validate(z.read(binding.get("source")), "SystemStructureParameterValues.xsd")
+        assert ssd.find("ssd:System/ssd:Connectors", ns) is None, "no system-level connectors"
+        connections = ssd.findall(".//ssd:Connection", ns)
+        assert len(connections) == 9 + 6 + 3
+        assert all(c.get("startElement") and c.get("endElement") for c in connections)
+        pid = z.read("resources/pid.ssv").decode()
+        for j, k in enumerate(t.result["gains"]["kp"], 1):
+            assert f'name="KP[{j}]"><ssv:Real value="{k!r}"/>' in pid
+    validate(t.ssv.read_bytes(), "SystemStructureParameterValues.xsd")
+    print(f"{case}: SSD, 3 component SSVs and {t.ssv.name} valid against the SSP 1.0 XSDs; "
+          f"{len(connections)} connections, each with both elements")
+
+
+@pytest.mark.parametrize("steps_per_sample", [1, 2, 0.5], ids=["H=tau", "H=tau/2", "H=2tau"])
+def test_faults_fmu_alone_holds_phi_star(tuned, steps_per_sample):
+    """The engineering bundle's faults FMU alone against phi_star.csv: at every communication
+    point t_k the row of the last sample time <= t_k (H = τ: every row, bit for bit)."""
+    t = tuned["cases"]["engineering"]
+    tau, tf = t.result["integrator"]["tau"], t.result["integrator"]["tf"]
+    h = tau / steps_per_sample
+    phi = read_csv(t.phi_star)
+    channels = [c for c in phi.dtype.names if c != "time"]
+    c = master.Component(t.faults, "faults")
+    try:
+        c.fmu.setupExperiment(startTime=0.0, stopTime=tf)
+        c.fmu.enterInitializationMode()
+        c.fmu.exitInitializationMode()
+        time, worst, points = 0.0, 0.0, 0
+        while time <= tf + 1e-12:
+            row = int(np.floor(time / tau + 1e-6))
+            got = c.get(channels)
+            worst = max(worst, max(abs(g - phi[ch][row]) for g, ch in zip(got, channels)))
+            points += 1
+            if time + h > tf + 1e-12:
+                break
+            c.fmu.doStep(currentCommunicationPoint=time, communicationStepSize=h)
+            time += h  # accumulated, as fmpy.ssp does
+    finally:
+        c.close()
+    print(f"H = {h:g}: {points} communication points, max |phi - held phi*| = {worst}")
+    assert worst == 0.0
+
+
+BAD_TABLES = {
+    "wrong column": ("time,phi_q[1]\n0,1\n", "unknown column `phi_q[1]`"),
+    "more joints than the robot": ("time,phi_p[4]\n0,1\n", "unknown column `phi_p[4]`"),
+    "non-monotonic time": ("time,phi_p[1]\n0,1\n0.2,2\n0.1,3\n", "time must not decrease"),
+    "non-finite time": ("time,phi_p[1]\n0,1\ninf,2\n", "time is not finite"),
+}
+
+
+@pytest.mark.parametrize("bad", list(BAD_TABLES), ids=list(BAD_TABLES))
+def test_a_bad_fault_table_fails_the_packaging_and_writes_nothing(faultpid_bin, tmp_path, bad):
+    import subprocess
+
+    text, needle = BAD_TABLES[bad]
+    table = tmp_path / "faults.csv"
+    table.write_text(text)
+    out = tmp_path / "fmu"
+    run = subprocess.run([str(faultpid_bin), "fmu", "build", "--faults", str(table), "--out", str(out)],
+                         capture_output=True, text=True)
+    print(f"{bad}: {run.stderr.strip().splitlines()[-1]}")
+    assert run.returncode != 0
+    assert str(table) in run.stderr and needle in run.stderr
+    assert not out.exists() or not any(out.iterdir())
+
+
+@pytest.mark.parametrize("bad", list(BAD_TABLES), ids=list(BAD_TABLES))
+def test_a_bad_fault_table_inside_the_fmu_fails_instantiation(tuned, tmp_path, bad):
+    """A table that reaches the FMU anyway (edited inside the archive) is refused by
+    fmi2Instantiate, with the problem in the FMU's log."""
+    text, needle = BAD_TABLES[bad]
+    t = tuned["cases"]["paper"]
+    edited = tmp_path / "faultpid_faults.fmu"
+    with zipfile.ZipFile(t.faults) as src, zipfile.ZipFile(edited, "w") as dst:
+        for item in src.infolist():
+            data = text.encode() if item.filename == "resources/faults.csv" else src.read(item.filename)
+            dst.writestr(item, data)
+    fmu = Instance(edited, name="faults")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        fmu.instantiate()
+    messages = [m for _, _, m in fmu.messages]
+    fmu.close()
+    print(f"{bad}: {messages}")
+    assert any("resources/faults.csv" in m and needle in m for m in messages)
