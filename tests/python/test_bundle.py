@@ -187,3 +187,24 @@ def test_a_bad_fault_table_inside_the_fmu_fails_instantiation(tuned, tmp_path, b
     fmu.close()
     print(f"{bad}: {messages}")
     assert any("resources/faults.csv" in m and needle in m for m in messages)
+
+
+def test_faults_fmu_in_model_exchange_through_fmpy_holds_phi_star(tuned):
+    """fmpy's model-exchange driver on the engineering bundle's faults FMU (first 50 ms, output
+    interval τ/2): it stops at every announced time event, and every recorded value is the held
+    row. (Outputs are a function of time alone: the row fmpy records just before an event's
+    iteration already shows the new sample — docs/fmus.md, "The faults FMU".)"""
+    from fmpy import simulate_fmu
+
+    t = tuned["cases"]["engineering"]
+    tau = t.result["integrator"]["tau"]
+    phi = read_csv(t.phi_star)
+    channels = [c for c in phi.dtype.names if c != "time"]
+    run = simulate_fmu(str(t.faults), fmi_type="ModelExchange", stop_time=50 * tau, output_interval=tau / 2,
+                       solver="Euler", step_size=tau / 2)
+    rows = np.floor(run["time"] / tau + 1e-6).astype(int)
+    worst = max(float(np.max(np.abs(run[c] - phi[c][rows]))) for c in channels)
+    events = int(np.sum(np.diff(run["time"]) == 0.0))
+    print(f"ME, fmpy Euler: {len(run)} rows, {events} event instants recorded twice, max |phi - held phi*| = {worst}")
+    assert worst == 0.0
+    assert events == 50, "one event per sample time after 0 within 50 τ"
