@@ -3,6 +3,7 @@
 
 use super::parameters::GAIN_KEYS;
 use crate::config::Config;
+use crate::integrators::Method;
 use crate::synthesis::lanczos::LanczosState;
 use anyhow::{Context, Result, anyhow, bail};
 use serde_json::{Value, json};
@@ -169,8 +170,19 @@ impl Tuning {
             "mu_star": self.mu_star,
             "mu_star_lanczos": self.mu_star_lanczos,
             "gains": {"kp": row(0), "kd": row(1), "ki": row(2)},
+            "coupling": self.coupling(),
             "untuned_guid": untuned_guid,
             "guid": guid,
         })
+    }
+
+    /// The co-simulation coupling the gains were tuned for: `feedthrough` for the one-step games
+    /// (the PID reads the plant at tᵢ and the plant steps under that command, at H = τ), none for
+    /// an AB4 game, whose start-up no co-simulation reproduces.
+    pub fn coupling(&self) -> Option<&'static str> {
+        match self.config.integrator.method {
+            Method::Sampled | Method::Rk4 => Some("feedthrough"),
+            Method::Ab4 | Method::Reference => None,
+        }
     }
 }

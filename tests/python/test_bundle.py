@@ -55,6 +55,8 @@ def test_the_three_fmus_with_nothing_applied_reproduce_j_star(tuned, case, tmp_p
     print(f"{case}: no parameter, no input: J_mu(k*, phi*) {j!r} vs J* {t.result['J_star']!r} ({rel:.1e}); "
           f"table = 0: J(k*, 0) {j0!r} vs {t.result['J_nominal']!r} ({rel0:.1e})")
     assert abs(rel) <= 1e-9 and abs(rel0) <= 1e-9
+    # The bundle says which coupling it was tuned for (the sampled game: feedthrough at H = τ).
+    assert json.loads((t.fmu / "tuning.json").read_text())["coupling"] == "feedthrough"
 
 
 @pytest.mark.parametrize("case", ["paper", "engineering"])
