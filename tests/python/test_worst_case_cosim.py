@@ -7,8 +7,9 @@ measured 8.0e-5 (paper) and 2.7e-5 (engineering) of J*; the former allowance of 
 
 The synthesis runs the `sampled` game: the PID samples the readings at each grid point and holds
 its command (and its integrator's rate) over the step, the plant moves by RK4 under it. That is
-what the FMUs compute when co-simulated at H = τ with the plant's `integrator = 2` (set by the
-bundle's SSP parameter set), so the only differences left are rounding (docs/fmus.md, "The FMUs and
+what the FMUs compute when co-simulated at H = τ with the plant's `integrator = 2` (the bundle's
+plant carries it as its default; the tests here also apply the bundle's parameter set), so the
+only differences left are rounding (docs/fmus.md, "The FMUs and
 the game")."""
 
 import json
