@@ -1,13 +1,12 @@
-//! `faultpid fmu build`: build the FMU crates and package `faultpid_plant.fmu`,
-//! `faultpid_pid.fmu` and `faultpid_faults.fmu` ([`faultpid::packaging::package`]);
+//! `faultpid fmu build`: package `faultpid_plant.fmu`, `faultpid_pid.fmu` and
+//! `faultpid_faults.fmu` ([`faultpid::packaging::package`]);
 //! `faultpid fmu reference`: the Rust simulations the FMUs are checked against.
 //!
-//! Building drives `cargo build --release --locked -p faultpid-plant -p faultpid-pid -p faultpid-faults` in the
-//! workspace this binary was built from (or `--workspace`), then for each FMU runs its `describe`
-//! binary (which generates `modelDescription.xml`, `resources/robot.json`,
-//! `resources/defaults.txt` and `documentation/index.html` from the model's own variable table)
-//! and zips those files with the cdylib, renamed to `binaries/linux64/<modelIdentifier>.so` (no
-//! `lib` prefix). Each `.fmu` is written atomically.
+//! The FMU binaries are built into this executable ([`faultpid::packaging::embedded`]): for each
+//! FMU its `describe` binary generates `modelDescription.xml`, `resources/robot.json`,
+//! `resources/defaults.txt` and `documentation/index.html` from the model's own variable table,
+//! and those files are zipped with the cdylib as `binaries/linux64/<modelIdentifier>.so` (no
+//! `lib` prefix). No source tree or cargo is needed. Each `.fmu` is written atomically.
 //!
 //! `--config F` packages the FMUs for the configured robot: its description goes to
 //! `resources/robot.json` of both FMUs (the one `.so` per FMU reads it at `fmi2Instantiate` and
@@ -22,7 +21,6 @@ use super::fmu_score::{self, ScoreArgs};
 use super::fmu_tune::{self, TuneArgs};
 use anyhow::Result;
 use clap::{Args, Subcommand};
-use faultpid::packaging::describe::default_workspace;
 use faultpid::packaging::package::{Packaging, build_into};
 use std::path::PathBuf;
 
@@ -35,7 +33,7 @@ pub struct FmuArgs {
 
 #[derive(Debug, Subcommand)]
 enum FmuCommand {
-    /// Build and package both FMUs (plant and PID) into DIR.
+    /// Package the three FMUs (plant, PID, faults) into DIR.
     Build(BuildArgs),
     /// Simulate with the core library what an FMU experiment should produce (CSV).
     Reference(ReferenceArgs),
@@ -52,9 +50,6 @@ pub struct BuildArgs {
     /// Output directory for the .fmu files (created if needed).
     #[arg(long, value_name = "DIR", default_value = "out/fmu")]
     out: PathBuf,
-    /// Workspace root holding fmu/ (default: the one this binary was built from).
-    #[arg(long, value_name = "DIR")]
-    workspace: Option<PathBuf>,
     /// Package the FMUs for this configuration's robot and case (default: the paper's).
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
@@ -75,7 +70,6 @@ pub fn run(args: FmuArgs) -> Result<()> {
 }
 
 fn build(args: BuildArgs) -> Result<()> {
-    let workspace = args.workspace.unwrap_or_else(default_workspace);
     let (mut packaging, dof) = match &args.config {
         None => (
             Packaging::default(),
@@ -92,7 +86,7 @@ fn build(args: BuildArgs) -> Result<()> {
     if let Some(table) = &args.faults {
         packaging = packaging.with_faults_table(table, dof)?;
     }
-    for (path, guid) in build_into(&workspace, &args.out, &packaging)? {
+    for (path, guid) in build_into(&args.out, &packaging)? {
         println!("wrote {} (GUID {guid})", path.display());
     }
     Ok(())

@@ -5,10 +5,10 @@
 //! `result.json` last. A failure (no feasible μ, non-convergence, the stability guard) exits
 //! non-zero, writes `failure.json` without gains, and no other file.
 //!
-//! `--fmu-out DIR` then writes the self-contained bundle — both FMUs carrying the case and k*, the
-//! SSP, φ* ([`faultpid::packaging::bundle`]); the untuned FMUs and the describe binaries are
-//! located (or built) before the solve, and nothing is written to DIR unless the synthesis
-//! succeeded.
+//! `--fmu-out DIR` then writes the self-contained bundle — the three FMUs carrying the case, k*
+//! and φ*, the SSP ([`faultpid::packaging::bundle`]); the untuned FMUs are located (or packaged
+//! from the binaries built into `faultpid`) before the solve, and nothing is written to DIR
+//! unless the synthesis succeeded.
 
 use super::args::{load_config, unsupported_dof};
 use super::fmu_tune::warn_if_not_attained;
@@ -126,11 +126,12 @@ pub struct SynthesizeArgs {
     /// Skip the PNG/SVG plots.
     #[arg(long)]
     no_plots: bool,
-    /// After a successful synthesis, write the tuned PID FMU (k* as start values, binary defaults
-    /// and a new GUID), the plant FMU, the SSP with its parameter set and φ* into DIR.
+    /// After a successful synthesis, write the self-contained bundle into DIR: the plant, PID and
+    /// faults FMUs carrying the case, k* and φ* (new GUIDs), and the SSP that wires them.
     #[arg(long, value_name = "DIR")]
     fmu_out: Option<PathBuf>,
-    /// The untuned FMUs to start from (default: those already in --fmu-out, else built).
+    /// The untuned FMUs to start from (default: those already in --fmu-out, else the ones built
+    /// into faultpid).
     #[arg(long, value_name = "DIR", requires = "fmu_out")]
     fmu_from: Option<PathBuf>,
 }

@@ -19,7 +19,8 @@
 //! nothing is written unless the synthesis succeeded.
 
 use super::archive::{read_entries, text_entry, zip_entries};
-use super::describe::{self, FAULTS, FmuCrate, PID, PLANT};
+use super::describe::{FAULTS, FmuCrate, PID, PLANT};
+use super::embedded::Toolkit;
 use super::model_description::ModelDescription;
 use super::package::{Packaging, build_into};
 use super::parameters::{
@@ -43,13 +44,12 @@ pub const SSV: &str = "faultpid_loop.ssv";
 /// File name of the SSP.
 pub const SSP: &str = "faultpid_loop.ssp";
 
-/// One untuned FMU the bundle starts from, and its describe binary.
+/// One untuned FMU the bundle starts from.
 #[derive(Debug)]
 struct Source {
     fmu: FmuCrate,
     bytes: Vec<u8>,
     origin: String,
-    describe: PathBuf,
 }
 
 /// Everything the bundle needs, gathered before the synthesis runs (so a bad set-up fails fast).
@@ -59,6 +59,8 @@ pub struct BundlePlan {
     plant: Source,
     pid: Source,
     faults: Source,
+    /// The describe binaries that render the FMUs' new defaults.
+    toolkit: Toolkit,
 }
 
 /// What [`write_bundle`] wrote.
@@ -76,21 +78,15 @@ pub struct Bundle {
     pub ssp: PathBuf,
 }
 
-/// Find the untuned FMUs (`from`, else those already in `out`, else build them into a
-/// temporary directory) and their describe binaries.
+/// Find the untuned FMUs (`from`, else those already in `out`, else package the embedded ones
+/// into a temporary directory) and unpack the describe binaries.
 pub fn plan(out: &Path, from: Option<&Path>) -> Result<BundlePlan> {
     let source_dir = from.unwrap_or(out);
-    let have = |f: &str| source_dir.join(f).is_file();
     let files = [PLANT_FMU, PID_FMU, FAULTS_FMU];
-    let (mut bytes, label) = if files.iter().all(|f| have(f)) {
-        let mut bytes = Vec::new();
-        for f in files {
-            bytes.push(
-                std::fs::read(source_dir.join(f))
-                    .with_context(|| format!("cannot read {}", source_dir.join(f).display()))?,
-            );
-        }
-        (bytes, None)
+    // The directory the untuned FMUs are read from, and how their origin reads in records.
+    let fresh;
+    let (dir, label) = if files.iter().all(|f| source_dir.join(f).is_file()) {
+        (source_dir, None)
     } else if from.is_some() {
         bail!(
             "--fmu-from {}: needs {PLANT_FMU}, {PID_FMU} and {FAULTS_FMU} (faultpid fmu build --out {0})",
@@ -98,30 +94,23 @@ pub fn plan(out: &Path, from: Option<&Path>) -> Result<BundlePlan> {
         );
     } else {
         eprintln!(
-            "no FMUs in {}: building them (faultpid fmu build) into a temporary directory",
+            "no FMUs in {}: packaging them (faultpid fmu build) into a temporary directory",
             out.display()
         );
-        let tmp = tempfile::tempdir()?;
-        build_into(
-            &describe::default_workspace(),
-            tmp.path(),
-            &Packaging::default(),
-        )?;
-        let mut bytes = Vec::new();
-        for f in files {
-            bytes.push(std::fs::read(tmp.path().join(f))?);
-        }
-        (bytes, Some("(freshly built)"))
+        fresh = tempfile::tempdir()?;
+        build_into(fresh.path(), &Packaging::default())?;
+        (fresh.path(), Some("(freshly built)"))
     };
-    let mut source = |fmu: FmuCrate, file: &str| -> Result<Source> {
+    let source = |fmu: FmuCrate, file: &str| -> Result<Source> {
+        let path = dir.join(file);
         Ok(Source {
             fmu,
-            bytes: bytes.remove(0),
+            bytes: std::fs::read(&path)
+                .with_context(|| format!("cannot read {}", path.display()))?,
             origin: match label {
                 Some(l) => format!("{file} {l}"),
-                None => source_dir.join(file).display().to_string(),
+                None => path.display().to_string(),
             },
-            describe: describe::describe_binary(fmu)?,
         })
     };
     Ok(BundlePlan {
@@ -129,11 +118,13 @@ pub fn plan(out: &Path, from: Option<&Path>) -> Result<BundlePlan> {
         plant: source(PLANT, PLANT_FMU)?,
         pid: source(PID, PID_FMU)?,
         faults: source(FAULTS, FAULTS_FMU)?,
+        toolkit: Toolkit::unpack()?,
     })
 }
 
 /// Render one FMU of the bundle with the case's resources and its parameters.
 fn case_fmu(
+    toolkit: &Toolkit,
     source: &Source,
     component: Component,
     parameters: &[Parameter],
@@ -146,7 +137,7 @@ fn case_fmu(
         &source.origin,
         &Target {
             fmu: source.fmu,
-            describe: &source.describe,
+            describe: &toolkit.describe(source.fmu),
             resources,
             defaults: &defaults,
             tuning,
@@ -194,14 +185,23 @@ pub fn write_bundle(plan: &BundlePlan, tuning: &Tuning, phi_star: &[u8]) -> Resu
     let with_table: [(&str, &[u8]); 2] =
         [("robot.json", robot.as_bytes()), ("faults.csv", phi_star)];
     let plant = case_fmu(
+        &plan.toolkit,
         &plan.plant,
         Component::Plant,
         &parameters,
         &robot_only,
         tuning,
     )?;
-    let pid = case_fmu(&plan.pid, Component::Pid, &parameters, &robot_only, tuning)?;
+    let pid = case_fmu(
+        &plan.toolkit,
+        &plan.pid,
+        Component::Pid,
+        &parameters,
+        &robot_only,
+        tuning,
+    )?;
     let faults = case_fmu(
+        &plan.toolkit,
         &plan.faults,
         Component::Faults,
         &parameters,
@@ -277,13 +277,13 @@ pub fn write_bundle(plan: &BundlePlan, tuning: &Tuning, phi_star: &[u8]) -> Resu
 /// Retarget a PID FMU to the gains of `tuning` alone (`faultpid fmu tune`): its robot and every
 /// other default stay.
 pub fn tune_pid(source: &[u8], origin: &str, tuning: &Tuning) -> Result<RetargetedFmu> {
-    let describe = describe::describe_binary(PID)?;
+    let toolkit = Toolkit::unpack()?;
     retarget(
         source,
         origin,
         &Target {
             fmu: PID,
-            describe: &describe,
+            describe: &toolkit.describe(PID),
             resources: &[],
             defaults: &tuning.gains_text(),
             tuning,

@@ -8,7 +8,8 @@
 //! |---|---|
 //! | [`archive`] | read and write zip archives reproducibly |
 //! | [`model_description`] | the GUID, model identifier and variable names of a `modelDescription.xml` |
-//! | [`describe`] | the FMU crates, building them with cargo, running their describe binaries |
+//! | [`describe`] | the FMU crates, running their describe binaries |
+//! | [`embedded`] | the FMU binaries built into `faultpid` (by `build.rs`): no source tree or cargo at run time |
 //! | [`parameters`] | a case's parameters as the FMUs name them |
 //! | [`package`] | `fmu build`: `.fmu` archives for a robot and case |
 //! | [`tuning`] | what a synthesis result (`result.json`) gives the packaging |
@@ -22,6 +23,7 @@
 pub mod archive;
 pub mod bundle;
 pub mod describe;
+pub mod embedded;
 pub mod model_description;
 pub mod package;
 pub mod parameters;

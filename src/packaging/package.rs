@@ -1,15 +1,17 @@
-//! `fmu build`: package the FMU crates' cdylibs as `.fmu` archives — the files the describe
-//! binary renders and the `.so`, renamed `binaries/linux64/<modelIdentifier>.so` — optionally for
-//! a configured robot and case (its `robot.json` in every FMU, its start values in each) and with
-//! a fault table for the faults FMU to play.
+//! `fmu build`: package the FMU binaries built into this `faultpid` ([`super::embedded`]) as
+//! `.fmu` archives — the files the describe binary renders and the cdylib, named
+//! `binaries/linux64/<modelIdentifier>.so` — optionally for a configured robot and case (its
+//! `robot.json` in every FMU, its start values in each) and with a fault table for the faults
+//! FMU to play. Neither cargo nor the source tree is needed.
 
 use super::archive::zip_dir;
-use super::describe::{FAULTS, FMUS, FmuCrate, PID, PLANT, cargo_build, run_describe};
+use super::describe::{FAULTS, FMUS, FmuCrate, PID, PLANT, run_describe};
+use super::embedded::{Toolkit, embedded};
 use super::parameters::{Component, case_parameters, defaults_text, robot_json};
 use crate::config::Config;
 use crate::faults::FaultTable;
 use crate::output::write_atomically;
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Context, Result, anyhow};
 use std::path::{Path, PathBuf};
 
 /// What the FMUs are packaged for: a robot description, the start values of each FMU, and the
@@ -113,10 +115,11 @@ pub fn files_under(dir: &Path) -> Result<Vec<String>> {
     Ok(out)
 }
 
-/// Package one FMU into `out_dir/<id>.fmu` (atomically); its path and GUID.
+/// Package one FMU (its describe binary and cdylib) into `out_dir/<id>.fmu` (atomically); its
+/// path and GUID.
 fn package(
     describe: &Path,
-    cdylib: &Path,
+    cdylib: &[u8],
     fmu: FmuCrate,
     out_dir: &Path,
     packaging: &Packaging,
@@ -135,10 +138,12 @@ fn package(
         (!resources.is_empty()).then_some(inputs.path()),
         &[&defaults],
     )?;
-    let binary = format!("binaries/linux64/{}.so", fmu.id);
-    std::fs::create_dir_all(staging.path().join("binaries/linux64"))?;
-    std::fs::copy(cdylib, staging.path().join(&binary))
-        .with_context(|| format!("cannot copy {}", cdylib.display()))?;
+    let binary = staging
+        .path()
+        .join(format!("binaries/linux64/{}.so", fmu.id));
+    std::fs::create_dir_all(binary.parent().expect("a nested path"))?;
+    std::fs::write(&binary, cdylib)
+        .with_context(|| format!("cannot write {}", binary.display()))?;
     let bytes = zip_dir(staging.path(), &files_under(staging.path())?)?;
     let target = out_dir.join(format!("{}.fmu", fmu.id));
     write_atomically(&target, &bytes)
@@ -146,35 +151,23 @@ fn package(
     Ok((target, guid))
 }
 
-/// Build and package every FMU of `workspace` into `out` (for `packaging`; the default is the
-/// paper's robot and case); the paths written and their GUIDs.
-pub fn build_into(
-    workspace: &Path,
-    out: &Path,
-    packaging: &Packaging,
-) -> Result<Vec<(PathBuf, String)>> {
-    if !workspace.join("fmu").is_dir() {
-        bail!(
-            "{} is not the faultpid workspace (no fmu/ directory); pass --workspace",
-            workspace.display()
-        );
-    }
-    let artifacts = cargo_build(workspace)?;
+/// Package every FMU into `out` (for `packaging`; the default is the paper's robot and case);
+/// the paths written and their GUIDs.
+pub fn build_into(out: &Path, packaging: &Packaging) -> Result<Vec<(PathBuf, String)>> {
+    let toolkit = Toolkit::unpack()?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut written = Vec::new();
     // Each .fmu is written atomically; the error says which one failed.
-    for (fmu, a) in FMUS.iter().zip(&artifacts) {
-        let cdylib = a
-            .cdylib
-            .as_ref()
-            .ok_or_else(|| anyhow!("cargo reported no cdylib for {}", fmu.package))?;
-        let describe = a
-            .describe
-            .as_ref()
-            .ok_or_else(|| anyhow!("cargo reported no describe binary for {}", fmu.package))?;
+    for fmu in FMUS {
         written.push(
-            package(describe, cdylib, *fmu, out, packaging)
-                .with_context(|| format!("packaging {}.fmu", fmu.id))?,
+            package(
+                &toolkit.describe(fmu),
+                embedded(fmu)?.cdylib,
+                fmu,
+                out,
+                packaging,
+            )
+            .with_context(|| format!("packaging {}.fmu", fmu.id))?,
         );
     }
     Ok(written)
