@@ -17,7 +17,9 @@ Coupling scheme `jacobi`: what `fmpy.ssp.simulate_ssp` does with an SSP of the s
 connector starts at 0; each step first sets every FMU's inputs from the connector values, steps all
 FMUs, then copies outputs to the connected inputs and the system inputs (faults, sampled at t_k) to
 the plant. Every signal therefore arrives one step late (u = 0 and phi = 0 on the first step). The
-rows are the values at t_k, as here; fmpy.ssp records them at t_{k-1}.
+rows are the values at t_k that drive the step from t_k (the readings the PID steps with, the u and
+phi the plant steps with), as here; fmpy.ssp records them at t_{k-1}. `faultpid simulate --method
+sampled-delay` computes this loop with the core library.
 
 Usage (command line):
   scripts/fmu_cosim.py --plant faultpid_plant.fmu --pid faultpid_pid.fmu \
@@ -221,7 +223,9 @@ def _jacobi(plant, pid, step, steps, fault_input, n, source=None):
     plant_faults = [0.0] * (3 * n)
     plant.set(names("u", n), u)
     plant.set(faults, plant_faults)
-    rows = [[0.0] + plant.get(names("q", n) + names("qdot", n)) + plant.get(readings) + pid.get(names("u", n))
+    # Row k holds what the plant is driven with over the step from t_k: on the first step the
+    # connections' start value (u = 0), not the PID's output, which reaches the plant a step later.
+    rows = [[0.0] + plant.get(names("q", n) + names("qdot", n)) + pid_in + u
             + pid.get(names("ups", n)) + (plant_faults if source else [])]
     for k in range(steps):
         t = k * step

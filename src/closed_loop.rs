@@ -116,6 +116,63 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         }
     }
 
+    /// The loop's signals at a grid point of the **one-sample-delay** loop
+    /// ([`crate::integrators::FixedStep::SampledDelay`]): the readings at `x` (they set the
+    /// integrator's rate over the coming step), and the command that the PID computed from the
+    /// readings one sample earlier (`previous`: the state and faults there) with its integrator's
+    /// present value `υᵢ`: `u = −KP(q̄ᵢ₋₁ − q_d) − KD q̄'ᵢ₋₁ − KI υᵢ + g(q̄ᵢ₋₁)`, the effort
+    /// `v = u − g(q̄ᵢ₋₁)`. This is what a Jacobi co-simulation master delivers to the plant: the
+    /// PID's output after its step, computed from the readings it was given before the step.
+    /// `previous = None` (the first step): no command has been computed yet, `u = 0` (fmpy's SSP
+    /// master starts every connection at 0), and `v = −g(q̄₀)`.
+    pub fn delayed_signals<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        previous: Option<(&LoopState<D, N>, &FaultVector<D, N>)>,
+        gains: &Gains<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> LoopSignals<D, N> {
+        let now = self.signals(x, gains, phi);
+        let q_ref = self.q_ref.map(D::from);
+        let (effort, command) = match previous {
+            Some((x_before, phi_before)) => {
+                let (error, qdot, _) = self.readings_and_effort(x_before, gains, phi_before);
+                let ups: SVector<D, N> = x.column(2).into_owned();
+                let effort = pid_effort(gains, &error, &qdot, &ups);
+                (effort, effort + self.robot.gravity(&(error + q_ref)))
+            }
+            None => (
+                -self.robot.gravity(&(now.error_measured + q_ref)),
+                SVector::zeros(),
+            ),
+        };
+        LoopSignals {
+            effort,
+            command,
+            applied: command + self.channels.actuator_fault(phi),
+            ..now
+        }
+    }
+
+    /// `f` at `x` with a command `u` and an integrator rate `q̄ − q_d` held over the step: the
+    /// plant moves by `q'' = M(q)⁻¹(u + Fa·φa − C q' − g(q) − D q')`, as the plant FMU integrates
+    /// its held input. The one-sample-delay loop integrates it.
+    #[inline(always)]
+    pub fn rhs_commanded<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        error_measured: &SVector<D, N>,
+        command: &SVector<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> LoopState<D, N> {
+        let q_ref = self.q_ref.map(D::from);
+        let q: SVector<D, N> = x.column(0) + q_ref;
+        let qdot: SVector<D, N> = x.column(1).into_owned();
+        let applied = command + self.channels.actuator_fault(phi);
+        let qddot = self.robot.forward_dynamics(&q, &qdot, &applied);
+        LoopState::<D, N>::from_columns(&[qdot, qddot, *error_measured])
+    }
+
     /// The closed-loop right-hand side `f(x, k, φ)`.
     #[inline(always)]
     pub fn rhs<D: Real>(

@@ -104,6 +104,20 @@ impl<R: Manipulator<N>, const N: usize> StepSystem<N, 3> for GainedLoop<'_, R, N
         let held = self.closed_loop.signals(sample, &self.gains, phi);
         self.closed_loop.rhs_held(x, &held, phi)
     }
+    #[inline(always)]
+    fn delayed_derivative(
+        &self,
+        x: &LoopState<f64, N>,
+        sample: &LoopState<f64, N>,
+        previous: Option<(&LoopState<f64, N>, &FaultVector<f64, N>)>,
+        phi: &FaultVector<f64, N>,
+    ) -> LoopState<f64, N> {
+        let held = self
+            .closed_loop
+            .delayed_signals(sample, previous, &self.gains, phi);
+        self.closed_loop
+            .rhs_commanded(x, &held.error_measured, &held.command, phi)
+    }
 }
 
 /// The loop driven by a fault process in continuous time (for the reference integrator).
@@ -147,6 +161,7 @@ impl<R: Manipulator<N>, const N: usize> Case<R, N> {
             Method::Ab4 => FixedStep::Ab4(self.startup),
             Method::Rk4 => FixedStep::Rk4,
             Method::Sampled => FixedStep::Sampled,
+            Method::SampledDelay => FixedStep::SampledDelay,
             Method::Reference => return self.simulate_reference(faults, progress),
         };
         let system = GainedLoop {
@@ -218,10 +233,19 @@ impl<R: Manipulator<N>, const N: usize> Case<R, N> {
         reference::integrate_between(&system, from, to, x, self.tolerances)
     }
 
-    /// The loop's signals at grid point `i` of a trajectory.
+    /// The loop's signals at grid point `i` of a trajectory (for the one-sample-delay loop, the
+    /// command it applies over step `i`: [`ClosedLoop::delayed_signals`]).
     pub fn signals_at(&self, trajectory: &Trajectory<N>, i: usize) -> LoopSignals<f64, N> {
-        self.closed_loop
-            .signals(&trajectory.states[i], &self.gains, &trajectory.faults[i])
+        let (x, phi) = (&trajectory.states[i], &trajectory.faults[i]);
+        if self.method == Method::SampledDelay {
+            let previous = i
+                .checked_sub(1)
+                .map(|b| (&trajectory.states[b], &trajectory.faults[b]));
+            self.closed_loop
+                .delayed_signals(x, previous, &self.gains, phi)
+        } else {
+            self.closed_loop.signals(x, &self.gains, phi)
+        }
     }
 
     /// `J_μ` of a trajectory (stages `0..N`, terminal at `N`).

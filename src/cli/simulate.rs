@@ -62,6 +62,7 @@ enum MethodArg {
     Ab4,
     Rk4,
     Sampled,
+    SampledDelay,
     Reference,
 }
 
@@ -101,6 +102,7 @@ fn effective_config(args: &SimulateArgs) -> Result<Config> {
             MethodArg::Ab4 => Method::Ab4,
             MethodArg::Rk4 => Method::Rk4,
             MethodArg::Sampled => Method::Sampled,
+            MethodArg::SampledDelay => Method::SampledDelay,
             MethodArg::Reference => Method::Reference,
         };
     }

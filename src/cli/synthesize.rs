@@ -100,9 +100,14 @@ impl CaseArgs {
         config.validate()?;
         if game_scheme(config.integrator.method, config.integrator.startup).is_none() {
             bail!(
-                "invalid config: `integrator.method`: the synthesis needs a fixed-step \
-                 discretisation (ab4, rk4 or sampled), got {}",
-                config.integrator.method
+                "invalid config: `integrator.method`: the synthesis needs a fixed-step game \
+                 discretisation (ab4, rk4 or sampled), got {}{}",
+                config.integrator.method,
+                if config.integrator.method == Method::SampledDelay {
+                    " (the one-sample-delay loop is simulated by `faultpid simulate`; its game is not built yet)"
+                } else {
+                    ""
+                }
             );
         }
         Ok((config, name))

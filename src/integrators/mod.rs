@@ -80,6 +80,13 @@ pub enum Method {
     /// held command. Exactly what the plant and PID FMUs compute when co-simulated at step τ with
     /// the plant's `integrator = 2` (RK4).
     Sampled,
+    /// The sampled-data loop with a **one-sample computation delay**: the command held over
+    /// `[tᵢ, tᵢ₊₁)` is the one the controller computed from the readings at `tᵢ₋₁` (with its
+    /// integrator's value at `tᵢ`), zero over the first step; the integrator's rate is the reading
+    /// at `tᵢ`; the plant by RK4. What the plant and PID FMUs compute under a Jacobi master (every
+    /// signal one communication step late, e.g. fmpy's SSP master) at step τ with `integrator = 2`.
+    #[serde(rename = "sampled-delay")]
+    SampledDelay,
     /// Adaptive Dormand–Prince 8(5,3) with tight tolerances, sampled on the grid.
     Reference,
 }
@@ -90,6 +97,7 @@ impl fmt::Display for Method {
             Method::Ab4 => "ab4",
             Method::Rk4 => "rk4",
             Method::Sampled => "sampled",
+            Method::SampledDelay => "sampled-delay",
             Method::Reference => "reference",
         })
     }
@@ -113,6 +121,22 @@ pub trait StepSystem<const R: usize, const C: usize> {
         input: &Self::Input,
     ) -> SMatrix<f64, R, C> {
         self.derivative(x, input)
+    }
+
+    /// The right-hand side at `x` in a step of the one-sample-delay loop
+    /// ([`FixedStep::SampledDelay`]): the sampled part is read at the step's start `sample`, but
+    /// the command it holds was computed at the previous grid point (`previous`: the state and
+    /// input there; `None` on the first step). A system without a sampled part keeps this
+    /// default, [`held_derivative`](Self::held_derivative).
+    fn delayed_derivative(
+        &self,
+        x: &SMatrix<f64, R, C>,
+        sample: &SMatrix<f64, R, C>,
+        previous: Option<(&SMatrix<f64, R, C>, &Self::Input)>,
+        input: &Self::Input,
+    ) -> SMatrix<f64, R, C> {
+        let _ = previous;
+        self.held_derivative(x, sample, input)
     }
 }
 
@@ -149,10 +173,13 @@ where
     let tau = grid.tau();
     let mut x = x0;
     let mut ab4 = ab4::Ab4::new(tau);
+    // The previous grid point's state and input (the one-sample-delay loop's command).
+    let mut previous: Option<(SMatrix<f64, R, C>, S::Input)> = None;
     for i in 0..grid.steps {
         let t = grid.time(i);
         let input = input_at(i, t, &x);
         visit(i, t, &x, &input);
+        let start = x;
         x = match method {
             FixedStep::Rk4 => rk4::step(sys, &x, &input, tau, None),
             FixedStep::Sampled => {
@@ -165,8 +192,18 @@ where
                     Some(f0),
                 )
             }
+            FixedStep::SampledDelay => {
+                let before = previous.as_ref().map(|(x, input)| (x, input));
+                rk4::step_with(
+                    |y| sys.delayed_derivative(y, &start, before, &input),
+                    &x,
+                    tau,
+                    None,
+                )
+            }
             FixedStep::Ab4(startup) => ab4.advance(sys, &x, &input, startup),
         };
+        previous = Some((start, input));
         if !is_finite(&x) {
             return Err(Diverged {
                 time: grid.time(i + 1),
@@ -234,4 +271,7 @@ pub enum FixedStep {
     Rk4,
     /// RK4 with the system's sampled part held ([`StepSystem::held_derivative`]).
     Sampled,
+    /// RK4 with the system's sampled part held one sample late
+    /// ([`StepSystem::delayed_derivative`]).
+    SampledDelay,
 }

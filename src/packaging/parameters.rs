@@ -74,7 +74,7 @@ pub struct Parameter {
 pub fn plant_integrator(method: Method) -> i32 {
     match method {
         Method::Ab4 | Method::Reference => 1,
-        Method::Rk4 | Method::Sampled => 2,
+        Method::Rk4 | Method::Sampled | Method::SampledDelay => 2,
     }
 }
 

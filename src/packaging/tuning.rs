@@ -177,11 +177,13 @@ impl Tuning {
     }
 
     /// The co-simulation coupling the gains were tuned for: `feedthrough` for the one-step games
-    /// (the PID reads the plant at tᵢ and the plant steps under that command, at H = τ), none for
-    /// an AB4 game, whose start-up no co-simulation reproduces.
+    /// (the PID reads the plant at tᵢ and the plant steps under that command, at H = τ), `jacobi`
+    /// for the one-sample-delay loop (every signal one step late), none for an AB4 game, whose
+    /// start-up no co-simulation reproduces.
     pub fn coupling(&self) -> Option<&'static str> {
         match self.config.integrator.method {
             Method::Sampled | Method::Rk4 => Some("feedthrough"),
+            Method::SampledDelay => Some("jacobi"),
             Method::Ab4 | Method::Reference => None,
         }
     }

@@ -32,13 +32,15 @@ use crate::robot::Manipulator;
 use crate::simulation::{Case, GainedLoop};
 
 /// The game discretisation of an integration method: `Some` for the fixed-step methods `ab4`
-/// (with its start-up), `rk4` and `sampled`, `None` for `reference` (adaptive, not a discrete game).
+/// (with its start-up), `rk4` and `sampled`; `None` for `reference` (adaptive, not a discrete game)
+/// and for `sampled-delay` (simulated, but its game — a state extended by the previous readings —
+/// is not built yet).
 pub fn game_scheme(method: Method, startup: Startup) -> Option<FixedStep> {
     match method {
         Method::Ab4 => Some(FixedStep::Ab4(startup)),
         Method::Rk4 => Some(FixedStep::Rk4),
         Method::Sampled => Some(FixedStep::Sampled),
-        Method::Reference => None,
+        Method::SampledDelay | Method::Reference => None,
     }
 }
 
@@ -76,6 +78,11 @@ impl StageKind {
         let startup = match scheme {
             FixedStep::Rk4 => return StageKind::Rk4 { sampled: false },
             FixedStep::Sampled => return StageKind::Rk4 { sampled: true },
+            FixedStep::SampledDelay => {
+                unreachable!(
+                    "the one-sample-delay loop has no game stage: game_scheme() refuses it"
+                )
+            }
             FixedStep::Ab4(startup) => startup,
         };
         match adams_weights(step, startup) {

@@ -6,12 +6,16 @@
   the synthesis' J_nominal;
 * the SSP in `fmpy.ssp.simulate_ssp` with no `parameter_set` and no `input` is the same experiment
   under fmpy's Jacobi coupling (every connection one step late, all starting at 0): it matches this
-  suite's Jacobi master to rounding, and its J_μ against J* is printed and bounded;
+  suite's Jacobi master to rounding, and its J_μ against J* is printed and bounded; the core
+  library's one-sample-delay loop (`faultpid simulate --method sampled-delay`) computes it to
+  rounding;
 * the SSD and every SSV validate against the SSP 1.0 XSDs (shipped by pyssp-standard); every
   connection names both elements, and each component binds its own parameter set."""
 
 import json
 import pathlib
+import re
+import subprocess
 import zipfile
 
 import lxml.etree as etree
@@ -80,9 +84,92 @@ def test_the_ssp_with_nothing_applied_is_the_worst_case_under_jacobi_coupling(tu
           f"J_mu under Jacobi coupling {j!r} vs J* {t.result['J_star']!r} ({rel:+.2e})")
     assert worst <= 1e-9
     # The game assumes the readings of t_i drive the command over [t_i, t_i+1); a Jacobi master
-    # delivers them one step later and starts every connection at 0. That costs a few 1e-3 of J*
-    # here (measured: the figure above); a bound, not an equality.
-    assert abs(rel) <= 2e-2
+    # delivers them one step later and starts every connection at 0, so the plant steps once
+    # with u = 0 — no gravity compensation: τ·gᵀRg = 1.18 of the paper case's small J* (6.14).
+    # `faultpid simulate --method sampled-delay` computes this loop to rounding (the test below);
+    # against the feedthrough game's J* this is a bound, not an equality.
+    assert abs(rel) <= 0.25
+
+
+def jacobi_table(phi_star, path):
+    """The fault table under which `faultpid simulate --method sampled-delay` is fmpy's Jacobi run
+    of the bundle. Its row i holds the faults of the delay loop's grid point i: the sensor faults
+    of the readings at t_i and the actuator fault over step i. Under Jacobi coupling the plant
+    steps from t_k with the faults FMU's output of t_k (row k of phi_star), except for the first
+    step, which gets the connections' start value 0. The readings it returns at t_k carry the
+    faults it stepped with, those of t_(k-1). So the readings of t_k carry the sensor faults of
+    row k-1 (none for k <= 1), and step k takes the actuator faults of row k (none for k = 0)."""
+    phi = read_csv(phi_star)
+    names = [c for c in phi.dtype.names if c != "time"]
+    rows = []
+    for i, t in enumerate(phi["time"]):
+        row = [float(t)]
+        for c in names:
+            if c.startswith("phi_a"):
+                row.append(float(phi[c][i]) if i >= 1 else 0.0)
+            else:
+                row.append(float(phi[c][i - 1]) if i >= 2 else 0.0)
+        rows.append(row)
+    with open(path, "w") as f:
+        f.write(",".join(["time"] + names) + "\n")
+        for row in rows:
+            f.write(",".join(repr(v) for v in row) + "\n")
+
+
+@pytest.mark.parametrize("case", ["paper", "engineering"])
+def test_the_one_sample_delay_loop_is_what_a_jacobi_master_runs(faultpid_bin, tuned, case, tmp_path):
+    """`faultpid simulate --method sampled-delay` (the core library's one-sample-delay loop: the
+    command over [t_i, t_i+1) from the readings of t_(i-1), zero over the first step) against
+    `fmpy.ssp.simulate_ssp` of the bundle, under the same faults: the same trajectory and the
+    same J_μ state and control terms, to rounding."""
+    t = tuned["cases"][case]
+    tau, tf = t.result["integrator"]["tau"], t.result["integrator"]["tf"]
+    n = int(round(tf / tau))
+    gains = t.result["gains"]
+    config = tmp_path / "config.toml"
+    text = (t.synthesis / "config.toml").read_text()
+    config.write_text(re.sub(r"(?m)^mu = .*$", f"mu = {t.result['mu']!r}", text))
+    table = tmp_path / "jacobi_faults.csv"
+    jacobi_table(t.phi_star, table)
+    out = tmp_path / "delay"
+    subprocess.run([str(faultpid_bin), "simulate", "--config", str(config), "--method", "sampled-delay",
+                    "--kp", ",".join(map(repr, gains["kp"])), "--kd", ",".join(map(repr, gains["kd"])),
+                    "--ki", ",".join(map(repr, gains["ki"])), "--fault-csv", str(table), "--no-plots",
+                    "--out", str(out)], check=True, capture_output=True, text=True)
+    rust = read_csv(out / "trajectory.csv")
+    summary = json.loads((out / "summary.json").read_text())
+    ssp = simulate_ssp(str(t.ssp), stop_time=tf, step_size=tau)
+    # fmpy.ssp records, at row k, the values after the step from t_k: grid point k + 1.
+    worst = 0.0
+    for signal, component in (("q", "plant"), ("qdot", "plant"), ("u", "pid")):
+        for j in (1, 2, 3):
+            c = f"{signal}[{j}]"
+            scale = max(1.0, float(np.max(np.abs(rust[c]))))
+            worst = max(worst, float(np.max(np.abs(ssp[f"{component}.{c}"][:n] - rust[c][1:n + 1]))) / scale)
+    jacobi = master.cosimulate(t.plant, t.pid, step=tau, stop=tf, faults_fmu=t.faults, coupling="jacobi")
+    csv, phi = tmp_path / "jacobi.csv", tmp_path / "jacobi_phi.csv"
+    master.write_csv(jacobi, csv)
+    master.write_faults_csv(jacobi, phi)
+    scored = master.score(csv, t.result_path, faults=phi)["cost"]
+    terms = {k: (summary[k], scored[k]) for k in ("state", "control")}
+    rel = {k: abs(a - b) / abs(b) for k, (a, b) in terms.items()}
+    print(f"{case}: sampled-delay simulation vs fmpy.ssp: max |Δ| {worst:.1e} (relative to each signal's "
+          f"scale); state {terms['state'][0]!r} vs {terms['state'][1]!r} ({rel['state']:.1e}), control "
+          f"{terms['control'][0]!r} vs {terms['control'][1]!r} ({rel['control']:.1e}); the delay loop's "
+          f"J_mu {summary['J']!r} vs the feedthrough game's J* {t.result['J_star']!r} "
+          f"({(summary['J'] - t.result['J_star']) / t.result['J_star']:+.2e})")
+    assert worst <= 1e-9
+    assert rel["state"] <= 1e-9 and rel["control"] <= 1e-9
+    # The fault energy: the score counts every fault the plant stepped with (rows 1 … N-1 of
+    # phi_star); the delay loop's stages 0 … N-1 count the readings' faults of t_0 … t_(N-1), which
+    # never include row N-1's sensor faults (they would reach a reading at t_N, after the horizon).
+    phi_star = read_csv(t.phi_star)
+    sensor = [c for c in phi_star.dtype.names if c.startswith(("phi_p", "phi_v"))]
+    last_row = tau * sum(float(phi_star[c][n - 1]) ** 2 for c in sensor)
+    energy = summary["fault_energy"], scored["fault_energy"]
+    print(f"{case}: fault energy {energy[0]!r} (delay loop) vs {energy[1]!r} (score of the SSP's faults), "
+          f"row N-1's sensor faults {last_row!r}")
+    assert abs(energy[1] - last_row - energy[0]) <= 1e-9 * energy[1]
 
 
 def validate(xml_bytes, xsd):
