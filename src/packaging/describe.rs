@@ -7,7 +7,7 @@
 //! never writes an FMU's XML itself. Both binaries of each crate are built into `faultpid`
 //! ([`super::embedded`]).
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use std::path::Path;
 use std::process::Command;
 
@@ -65,9 +65,14 @@ pub fn run_describe(
     for d in defaults {
         cmd.arg("--defaults").arg(d);
     }
-    let output = cmd
-        .output()
-        .with_context(|| format!("cannot run {}", describe.display()))?;
+    let output = cmd.output().map_err(|e| {
+        let hint = if e.kind() == std::io::ErrorKind::PermissionDenied {
+            " (the describe binaries run from $TMPDIR: is it mounted noexec? point TMPDIR elsewhere)"
+        } else {
+            ""
+        };
+        anyhow!("cannot run {}: {e}{hint}", describe.display())
+    })?;
     if !output.status.success() {
         bail!(
             "{} failed: {}",

@@ -237,8 +237,10 @@ impl Model for Faults {
     fn calculate<D: Scalar>(&self, v: &mut [D]) {
         let l = self.layout;
         let t = v[0].re();
-        let mut phi = vec![0.0; 3 * l.n];
-        self.signals.at(t, &mut phi);
+        // Every evaluation (each directional derivative, each ME call) passes here: no heap.
+        let mut buffer = [0.0; 3 * robot_resource::MAX_DOF];
+        let phi = &mut buffer[..3 * l.n];
+        self.signals.at(t, phi);
         if let Some((table, columns)) = &self.table {
             for (slot, column) in phi.iter_mut().zip(columns) {
                 if let Some(c) = column {
@@ -246,7 +248,7 @@ impl Model for Faults {
                 }
             }
         }
-        for (k, x) in phi.into_iter().enumerate() {
+        for (k, &x) in phi.iter().enumerate() {
             v[l.phi() + k] = D::from(x);
         }
     }
