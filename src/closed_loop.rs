@@ -133,24 +133,55 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         phi: &FaultVector<D, N>,
     ) -> LoopSignals<D, N> {
         let now = self.signals(x, gains, phi);
-        let q_ref = self.q_ref.map(D::from);
-        let (effort, command) = match previous {
-            Some((x_before, phi_before)) => {
-                let (error, qdot, _) = self.readings_and_effort(x_before, gains, phi_before);
-                let ups: SVector<D, N> = x.column(2).into_owned();
-                let effort = pid_effort(gains, &error, &qdot, &ups);
-                (effort, effort + self.robot.gravity(&(error + q_ref)))
-            }
-            None => (
-                -self.robot.gravity(&(now.error_measured + q_ref)),
-                SVector::zeros(),
-            ),
-        };
+        let readings_before =
+            previous.map(|(x_before, phi_before)| self.readings(x_before, phi_before));
+        let ups: SVector<D, N> = x.column(2).into_owned();
+        let (effort, command) =
+            self.delayed_command(readings_before.as_ref(), &ups, gains, &now.error_measured);
         LoopSignals {
             effort,
             command,
             applied: command + self.channels.actuator_fault(phi),
             ..now
+        }
+    }
+
+    /// The readings `(q̄ − q_d, q̄')` at state `x` under faults `φ`.
+    #[inline(always)]
+    pub fn readings<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        phi: &FaultVector<D, N>,
+    ) -> (SVector<D, N>, SVector<D, N>) {
+        let q_hat: SVector<D, N> = x.column(0).into_owned();
+        let qdot: SVector<D, N> = x.column(1).into_owned();
+        (
+            self.channels.measured_position(&q_hat, phi),
+            self.channels.measured_velocity(&qdot, phi),
+        )
+    }
+
+    /// The effort `v` and the command `u` of the one-sample-delay loop over a step
+    /// ([`delayed_signals`](Self::delayed_signals)): from the previous sample's readings
+    /// `(q̄ᵢ₋₁ − q_d, q̄'ᵢ₋₁)` and the integrator's present value `υᵢ`,
+    /// `v = −KP(q̄ᵢ₋₁ − q_d) − KD q̄'ᵢ₋₁ − KI υᵢ`, `u = v + g(q̄ᵢ₋₁)`; with no previous sample (the
+    /// first step) `u = 0` and `v = −g(q̄ᵢ)` from the present reading `error_now = q̄ᵢ − q_d`.
+    /// The simulation and the synthesis' delay game both compute the command here.
+    #[inline(always)]
+    pub fn delayed_command<D: Real>(
+        &self,
+        readings_before: Option<&(SVector<D, N>, SVector<D, N>)>,
+        ups: &SVector<D, N>,
+        gains: &Gains<D, N>,
+        error_now: &SVector<D, N>,
+    ) -> (SVector<D, N>, SVector<D, N>) {
+        let q_ref = self.q_ref.map(D::from);
+        match readings_before {
+            Some((error, qdot)) => {
+                let effort = pid_effort(gains, error, qdot, ups);
+                (effort, effort + self.robot.gravity(&(error + q_ref)))
+            }
+            None => (-self.robot.gravity(&(error_now + q_ref)), SVector::zeros()),
         }
     }
 

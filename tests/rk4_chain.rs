@@ -14,6 +14,7 @@ use faultpid::faults::FaultVector;
 use faultpid::integrators::{Method, rk4};
 use faultpid::robot::Robot;
 use faultpid::scalar::Real;
+use faultpid::synthesis::game::Hold;
 use faultpid::synthesis::stage::{Contraction, Input, Layout, Point, StageDerivatives};
 use faultpid::synthesis::{Game, Settings, Solver, StageKind};
 use nalgebra::{DMatrix, DVector, SMatrix};
@@ -21,54 +22,72 @@ use num_dual::{Dual64, HyperDual64};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// `(G, f, v)` of an RK4 stage over any scalar, straight through the composite step.
+/// The inputs of a stage over any scalar: state, previous readings, gains, faults.
+struct Lifted<D: Real> {
+    x: SMatrix<D, 3, 3>,
+    z: SMatrix<D, 3, 2>,
+    k: Gains<D, 3>,
+    phi: FaultVector<D, 3>,
+}
+
+/// `(G, f, v)` of an RK4 stage over any scalar, straight through the composite step (for the
+/// one-sample-delay step, `G` includes `z⁺ − z` and `f` has zero rows for `z`).
 fn composite<D: Real>(
     cl: &ClosedLoop<Robot<3>, 3>,
-    sampled: bool,
+    hold: Hold,
     tau: f64,
-    x: &SMatrix<D, 3, 3>,
-    k: &Gains<D, 3>,
-    phi: &FaultVector<D, 3>,
+    input: &Lifted<D>,
 ) -> Vec<D> {
-    let (f, v) = cl.rhs_and_effort(x, k, phi);
+    let Lifted { x, z, k, phi } = input;
+    let (error_now, qdot_now) = cl.readings(x, phi);
+    let before = (z.column(0).into_owned(), z.column(1).into_owned());
+    let first = hold == Hold::Delayed { first: true };
+    let ups = x.column(2).into_owned();
+    let (delayed_effort, command) =
+        cl.delayed_command((!first).then_some(&before), &ups, k, &error_now);
     let held = cl.signals(x, k, phi);
-    let step = rk4::step_with(
-        |s| {
-            if sampled {
-                cl.rhs_held(s, &held, phi)
-            } else {
-                cl.rhs(s, k, phi)
-            }
-        },
-        x,
-        tau,
-        Some(f),
-    );
-    (step - x)
-        .iter()
-        .chain(f.iter())
-        .chain(v.iter())
-        .copied()
-        .collect()
+    let rhs = |s: &SMatrix<D, 3, 3>| match hold {
+        Hold::Continuous => cl.rhs(s, k, phi),
+        Hold::Sampled => cl.rhs_held(s, &held, phi),
+        Hold::Delayed { .. } => cl.rhs_commanded(s, &error_now, &command, phi),
+    };
+    let f = rhs(x);
+    let step = rk4::step_with(rhs, x, tau, Some(f));
+    let mut out: Vec<D> = (step - x).iter().copied().collect();
+    let v = if let Hold::Delayed { .. } = hold {
+        let z1 = SMatrix::<D, 3, 2>::from_columns(&[error_now, qdot_now]);
+        out.extend((z1 - z).iter().copied());
+        out.extend(f.iter().copied());
+        out.extend(std::iter::repeat_n(D::from(0.0), 6));
+        delayed_effort
+    } else {
+        out.extend(f.iter().copied());
+        held.effort
+    };
+    out.extend(v.iter().copied());
+    out
 }
 
 /// The point over scalar `D` with `seed(input index)` added to each layout input.
-fn lifted<D: Real>(
-    layout: &Layout,
-    p: &Point<3>,
-    seed: impl Fn(usize) -> D,
-) -> (SMatrix<D, 3, 3>, Gains<D, 3>, FaultVector<D, 3>) {
+fn lifted<D: Real>(layout: &Layout, p: &Point<3>, seed: impl Fn(usize) -> D) -> Lifted<D> {
     let mut x = p.x.map(D::from);
+    let mut z = p.z.map(D::from);
     let mut k = p.k.as_columns().map(D::from);
     let mut phi = p.phi.map(D::from);
     for (a, input) in layout.inputs().iter().enumerate() {
         match *input {
             Input::X(j) => x.as_mut_slice()[j] += seed(a),
+            Input::Z(j) => z.as_mut_slice()[j] += seed(a),
             Input::K(j) => k.as_mut_slice()[j] += seed(a),
             Input::Phi(j) => phi.as_mut_slice()[j] += seed(a),
         }
     }
-    (x, Gains::from_columns(&k), phi)
+    Lifted {
+        x,
+        z,
+        k: Gains::from_columns(&k),
+        phi,
+    }
 }
 
 /// Largest `|a − b|` over the entries, and the larger of the two matrices' largest entries.
@@ -104,7 +123,7 @@ fn check_against_composite(mut config: Config, robot: &str) {
     config.horizon.steps = 20;
     config.horizon.tf = 0.02;
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    for method in [Method::Sampled, Method::Rk4] {
+    for method in [Method::Sampled, Method::Rk4, Method::SampledDelay] {
         config.integrator.method = method;
         let game = Game::from_case(&config.case::<3>(), 1e3, true);
         let s = Solver::new(game, Settings::with_gains(9));
@@ -115,30 +134,56 @@ fn check_against_composite(mut config: Config, robot: &str) {
             "the URDF robot's sampled step uses its own derivatives"
         );
         let layout = engine.layout().clone();
-        let (n, ny) = (layout.n(), layout.ny());
         let tau = s.game.tau();
         let cl = &s.game.closed_loop;
-        let kind = s.game.kind(0);
-        let sampled = matches!(kind, StageKind::Rk4 { sampled: true });
-        assert!(matches!(kind, StageKind::Rk4 { .. }));
+        // The delay game's first step (u = 0) is a different map from its others: check both.
+        let kinds = if method == Method::SampledDelay {
+            vec![s.game.kind(0), s.game.kind(1)]
+        } else {
+            vec![s.game.kind(0)]
+        };
+        for kind in kinds {
+            let StageKind::Rk4 { hold } = kind else {
+                panic!("{method:?} has RK4 stages")
+            };
+            check_stage(engine, &layout, cl, hold, tau, &mut rng, robot, method);
+        }
+    }
+}
+
+/// One RK4 stage kind: chain rule vs composite at 5 random points.
+#[allow(clippy::too_many_arguments)]
+fn check_stage(
+    engine: &faultpid::synthesis::stage::StageEngine<Robot<3>, 3>,
+    layout: &Layout,
+    cl: &ClosedLoop<Robot<3>, 3>,
+    hold: Hold,
+    tau: f64,
+    rng: &mut ChaCha8Rng,
+    robot: &str,
+    method: Method,
+) {
+    let kind = StageKind::rk4(hold);
+    let (n, ny) = (layout.n(), layout.ny());
+    {
         let (mut worst_j, mut worst_h) = (0.0_f64, 0.0_f64);
         for _ in 0..5 {
-            let p = common::random_stage_point(&mut rng);
+            let p = common::random_stage_point(rng);
             let w = Contraction {
                 c_g: DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)),
                 c_f: DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)),
                 omega: DVector::from_fn(3, |_, _| rng.random_range(-1.0..1.0)),
             };
-            let mut d = StageDerivatives::new(&layout);
+            let mut d = StageDerivatives::new(layout);
             engine.evaluate(kind, &p, |_| w.clone(), &mut d);
 
             // Jacobians: one Dual64 pass per input through the composite.
             let mut jac = DMatrix::zeros(2 * n + 3, ny);
             for col in 0..ny {
-                let (x, k, phi) = lifted(&layout, &p, |a| {
+                let input = lifted(layout, &p, |a| {
                     Dual64::new(0.0, if a == col { 1.0 } else { 0.0 })
                 });
-                for (r, o) in composite(cl, sampled, tau, &x, &k, &phi).iter().enumerate() {
+                for (r, o) in composite(cl, hold, tau, &input).iter().enumerate() {
                     jac[(r, col)] = o.eps;
                 }
             }
@@ -167,12 +212,12 @@ fn check_against_composite(mut config: Config, robot: &str) {
             let mut hess = DMatrix::zeros(ny, ny);
             for a in 0..ny {
                 for b in a..ny {
-                    let (x, k, phi) = lifted(&layout, &p, |i| {
+                    let input = lifted(layout, &p, |i| {
                         let e1 = if i == a { 1.0 } else { 0.0 };
                         let e2 = if i == b { 1.0 } else { 0.0 };
                         HyperDual64::new(0.0, e1, e2, 0.0)
                     });
-                    let h: f64 = composite(cl, sampled, tau, &x, &k, &phi)
+                    let h: f64 = composite(cl, hold, tau, &input)
                         .iter()
                         .zip(&weight)
                         .map(|(o, c)| c * o.eps1eps2)
@@ -190,7 +235,7 @@ fn check_against_composite(mut config: Config, robot: &str) {
             worst_h = worst_h.max(diff / bound);
         }
         println!(
-            "{robot}, {method:?}: chain rule vs composite, worst |Δ| {worst_j:.3} (Jacobians) and {worst_h:.3} (Hessian) of the bound"
+            "{robot}, {method:?} ({hold:?}): chain rule vs composite, worst |Δ| {worst_j:.3} (Jacobians) and {worst_h:.3} (Hessian) of the bound"
         );
     }
 }

@@ -9,6 +9,7 @@ use faultpid::controller::Gains;
 use faultpid::faults::FaultVector;
 use faultpid::integrators::{FixedStep, Method, Startup};
 use faultpid::robot::Robot;
+use faultpid::synthesis::game::Hold;
 use faultpid::synthesis::hessian::{dense_hessian, hessian_vector};
 use faultpid::synthesis::inner::path_dot;
 use faultpid::synthesis::model::{build, build_on};
@@ -153,6 +154,7 @@ fn shifted(layout: &Layout, p: &Point<3>, a: usize, h: f64) -> Point<3> {
     let mut q = *p;
     match layout.inputs()[a] {
         Input::X(j) => q.x.as_mut_slice()[j] += h,
+        Input::Z(j) => q.z.as_mut_slice()[j] += h,
         Input::K(j) => {
             let mut k = q.k.as_columns();
             k.as_mut_slice()[j] += h;
@@ -181,7 +183,8 @@ const ROUNDING_ULPS: f64 = 100.0;
 /// The stage Jacobians `∂(f, v, G)/∂y` and the contracted Hessian `∇²_yy(c_Gᵀ G + c_fᵀ f + ωᵀ v)`
 /// of the derivative engine against Richardson central differences (of the f64 values, and of
 /// the engine's exact gradient for the Hessian), entry by entry: `|exact − fd| ≤ rtol·|fd| + atol`
-/// for 4 stage kinds (RK4 start-up, AB4, AB4 const start-up, sampled) × 5 random points.
+/// for 6 stage kinds (RK4 start-up, AB4, AB4 const start-up, sampled, the one-sample-delay
+/// game's first and later steps, whose inputs include the previous readings z) × 5 random points.
 ///
 /// Error model of the differences (step h = 1e-3 for both): truncation O(h⁴) → `rtol = 1e-8`;
 /// rounding: each differenced value is off by δ ≤ 100·ε·S, which the Richardson step turns into
@@ -193,19 +196,24 @@ const ROUNDING_ULPS: f64 = 100.0;
 fn stage_jacobians_and_contracted_hessians_match_central_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let c = config(Startup::Rk4, 10, 0.01);
-    let s = solver(&c, 3.0);
-    let engine = &s.outer_engine;
-    let layout = engine.layout().clone();
-    let (n, ny) = (layout.n(), layout.ny());
-    let tau = s.game.tau();
+    let ab4 = solver(&c, 3.0);
+    let mut c_delay = c.clone();
+    c_delay.integrator.method = Method::SampledDelay;
+    let delay = solver(&c_delay, 3.0);
+    let tau = ab4.game.tau();
     let mut worst_j = Worst::default();
     let mut worst_h = Worst::default();
-    for kind in [
-        s.game.kind(0),
-        s.game.kind(5),
-        StageKind::of(0, FixedStep::Ab4(Startup::Const), tau),
-        StageKind::of(0, FixedStep::Sampled, tau),
+    for (s, kind) in [
+        (&ab4, ab4.game.kind(0)),
+        (&ab4, ab4.game.kind(5)),
+        (&ab4, StageKind::of(0, FixedStep::Ab4(Startup::Const), tau)),
+        (&ab4, StageKind::of(0, FixedStep::Sampled, tau)),
+        (&delay, delay.game.kind(0)),
+        (&delay, delay.game.kind(5)),
     ] {
+        let engine = &s.outer_engine;
+        let layout = engine.layout().clone();
+        let (n, ny) = (layout.n(), layout.ny());
         for _ in 0..5 {
             let p = common::random_stage_point(&mut rng);
             let w = Contraction {
@@ -224,23 +232,38 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
             let g_of = |e: &StageDerivatives<3>, q: &Point<3>| -> DVector<f64> {
                 match kind {
                     StageKind::Adams { g, .. } => &e.f * g,
-                    StageKind::Rk4 { sampled } => {
+                    StageKind::Rk4 { hold } => {
                         let cl = &s.game.closed_loop;
-                        // The sampled stage holds the PID's signals at the step's start.
+                        // The sampled stage holds the PID's signals at the step's start; the
+                        // delayed one the command from the previous readings z (none on the
+                        // first step) and the rate from the present ones.
                         let held = cl.signals(&q.x, &q.k, &q.phi);
+                        let (error_now, _) = cl.readings(&q.x, &q.phi);
+                        let before = (q.z.column(0).into_owned(), q.z.column(1).into_owned());
+                        let first = hold == Hold::Delayed { first: true };
+                        let ups = q.x.column(2).into_owned();
+                        let (_, command) =
+                            cl.delayed_command((!first).then_some(&before), &ups, &q.k, &error_now);
                         let x1 = faultpid::integrators::rk4::step_with(
-                            |x| {
-                                if sampled {
-                                    cl.rhs_held(x, &held, &q.phi)
-                                } else {
-                                    cl.rhs(x, &q.k, &q.phi)
+                            |x| match hold {
+                                Hold::Continuous => cl.rhs(x, &q.k, &q.phi),
+                                Hold::Sampled => cl.rhs_held(x, &held, &q.phi),
+                                Hold::Delayed { .. } => {
+                                    cl.rhs_commanded(x, &error_now, &command, &q.phi)
                                 }
                             },
                             &q.x,
                             tau,
                             None,
                         );
-                        DVector::from_column_slice((x1 - q.x).as_slice())
+                        let mut g: Vec<f64> = (x1 - q.x).as_slice().to_vec();
+                        if layout.previous_readings {
+                            // z⁺ − z: the readings of the stage less the previous ones.
+                            let (e, qdot) = cl.readings(&q.x, &q.phi);
+                            let z1 = nalgebra::SMatrix::<f64, 3, 2>::from_columns(&[e, qdot]);
+                            g.extend_from_slice((z1 - q.z).as_slice());
+                        }
+                        DVector::from_vec(g)
                     }
                 }
             };
@@ -268,7 +291,7 @@ fn stage_jacobians_and_contracted_hessians_match_central_differences() {
             let g0 = g_of(&d, &p);
             let x_scale = match kind {
                 StageKind::Adams { .. } => 0.0,
-                StageKind::Rk4 { .. } => p.x.amax(),
+                StageKind::Rk4 { .. } => p.x.amax().max(p.z.amax()),
             };
             let tag = |m: &str| format!("{m} of {kind:?}");
             worst_j = worst_j
@@ -335,6 +358,7 @@ fn gradient_and_hessian_vector_products_match_central_differences() {
         (Method::Ab4, Startup::Ramp),
         (Method::Ab4, Startup::Const),
         (Method::Sampled, Startup::Rk4),
+        (Method::SampledDelay, Startup::Rk4),
     ] {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut c = config(startup, 300, 0.3);
@@ -424,6 +448,7 @@ fn riccati_newton_step_and_certificate_agree_with_the_dense_hessian() {
         (Method::Ab4, Startup::Const),
         (Method::Sampled, Startup::Rk4),
         (Method::Rk4, Startup::Rk4),
+        (Method::SampledDelay, Startup::Rk4),
     ] {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let mut c = config(startup, 40, 0.04);
@@ -567,7 +592,7 @@ fn reduced_hessian_matches_differences_of_the_danskin_gradient() {
 #[test]
 fn the_model_is_the_same_on_any_number_of_threads() {
     // The stages are evaluated in parallel chunks; the result must not depend on how many.
-    for method in [Method::Ab4, Method::Sampled] {
+    for method in [Method::Ab4, Method::Sampled, Method::SampledDelay] {
         let mut rng = ChaCha8Rng::seed_from_u64(17);
         let mut c = config(Startup::Rk4, 301, 0.301);
         c.integrator.method = method;

@@ -64,6 +64,7 @@ fn inner_newton_converges_quadratically() {
         (Method::Ab4, 1.05),
         (Method::Rk4, 1.2),
         (Method::Sampled, 1.2),
+        (Method::SampledDelay, 1.2),
     ] {
         let mut c = short_engineering(500, 0.5);
         c.integrator.method = method;
@@ -547,7 +548,12 @@ fn the_solver_objective_is_the_simulation_objective() {
     // φ sampled on the grid, written as the fmpy input table the synthesis writes, replayed by
     // `simulate`: J must agree to rounding.
     // For every discretisation.
-    for method in [Method::Ab4, Method::Rk4, Method::Sampled] {
+    for method in [
+        Method::Ab4,
+        Method::Rk4,
+        Method::Sampled,
+        Method::SampledDelay,
+    ] {
         let mut c = short_engineering(250, 0.25);
         c.integrator.method = method;
         c.objective.mu = 7.0;

@@ -82,6 +82,7 @@ fn stage_costs<const N: usize>(
     for (i, (x, phi_i)) in roll.states.iter().zip(&phi).take(stages).enumerate() {
         let p = Point {
             x: *x,
+            z: nalgebra::SMatrix::zeros(),
             k,
             phi: *phi_i,
         };

@@ -58,9 +58,10 @@ pub struct CaseArgs {
     /// Number of steps N (overrides the config; τ = tf/N).
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
-    /// Game discretisation (overrides `integrator.method`): `ab4` (SPEC §3, the paper's), `rk4`
-    /// (every step RK4 with the fault held) or `sampled` (the PID's command held over each step,
-    /// the plant by RK4: exactly the FMU co-simulation).
+    /// Game discretisation (overrides `integrator.method`): `ab4` (the paper's), `rk4` (every
+    /// step RK4 with the fault held), `sampled` (the PID's command held over each step, the plant
+    /// by RK4: exactly the FMU co-simulation under a feedthrough master) or `sampled-delay` (the
+    /// same loop with the command one sample late: what a Jacobi master runs).
     #[arg(long, value_enum)]
     pub method: Option<GameMethodArg>,
 }
@@ -74,6 +75,9 @@ pub enum GameMethodArg {
     Rk4,
     /// The sampled-data loop: the PID's command held over each step, the plant by RK4.
     Sampled,
+    /// The sampled-data loop with a one-sample computation delay (what a Jacobi co-simulation
+    /// master runs): the command over each step from the previous sample's readings.
+    SampledDelay,
 }
 
 impl CaseArgs {
@@ -95,19 +99,15 @@ impl CaseArgs {
                 GameMethodArg::Ab4 => Method::Ab4,
                 GameMethodArg::Rk4 => Method::Rk4,
                 GameMethodArg::Sampled => Method::Sampled,
+                GameMethodArg::SampledDelay => Method::SampledDelay,
             };
         }
         config.validate()?;
         if game_scheme(config.integrator.method, config.integrator.startup).is_none() {
             bail!(
                 "invalid config: `integrator.method`: the synthesis needs a fixed-step game \
-                 discretisation (ab4, rk4 or sampled), got {}{}",
+                 discretisation (ab4, rk4, sampled or sampled-delay), got {}",
                 config.integrator.method,
-                if config.integrator.method == Method::SampledDelay {
-                    " (the one-sample-delay loop is simulated by `faultpid simulate`; its game is not built yet)"
-                } else {
-                    ""
-                }
             );
         }
         Ok((config, name))

@@ -161,6 +161,11 @@ impl FaultTable {
         &self.channels
     }
 
+    /// The samples of channel index `c` (into [`FaultTable::channels`]), one per time.
+    pub fn samples(&self, c: usize) -> &[f64] {
+        &self.values[c]
+    }
+
     /// Value of channel index `c` (into [`FaultTable::channels`]) at time `t`.
     pub fn value(&self, c: usize, t: f64) -> f64 {
         interpolate(&self.times, &self.values[c], t)

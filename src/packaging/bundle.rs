@@ -7,7 +7,9 @@
 //!   and its `.so` unchanged ([`super::retarget`]): loaded with no parameter applied, they are
 //!   the synthesised loop.
 //! - `faultpid_faults.fmu` carries φ* (`resources/faults.csv`) and plays it, held from sample to
-//!   sample, by default (`table = 1`; `table = 0` is the nominal loop).
+//!   sample, by default (`table = 1`; `table = 0` is the nominal loop); for gains tuned for a
+//!   Jacobi master, re-timed so that it reaches the loop where the game put it
+//!   ([`super::coupling`]).
 //! - `faultpid_loop.ssp`: `SystemStructure.ssd` wiring faults → plant ↔ PID, a parameter set per
 //!   component (`resources/<component>.ssv`), the three FMUs and φ* under `resources/`. Run
 //!   with no parameter and no input, it is the worst-case experiment.
@@ -19,6 +21,7 @@
 //! nothing is written unless the synthesis succeeded.
 
 use super::archive::{read_entries, text_entry, zip_entries};
+use super::coupling::faults_fmu_table;
 use super::describe::{FAULTS, FmuCrate, PID, PLANT};
 use super::embedded::Toolkit;
 use super::model_description::ModelDescription;
@@ -182,8 +185,9 @@ pub fn write_bundle(plan: &BundlePlan, tuning: &Tuning, phi_star: &[u8]) -> Resu
     });
     let robot = robot_json(&tuning.config);
     let robot_only: [(&str, &[u8]); 1] = [("robot.json", robot.as_bytes())];
+    let played = faults_fmu_table(phi_star, tuning.coupling(), tuning.config.dof())?;
     let with_table: [(&str, &[u8]); 2] =
-        [("robot.json", robot.as_bytes()), ("faults.csv", phi_star)];
+        [("robot.json", robot.as_bytes()), ("faults.csv", &played)];
     let plant = case_fmu(
         &plan.toolkit,
         &plan.plant,

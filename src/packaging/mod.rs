@@ -15,6 +15,7 @@
 //! | [`tuning`] | what a synthesis result (`result.json`) gives the packaging |
 //! | [`retarget`] | new defaults (gains, case, robot) for a packaged FMU, new GUID, same `.so` |
 //! | [`ssp`] | the SSP 1.0 system structure and parameter sets |
+//! | [`coupling`] | the table the faults FMU plays, for the coupling the gains were tuned for |
 //! | [`bundle`] | the self-contained bundle of `synthesize --fmu-out` |
 //!
 //! Errors are `anyhow` chains that name the file, the entry or field, and the problem: this is
@@ -22,6 +23,7 @@
 
 pub mod archive;
 pub mod bundle;
+pub mod coupling;
 pub mod describe;
 pub mod embedded;
 pub mod model_description;

@@ -6,7 +6,7 @@
 //! [`CostAccumulator`]: the objective the solver optimises is the `J` that `faultpid simulate`
 //! reports for the same `φ` and the same `[integrator]` settings (checked by a test to rounding).
 //!
-//! Three discretisations (`[integrator] method`):
+//! Four discretisations (`[integrator] method`):
 //! * `ab4` — SPEC §3, the paper's method: AB4 on the extended state with the configured start-up.
 //! * `rk4` — every step a classical RK4 step with φ held (zero-order hold on the fault only; the
 //!   controller acts continuously inside the step).
@@ -15,6 +15,10 @@
 //!   what the plant and PID FMUs compute when co-simulated at step τ (plant `integrator = 2`), so
 //!   its `J_μ(k, φ)` is the co-simulation's to rounding, and its worst case is one a digital
 //!   controller sampling at 1/τ really meets.
+//! * `sampled-delay` — the sampled-data loop with a one-sample computation delay: the command over
+//!   [tᵢ, tᵢ₊₁) is computed from the readings of tᵢ₋₁ (zero over the first step), the integrator's
+//!   rate is the reading of tᵢ. What a Jacobi co-simulation master runs. Its stage state carries
+//!   the previous readings (`ζ = [x; q̄ᵢ₋₁ − q_d; q̄'ᵢ₋₁; k]`, [`super::stage::Layout`]).
 //!
 //! `rk4` and `sampled` are departures offered because AB4 over-weights a fault that alternates
 //! from step to step: its weights sum to 160/24 ≈ 6.7 for a sign-alternating sequence instead of
@@ -32,15 +36,15 @@ use crate::robot::Manipulator;
 use crate::simulation::{Case, GainedLoop};
 
 /// The game discretisation of an integration method: `Some` for the fixed-step methods `ab4`
-/// (with its start-up), `rk4` and `sampled`; `None` for `reference` (adaptive, not a discrete game)
-/// and for `sampled-delay` (simulated, but its game — a state extended by the previous readings —
-/// is not built yet).
+/// (with its start-up), `rk4`, `sampled` and `sampled-delay`; `None` for `reference` (adaptive,
+/// not a discrete game).
 pub fn game_scheme(method: Method, startup: Startup) -> Option<FixedStep> {
     match method {
         Method::Ab4 => Some(FixedStep::Ab4(startup)),
         Method::Rk4 => Some(FixedStep::Rk4),
         Method::Sampled => Some(FixedStep::Sampled),
-        Method::SampledDelay | Method::Reference => None,
+        Method::SampledDelay => Some(FixedStep::SampledDelay),
+        Method::Reference => None,
     }
 }
 
@@ -62,12 +66,29 @@ pub enum StageKind {
         /// `h⁺ = [f, f, f]` instead of the shift (the `const` start-up's step 0).
         fill: bool,
     },
-    /// A classical RK4 step with φ held (`rk4` start-up steps 0–2, and every step of the `rk4`
-    /// and `sampled` discretisations): `G = Φ_RK4(x) − x`, `c = 0`.
+    /// A classical RK4 step with φ held (`rk4` start-up steps 0–2, and every step of the `rk4`,
+    /// `sampled` and `sampled-delay` discretisations): `G = Φ_RK4(x) − x`, `c = 0`.
     Rk4 {
-        /// The controller's outputs are also held at their values at the step's start (the
-        /// `sampled` scheme: RK4 of [`ClosedLoop::rhs_held`](crate::closed_loop::ClosedLoop::rhs_held)).
-        sampled: bool,
+        /// What else the step holds.
+        hold: Hold,
+    },
+}
+
+/// What an RK4 stage holds over the step besides φ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hold {
+    /// Nothing: the controller acts continuously inside the step (`rk4`).
+    Continuous,
+    /// The controller's outputs at the step's start (`sampled`: RK4 of
+    /// [`ClosedLoop::rhs_held`](crate::closed_loop::ClosedLoop::rhs_held)).
+    Sampled,
+    /// The command computed from the previous sample's readings (`sampled-delay`: RK4 of
+    /// [`ClosedLoop::rhs_commanded`](crate::closed_loop::ClosedLoop::rhs_commanded) under
+    /// [`ClosedLoop::delayed_command`](crate::closed_loop::ClosedLoop::delayed_command)); the
+    /// stage state carries those readings.
+    Delayed {
+        /// The first step: no previous sample, `u = 0`.
+        first: bool,
     },
 }
 
@@ -76,17 +97,15 @@ impl StageKind {
     /// simulation's integrator).
     pub fn of(step: usize, scheme: FixedStep, tau: f64) -> StageKind {
         let startup = match scheme {
-            FixedStep::Rk4 => return StageKind::Rk4 { sampled: false },
-            FixedStep::Sampled => return StageKind::Rk4 { sampled: true },
+            FixedStep::Rk4 => return StageKind::rk4(Hold::Continuous),
+            FixedStep::Sampled => return StageKind::rk4(Hold::Sampled),
             FixedStep::SampledDelay => {
-                unreachable!(
-                    "the one-sample-delay loop has no game stage: game_scheme() refuses it"
-                )
+                return StageKind::rk4(Hold::Delayed { first: step == 0 });
             }
             FixedStep::Ab4(startup) => startup,
         };
         match adams_weights(step, startup) {
-            None => StageKind::Rk4 { sampled: false },
+            None => StageKind::rk4(Hold::Continuous),
             Some(w) if step == 0 && startup == Startup::Const => {
                 // History seeded with f₀: x₁ = x₀ + τ(w₀+w₁+w₂+w₃)f₀, h₁ = [f₀, f₀, f₀].
                 StageKind::Adams {
@@ -101,6 +120,11 @@ impl StageKind {
                 fill: false,
             },
         }
+    }
+
+    /// An RK4 step holding `hold`.
+    pub fn rk4(hold: Hold) -> StageKind {
+        StageKind::Rk4 { hold }
     }
 
     /// History weights `c` (zero for RK4 steps).
@@ -200,6 +224,11 @@ impl<R: Manipulator<N> + Clone, const N: usize> Game<R, N> {
         matches!(self.scheme, FixedStep::Ab4(_))
     }
 
+    /// Whether the stage state carries the previous sample's readings (the one-sample-delay game).
+    pub fn has_previous_readings(&self) -> bool {
+        self.scheme == FixedStep::SampledDelay
+    }
+
     /// The zero fault path.
     pub fn zero_faults(&self) -> FaultPath<N> {
         vec![FaultVector::zeros(); self.steps()]
@@ -219,6 +248,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> Game<R, N> {
         let mut states = Vec::with_capacity(self.steps() + 1);
         let mut acc = CostAccumulator::new(self.weights, self.tau());
         let last = self.steps();
+        let delayed = self.has_previous_readings();
+        let mut previous: Option<(LoopState<f64, N>, FaultVector<f64, N>)> = None;
         integrate_fixed(
             &system,
             self.x0,
@@ -233,8 +264,14 @@ impl<R: Manipulator<N> + Clone, const N: usize> Game<R, N> {
             },
             |i, _, x, p| {
                 if i < last {
-                    let s = self.closed_loop.signals(x, k, p);
+                    let s = if delayed {
+                        let before = previous.as_ref().map(|(x, p)| (x, p));
+                        self.closed_loop.delayed_signals(x, before, k, p)
+                    } else {
+                        self.closed_loop.signals(x, k, p)
+                    };
                     acc.add_stage(&x.column(0).into_owned(), &s.effort, p);
+                    previous = Some((*x, *p));
                 }
                 states.push(*x);
             },

@@ -59,16 +59,16 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
     pub fn new(game: Game<R, N>, settings: Settings) -> Self {
         let tau = game.tau();
         let history = game.has_adams_steps();
-        let inner_engine = StageEngine::new(
-            &game.closed_loop,
-            Layout::new(N, false, history, &game.active_faults),
-            tau,
-        );
-        let outer_engine = StageEngine::new(
-            &game.closed_loop,
-            Layout::new(N, true, history, &game.active_faults),
-            tau,
-        );
+        let layout = |with_k: bool| {
+            let layout = Layout::new(N, with_k, history, &game.active_faults);
+            if game.has_previous_readings() {
+                layout.with_previous_readings()
+            } else {
+                layout
+            }
+        };
+        let inner_engine = StageEngine::new(&game.closed_loop, layout(false), tau);
+        let outer_engine = StageEngine::new(&game.closed_loop, layout(true), tau);
         let mut settings = settings;
         settings.cap_kd_for_guard(&game);
         Solver {

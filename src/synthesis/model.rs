@@ -5,7 +5,9 @@
 //! `ζ⁺ = Π ζ + E Y(y)`, `y = (x, k, φ)`, `Y = [G; f]`, where `Π` is constant (identity on x, the
 //! history weights `c`, the shift, `k⁺ = k`) and `E` puts `G` into `x⁺` and `f` into `h₀⁺` (and into
 //! `h₁⁺`, `h₂⁺` when the history is filled). Games without Adams steps (RK4, sampled) drop the
-//! history: `ζ = [x; k]`, `Π` the identity and `E` puts `G` into `x⁺` only. Adjoint (λ of the constraint `ζᵢ₊₁ = Φᵢ(ζᵢ, φᵢ)`):
+//! history: `ζ = [x; k]`, `Π` the identity and `E` puts `G` into `x⁺` only; the one-sample-delay
+//! game's state block also carries the previous readings, `ζ = [x; z; k]`, and its `G` has the
+//! rows `z⁺ − z`. Adjoint (λ of the constraint `ζᵢ₊₁ = Φᵢ(ζᵢ, φᵢ)`):
 //!
 //! ```text
 //! λ_N = ∇ℓ_N,   λᵢ = Πᵀλᵢ₊₁ + Sᵀ(Y_yᵀ Eᵀλᵢ₊₁ + ∇_y ℓᵢ),   ∂J/∂φᵢ = (Y_yᵀ Eᵀλᵢ₊₁ + ∇_y ℓᵢ)_φ
@@ -189,8 +191,17 @@ pub fn build_on<R: Manipulator<N> + Clone, const N: usize>(
     let w = &game.weights;
     let mu = w.mu;
     let phi_start = layout.phi_start();
+    let delayed = layout.previous_readings;
     let point = |i: usize| Point {
         x: states[i],
+        // The previous sample's readings (the delay game's z; stage 0 has none and reads none).
+        z: match i.checked_sub(1) {
+            Some(b) if delayed => {
+                let (e, qdot) = game.closed_loop.readings(&states[b], &phi[b]);
+                nalgebra::SMatrix::<f64, N, 2>::from_columns(&[e, qdot])
+            }
+            _ => nalgebra::SMatrix::zeros(),
+        },
         k: *k,
         phi: phi[i],
     };

@@ -25,7 +25,7 @@
 use super::linalg::{Op, gemm};
 use super::model::{Model, e_add, pi_apply};
 use super::stage::Layout;
-use crate::synthesis::game::StageKind;
+use crate::synthesis::game::{Hold, StageKind};
 use nalgebra::{DMatrix, DVector};
 
 /// The recursion failed at a stage: `−Q_φφ` (plus the regularisation) is not positive definite.
@@ -281,7 +281,7 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
         neg_qpp: DMatrix::zeros(m, m),
     };
     let mut work_adams = alloc(n);
-    let mut work_rk4 = alloc(outputs(StageKind::Rk4 { sampled: false }, layout));
+    let mut work_rk4 = alloc(outputs(StageKind::rk4(Hold::Continuous), layout));
     let mut feedback = vec![DMatrix::zeros(0, 0); steps];
     let mut feedforward = vec![DVector::zeros(0); steps];
     let mut min_pivot = f64::INFINITY;

@@ -4,8 +4,11 @@
 //! (`c = ½, ½, 1`), is differentiated node by node instead of as one composite:
 //!
 //! - `r` is what the four evaluations share: `(k, φ)` for the plain RK4 step (`F` = the loop's
-//!   right-hand side), or the held signals and the faults `(q̄ − q_d, v, φ)` for the sampled-data
-//!   step (`F` = [`ClosedLoop::rhs_sampled`]); `R = ∂r/∂y`.
+//!   right-hand side), the held signals and the faults `(q̄ − q_d, v, φ)` for the sampled-data
+//!   step (`F` = [`ClosedLoop::rhs_sampled`]), or the held rate and command `(q̄ᵢ − q_d, u, φ)` for
+//!   the one-sample-delay step (`F` = [`ClosedLoop::rhs_commanded`]); `R = ∂r/∂y`.
+//! - The one-sample-delay step's state block is `[x; z]`: its `G` has the rows `z⁺ − z`, where
+//!   `z⁺ = (q̄ᵢ − q_d, q̄'ᵢ)` are signals `h` of `y` like the held ones.
 //! - First order (forward): `Aⱼ = ∂F/∂(s, r)` at `(sⱼ, r)`, `∂kⱼ/∂y = A_sⱼ Dⱼ + A_rⱼ R` with
 //!   `Dⱼ = ∂sⱼ/∂y` (`D₁ = [I 0]`, `Dⱼ₊₁ = [I 0] + cⱼτ ∂kⱼ/∂y`).
 //! - Second order (reverse, then a sum): the contraction `c_Gᵀ G + c_fᵀ f + ωᵀ v` (`f = k₁`, `v`
@@ -22,7 +25,8 @@
 //! its own dynamics derivatives takes `Aⱼ` and `∇²(āⱼᵀF)` from them instead
 //! ([`super::robot_node`]): the same pairs, no hyper-dual passes of `F`.
 
-use super::flat::{contracted_second, values_and_jacobian};
+use super::flat::{Structure, contracted_second, values_and_jacobian};
+use super::game::Hold;
 use super::robot_node::RobotNode;
 use super::stage::{Contraction, Layout, Point, SecondOrderPasses};
 use super::stage_maps::{LoopMap, Map, StagePatterns, flatten};
@@ -39,27 +43,57 @@ const OFFSETS: [f64; 3] = [0.5, 0.5, 1.0];
 pub fn passes(
     patterns: &StagePatterns,
     robot_node: Option<&RobotNode>,
-    sampled: bool,
+    hold: Hold,
     joints: usize,
 ) -> SecondOrderPasses {
-    let signals = patterns.signals.pairs.len();
-    match (sampled, robot_node) {
-        (true, Some(_)) => SecondOrderPasses {
+    let (node, signals) = maps(patterns, hold);
+    let signals = signals.1.pairs.len();
+    match (hold, robot_node) {
+        (Hold::Sampled, Some(_)) => SecondOrderPasses {
             hyper_dual: signals,
             gradient: 4 * 3 * joints,
         },
-        _ => {
-            let node = if sampled {
-                &patterns.sampled
-            } else {
-                &patterns.plain
-            };
-            SecondOrderPasses {
-                hyper_dual: 4 * node.pairs.len() + signals,
-                gradient: 0,
-            }
-        }
+        _ => SecondOrderPasses {
+            hyper_dual: 4 * node.1.pairs.len() + signals,
+            gradient: 0,
+        },
     }
+}
+
+/// The right-hand side `F` one evaluation sees and the signals `h` the step holds, with their
+/// structures.
+fn maps(patterns: &StagePatterns, hold: Hold) -> ((Map, &Structure), (Map, &Structure)) {
+    match hold {
+        Hold::Continuous => (
+            (Map::Plain, &patterns.plain),
+            (Map::Signals, &patterns.signals),
+        ),
+        Hold::Sampled => (
+            (Map::Sampled, &patterns.sampled),
+            (Map::Signals, &patterns.signals),
+        ),
+        Hold::Delayed { first } => (
+            (Map::Commanded, &patterns.commanded),
+            (
+                Map::DelayedSignals { first },
+                &patterns.delayed_signals[usize::from(!first)],
+            ),
+        ),
+    }
+}
+
+/// Where the rows of the signals `h` sit: the effort `v`, and (one-sample-delay step) the
+/// readings `z⁺ = (q̄ᵢ − q_d, q̄'ᵢ)`. The held part `r` is always the first `2N` rows.
+fn effort_row(hold: Hold, joints: usize) -> usize {
+    match hold {
+        Hold::Delayed { .. } => 2 * joints,
+        _ => joints,
+    }
+}
+
+/// Rows of `h` that `z⁺` copies (rate and velocity reading), for the one-sample-delay step.
+fn readings_rows(joints: usize) -> impl Iterator<Item = usize> {
+    (0..joints).chain(3 * joints..4 * joints)
 }
 
 /// `out += A[:, from..from + B.rows] · B` for the small matrices of one stage (plain column
@@ -107,7 +141,7 @@ fn sym_tr_mul_add(out: &mut DMatrix<f64>, a: &DMatrix<f64>, b: &DMatrix<f64>) {
 /// chain `Dⱼ`, and `R`.
 #[derive(Debug, Clone)]
 pub struct Rk4Chain<const N: usize> {
-    sampled: bool,
+    hold: Hold,
     /// `y` of the stage.
     y: Vec<f64>,
     /// `(sⱼ, r)` of the four evaluations.
@@ -118,6 +152,8 @@ pub struct Rk4Chain<const N: usize> {
     chain: Vec<DMatrix<f64>>,
     /// `R = ∂r/∂y` (|r| × ny).
     shared: DMatrix<f64>,
+    /// `f = k₁` (3N) and the effort `v` (N) at the stage's point.
+    pub(super) values: (Vec<f64>, Vec<f64>),
     /// The forward dynamics' Jacobians at the four evaluations, when the robot's own derivatives
     /// differentiate them ([`RobotNode`]; empty otherwise).
     dynamics: Vec<DynamicsJacobians<N>>,
@@ -131,44 +167,44 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     layout: &Layout,
     patterns: &StagePatterns,
     robot_node: Option<&RobotNode>,
-    sampled: bool,
+    hold: Hold,
     tau: f64,
     p: &Point<N>,
 ) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, Rk4Chain<N>) {
-    let (n, ny, joints) = (layout.n(), layout.ny(), layout.joints);
+    let (n, nl, ny, joints) = (layout.n(), layout.loop_n(), layout.ny(), layout.joints);
     let y = flatten(layout, p);
-    let signals = LoopMap::new(closed_loop, layout, p, Map::Signals);
-    let (h, jh) = values_and_jacobian(&signals, &y, Some(&patterns.signals.live));
-    let jv = jh.rows(joints, joints).into_owned();
+    let ((map, structure), (signal_map, signal_structure)) = maps(patterns, hold);
+    let signals = LoopMap::new(closed_loop, layout, p, signal_map);
+    let (h, jh) = values_and_jacobian(&signals, &y, Some(&signal_structure.live));
+    let effort_at = effort_row(hold, joints);
+    let jv = jh.rows(effort_at, joints).into_owned();
+    let effort = h[effort_at..effort_at + joints].to_vec();
     // r and R = ∂r/∂y.
-    let (r, shared) = if sampled {
-        let m = layout.m();
-        let mut r = h.clone();
-        r.extend_from_slice(&y[layout.phi_start()..]);
-        let mut shared = DMatrix::zeros(2 * joints + m, ny);
-        shared.rows_mut(0, 2 * joints).copy_from(&jh);
-        for slot in 0..m {
-            shared[(2 * joints + slot, layout.phi_start() + slot)] = 1.0;
-        }
-        (r, shared)
-    } else {
+    let (r, shared) = if hold == Hold::Continuous {
         let mut shared = DMatrix::zeros(ny - n, ny);
         for a in 0..ny - n {
             shared[(a, n + a)] = 1.0;
         }
         (y[n..].to_vec(), shared)
-    };
-    let (map, structure) = if sampled {
-        (Map::Sampled, &patterns.sampled)
     } else {
-        (Map::Plain, &patterns.plain)
+        let m = layout.m();
+        let mut r = h[..2 * joints].to_vec();
+        r.extend_from_slice(&y[layout.phi_start()..]);
+        let mut shared = DMatrix::zeros(2 * joints + m, ny);
+        shared
+            .rows_mut(0, 2 * joints)
+            .copy_from(&jh.rows(0, 2 * joints));
+        for slot in 0..m {
+            shared[(2 * joints + slot, layout.phi_start() + slot)] = 1.0;
+        }
+        (r, shared)
     };
     let node = LoopMap::new(closed_loop, layout, p, map);
-    let robot_node = robot_node.filter(|_| sampled);
+    let robot_node = robot_node.filter(|_| hold == Hold::Sampled);
     let mut dynamics = Vec::new();
     let mut chain = Vec::with_capacity(4);
-    let mut d1 = DMatrix::zeros(n, ny);
-    for a in 0..n {
+    let mut d1 = DMatrix::zeros(nl, ny);
+    for a in 0..nl {
         d1[(a, a)] = 1.0;
     }
     chain.push(d1);
@@ -176,8 +212,9 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     let mut node_jac = Vec::with_capacity(4);
     let mut jg = DMatrix::zeros(n, ny);
     let mut jf = DMatrix::zeros(n, ny);
-    let mut dk = DMatrix::zeros(n, ny);
-    let mut s = y[..n].to_vec();
+    let mut dk = DMatrix::zeros(nl, ny);
+    let mut s = y[..nl].to_vec();
+    let mut k1 = Vec::new();
     let weights = [1.0, 2.0, 2.0, 1.0];
     for j in 0..4 {
         let mut w = s.clone();
@@ -193,20 +230,23 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         // ∂kⱼ/∂y = A_s Dⱼ + A_r R.
         dk.fill(0.0);
         mul_add(&mut dk, &a, 0, &chain[j]);
-        mul_add(&mut dk, &a, n, &shared);
+        mul_add(&mut dk, &a, nl, &shared);
         let wj = weights[j] * tau / 6.0;
-        for (g, d) in jg.iter_mut().zip(dk.iter()) {
-            *g += wj * d;
+        for c in 0..ny {
+            for row in 0..nl {
+                jg[(row, c)] += wj * dk[(row, c)];
+            }
         }
         if j == 0 {
-            jf.copy_from(&dk);
+            jf.rows_mut(0, nl).copy_from(&dk);
+            k1 = k.clone();
         }
         if j < 3 {
             let c = OFFSETS[j] * tau;
-            s = (0..n).map(|i| y[i] + k[i] * c).collect();
+            s = (0..nl).map(|i| y[i] + k[i] * c).collect();
             let mut next = dk.clone();
             next *= c;
-            for a in 0..n {
+            for a in 0..nl {
                 next[(a, a)] += 1.0;
             }
             chain.push(next);
@@ -214,13 +254,21 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         points.push(w);
         node_jac.push(a);
     }
+    if matches!(hold, Hold::Delayed { .. }) {
+        // z⁺ − z: the readings of the stage less the previous ones.
+        for (slot, row) in readings_rows(joints).enumerate() {
+            jg.row_mut(nl + slot).copy_from(&jh.row(row));
+            jg[(nl + slot, nl + slot)] -= 1.0;
+        }
+    }
     let kept = Rk4Chain {
-        sampled,
+        hold,
         y,
         points,
         node_jac,
         chain,
         shared,
+        values: (k1, effort),
         dynamics,
     };
     (jg, jf, jv, kept)
@@ -239,8 +287,8 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     w: &Contraction,
     hess: &mut DMatrix<f64>,
 ) {
-    let (n, ny, joints) = (layout.n(), layout.ny(), layout.joints);
-    // Adjoints of k₄ … k₁ through the tableau.
+    let (n, ny, joints) = (layout.loop_n(), layout.ny(), layout.joints);
+    // Adjoints of k₄ … k₁ through the tableau (over the loop state: F's outputs).
     let a_s = |j: usize, v: &[f64]| -> Vec<f64> {
         let a = &kept.node_jac[j];
         (0..n)
@@ -261,11 +309,7 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
         .collect();
 
     hess.fill(0.0);
-    let (map, pattern) = if kept.sampled {
-        (Map::Sampled, &patterns.sampled)
-    } else {
-        (Map::Plain, &patterns.plain)
-    };
+    let ((map, pattern), (signal_map, signal_pattern)) = maps(patterns, kept.hold);
     let node = LoopMap::new(closed_loop, layout, p, map);
     let act = &pattern.active;
     if !act.is_empty() {
@@ -309,21 +353,32 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
             sym_tr_mul_add(hess, &jact, &prod);
         }
     }
-    // The signals' own curvature: adjoint of (q̄ − q_d, v) = Σⱼ A_rⱼᵀāⱼ (sampled) + (0, ω).
-    let mut adj_h = vec![0.0; 2 * joints];
-    if kept.sampled {
+    // The signals' own curvature: adjoint of h = Σⱼ A_rⱼᵀāⱼ on the held rows (sampled and
+    // delayed steps), ω on the effort, and (delayed step) G's weights on the rows z⁺ copies.
+    let rows = match kept.hold {
+        Hold::Delayed { .. } => 4 * joints,
+        _ => 2 * joints,
+    };
+    let mut adj_h = vec![0.0; rows];
+    if kept.hold != Hold::Continuous {
         for (j, adj_j) in adj.iter().enumerate() {
             let a = &kept.node_jac[j];
-            for (c, slot) in adj_h.iter_mut().enumerate() {
+            for (c, slot) in adj_h.iter_mut().take(2 * joints).enumerate() {
                 *slot += (0..n).map(|r| a[(r, n + c)] * adj_j[r]).sum::<f64>();
             }
         }
     }
+    let effort_at = effort_row(kept.hold, joints);
     for r in 0..joints {
-        adj_h[joints + r] += w.omega[r];
+        adj_h[effort_at + r] += w.omega[r];
     }
-    let signals = LoopMap::new(closed_loop, layout, p, Map::Signals);
-    for &(a, b) in &patterns.signals.pairs {
+    if matches!(kept.hold, Hold::Delayed { .. }) {
+        for (slot, row) in readings_rows(joints).enumerate() {
+            adj_h[row] += w.c_g[n + slot];
+        }
+    }
+    let signals = LoopMap::new(closed_loop, layout, p, signal_map);
+    for &(a, b) in &signal_pattern.pairs {
         let h = contracted_second(&signals, &kept.y, &adj_h, a, b);
         hess[(a, b)] += h;
         if a != b {

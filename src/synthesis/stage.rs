@@ -1,5 +1,6 @@
 //! Stage derivatives: `f`, the effort `v` and the step increment `G` of one stage, their Jacobians
-//! with respect to the stage inputs `y = (x, k, φ)`, and the Hessian contracted with the adjoint,
+//! with respect to the stage inputs `y = (x, z, k, φ)` (`z`: the previous readings, in the
+//! one-sample-delay game only), and the Hessian contracted with the adjoint,
 //! `∇²(c_Gᵀ G + c_fᵀ f + ωᵀ v)`.
 //!
 //! Everything is evaluated through the core's generic loop code ([`ClosedLoop::rhs_and_effort`],
@@ -13,7 +14,7 @@
 //! robot's own dynamics derivatives when it has them ([`super::robot_node`]).
 
 use super::flat::{contracted_second, values_and_jacobian};
-use super::game::StageKind;
+use super::game::{Hold, StageKind};
 use super::rk4_chain::{self, Rk4Chain};
 use super::robot_node::RobotNode;
 use super::stage_maps::{LoopMap, Map, StagePatterns, flatten};
@@ -21,21 +22,25 @@ use crate::closed_loop::{ClosedLoop, LoopState};
 use crate::controller::Gains;
 use crate::faults::FaultVector;
 use crate::robot::Manipulator;
-use nalgebra::{DMatrix, DVector, SVector};
+use nalgebra::{DMatrix, DVector, SMatrix};
 
-/// One stage input: an entry of the state, of the gains, or of the fault vector (flat indices in
-/// the column-major `N×3` layouts `[q̂, q', υ]`, `[KP, KD, KI]`, `[φp, φv, φa]`).
+/// One stage input: an entry of the state, of the previous readings, of the gains, or of the
+/// fault vector (flat indices in the column-major layouts `[q̂, q', υ]`, `[q̄ᵢ₋₁ − q_d, q̄'ᵢ₋₁]`,
+/// `[KP, KD, KI]`, `[φp, φv, φa]`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Input {
     /// `x[j]`.
     X(usize),
+    /// `z[j]`: the previous sample's readings (the one-sample-delay game only).
+    Z(usize),
     /// `k[j]`.
     K(usize),
     /// `φ[j]`.
     Phi(usize),
 }
 
-/// Which inputs a stage is differentiated in, and their order `y = [x; k (optional); φ_active]`.
+/// Which inputs a stage is differentiated in, and their order
+/// `y = [x; z (optional); k (optional); φ_active]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
     /// Joints.
@@ -46,6 +51,10 @@ pub struct Layout {
     /// steps). RK4 and sampled games never read it, so their `ζ = [x; k]`: a quarter of the
     /// dimension, up to 64× less work in the Riccati sweep.
     pub history: bool,
+    /// Whether the stage state carries the previous sample's readings `z = [q̄ᵢ₋₁ − q_d; q̄'ᵢ₋₁]`
+    /// (the one-sample-delay game, [`Hold::Delayed`](super::game::Hold::Delayed)): the state block
+    /// of `y` and `ζ` is `[x; z]` (5N), and `z⁺` the readings of the stage.
+    pub previous_readings: bool,
     /// Active fault entries (flat indices into the `N×3` fault vector).
     pub faults: Vec<usize>,
     inputs: Vec<Input>,
@@ -65,12 +74,33 @@ impl Layout {
             joints,
             with_k,
             history,
+            previous_readings: false,
             faults: faults.to_vec(),
             inputs,
         }
     }
-    /// State dimension `n = 3N`.
+    /// The same layout with the previous readings `z` after `x` in the state block (the
+    /// one-sample-delay game; never together with the Adams history).
+    pub fn with_previous_readings(mut self) -> Self {
+        assert!(!self.history, "the delay game has no Adams steps");
+        if !self.previous_readings {
+            let at = self.loop_n();
+            let z = (0..2 * self.joints).map(Input::Z);
+            self.inputs.splice(at..at, z);
+            self.previous_readings = true;
+        }
+        self
+    }
+    /// Dimension of the state block of `y`: `3N` for `x`, `5N` for `[x; z]`.
     pub fn n(&self) -> usize {
+        if self.previous_readings {
+            5 * self.joints
+        } else {
+            3 * self.joints
+        }
+    }
+    /// The loop's own state dimension `3N` (what one right-hand-side evaluation integrates).
+    pub fn loop_n(&self) -> usize {
         3 * self.joints
     }
     /// Gain inputs (0 without gains).
@@ -89,7 +119,8 @@ impl Layout {
     pub fn phi_start(&self) -> usize {
         self.n() + self.nk()
     }
-    /// Extended state dimension: `x̂ = [x; h₀; h₁; h₂]` (4n) with the history, `x` (n) without.
+    /// Extended state dimension: `x̂ = [x; h₀; h₁; h₂]` (4n) with the history, the state block
+    /// (n) without.
     pub fn nz(&self) -> usize {
         if self.history { 4 * self.n() } else { self.n() }
     }
@@ -118,11 +149,14 @@ impl Layout {
     }
 }
 
-/// A stage's operating point `(x, k, φ)`.
+/// A stage's operating point `(x, z, k, φ)`.
 #[derive(Debug, Clone, Copy)]
 pub struct Point<const N: usize> {
     /// State.
     pub x: LoopState<f64, N>,
+    /// The previous sample's readings, columns `[q̄ᵢ₋₁ − q_d, q̄'ᵢ₋₁]` (read only by the
+    /// one-sample-delay game; zero elsewhere).
+    pub z: SMatrix<f64, N, 2>,
     /// Gains.
     pub k: Gains<f64, N>,
     /// Faults.
@@ -153,7 +187,7 @@ pub struct Contraction {
 /// Values, Jacobians and the contracted Hessian of one stage in a [`Layout`].
 #[derive(Debug, Clone)]
 pub struct StageDerivatives<const N: usize> {
-    /// `f(x, k, φ)` (flat, length n).
+    /// `f(x, k, φ)` (flat, length n; the rows of `z` are zero).
     pub f: DVector<f64>,
     /// Effort `v` (length N).
     pub v: DVector<f64>,
@@ -220,8 +254,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                 hyper_dual: self.patterns.adams.pairs.len(),
                 gradient: 0,
             },
-            StageKind::Rk4 { sampled } => {
-                rk4_chain::passes(&self.patterns, self.robot_node.as_ref(), sampled, N)
+            StageKind::Rk4 { hold } => {
+                rk4_chain::passes(&self.patterns, self.robot_node.as_ref(), hold, N)
             }
         }
     }
@@ -235,11 +269,6 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
     /// The layout.
     pub fn layout(&self) -> &Layout {
         &self.layout
-    }
-
-    /// The value `v` (effort) and `f` at a point, in f64.
-    pub fn values(&self, p: &Point<N>) -> (LoopState<f64, N>, SVector<f64, N>) {
-        self.closed_loop.rhs_and_effort(&p.x, &p.k, &p.phi)
     }
 
     /// Fill `out` at point `p` of a stage of `kind`; `weights(v)` gives the contraction once the
@@ -262,11 +291,12 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
     /// Independent of the adjoint, so the stages can be evaluated in any order.
     pub fn first_order(&self, kind: StageKind, p: &Point<N>, out: &mut StageDerivatives<N>) {
         let cl = &self.closed_loop;
-        let (f, v) = cl.rhs_and_effort(&p.x, &p.k, &p.phi);
-        out.f.copy_from_slice(f.as_slice());
-        out.v.copy_from_slice(v.as_slice());
+        let nl = self.layout.loop_n();
         match kind {
             StageKind::Adams { g, .. } => {
+                let (f, v) = cl.rhs_and_effort(&p.x, &p.k, &p.phi);
+                out.f.copy_from_slice(f.as_slice());
+                out.v.copy_from_slice(v.as_slice());
                 out.rk4 = None;
                 let map = LoopMap::new(cl, &self.layout, p, Map::Loop);
                 let y = flatten(&self.layout, p);
@@ -276,16 +306,27 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                 out.jv.copy_from(&jac.rows(n, N));
                 out.jg.copy_from(&(&out.jf * g));
             }
-            StageKind::Rk4 { sampled } => {
+            StageKind::Rk4 { hold } => {
                 let (jg, jf, jv, kept) = rk4_chain::first_order(
                     cl,
                     &self.layout,
                     &self.patterns,
                     self.robot_node.as_ref(),
-                    sampled,
+                    hold,
                     self.tau,
                     p,
                 );
+                if matches!(hold, Hold::Delayed { .. }) {
+                    // The delay loop's own f = k₁ and effort (rhs_and_effort is the undelayed loop's).
+                    let (f, v) = &kept.values;
+                    out.f.fill(0.0);
+                    out.f.rows_mut(0, nl).copy_from_slice(f);
+                    out.v.copy_from_slice(v);
+                } else {
+                    let (f, v) = cl.rhs_and_effort(&p.x, &p.k, &p.phi);
+                    out.f.rows_mut(0, nl).copy_from_slice(f.as_slice());
+                    out.v.copy_from_slice(v.as_slice());
+                }
                 out.jg.copy_from(&jg);
                 out.jf.copy_from(&jf);
                 out.jv.copy_from(&jv);

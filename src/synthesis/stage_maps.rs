@@ -1,7 +1,7 @@
-//! The closed loop as flat maps of a stage's inputs `y = [x; k; φ_active]` (a [`Layout`]), for the
-//! derivative machinery of [`super::flat`]: the loop's right-hand side and effort (Adams steps),
-//! the right-hand side one RK4 evaluation sees (plain or sampled), and the signals the sampled step
-//! holds. Each map only unpacks the flat vector and calls the core's loop code, so the synthesis
+//! The closed loop as flat maps of a stage's inputs `y = [x; z; k; φ_active]` (a [`Layout`]), for
+//! the derivative machinery of [`super::flat`]: the loop's right-hand side and effort (Adams
+//! steps), the right-hand side one RK4 evaluation sees (plain, sampled, or commanded), and the
+//! signals the sampled and the one-sample-delay steps hold. Each map only unpacks the flat vector and calls the core's loop code, so the synthesis
 //! differentiates exactly what the simulation integrates.
 
 use super::flat::{FlatMap, Structure};
@@ -14,10 +14,13 @@ use crate::scalar::Real;
 use nalgebra::{SMatrix, SVector};
 use rand::{Rng, SeedableRng};
 
-/// The stage inputs `y = [x; k; φ_active]` of a point.
+/// The stage inputs `y = [x; z; k; φ_active]` of a point.
 pub fn flatten<const N: usize>(layout: &Layout, p: &Point<N>) -> Vec<f64> {
     let mut y = Vec::with_capacity(layout.ny());
     y.extend_from_slice(p.x.as_slice());
+    if layout.previous_readings {
+        y.extend_from_slice(p.z.as_slice());
+    }
     if layout.with_k {
         y.extend_from_slice(p.k.as_columns().as_slice());
     }
@@ -25,8 +28,8 @@ pub fn flatten<const N: usize>(layout: &Layout, p: &Point<N>) -> Vec<f64> {
     y
 }
 
-/// `(k, φ)` over `D` from the inputs after `x` (`[k; φ_active]` or `[φ_active]` per the layout),
-/// the others from `base`.
+/// `(k, φ)` over `D` from the inputs after the state block (`[k; φ_active]` or `[φ_active]` per
+/// the layout), the others from `base`.
 fn gains_and_faults<D: Real, const N: usize>(
     layout: &Layout,
     base: &Point<N>,
@@ -54,9 +57,10 @@ pub(super) fn faults_from<D: Real, const N: usize>(
     phi
 }
 
-/// Inputs of the sampled step's right-hand side: `(s, q̄ − q_d, v, φ_active)`.
+/// Inputs of the sampled (and of the commanded) step's right-hand side:
+/// `(s, q̄ − q_d, v, φ_active)` (`(s, q̄ᵢ − q_d, u, φ_active)`).
 pub fn sampled_inputs(layout: &Layout) -> usize {
-    layout.n() + 2 * layout.joints + layout.m()
+    layout.loop_n() + 2 * layout.joints + layout.m()
 }
 
 /// Which map of the loop.
@@ -70,6 +74,16 @@ pub enum Map {
     Sampled,
     /// `y ↦ (q̄ − q_d, v)`: the signals a sampled step holds (and the effort the cost weighs).
     Signals,
+    /// `(s, q̄ᵢ − q_d, u, φ) ↦ F`: the one-sample-delay step's right-hand side
+    /// ([`ClosedLoop::rhs_commanded`]) with the integrator's rate and the command held.
+    Commanded,
+    /// `y ↦ (q̄ᵢ − q_d, u, v, q̄'ᵢ)`: what the one-sample-delay step holds (the rate and the command
+    /// from `z`, [`ClosedLoop::delayed_command`]), the effort the cost weighs, and the velocity
+    /// reading `z⁺` keeps (with the rate).
+    DelayedSignals {
+        /// The first step (`u = 0`).
+        first: bool,
+    },
 }
 
 /// One of the loop's maps at a base point (which provides the inputs the layout does not vary).
@@ -100,8 +114,9 @@ impl<'a, R, const N: usize> LoopMap<'a, R, N> {
 impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
     fn eval<D: Real>(&self, w: &[D]) -> Vec<D> {
         let (cl, layout, base) = (self.closed_loop, self.layout, self.base);
-        let n = layout.n();
-        let x = LoopState::<D, N>::from_column_slice(&w[..n]);
+        // The loop state leads every map's inputs; the maps of y continue after the state block.
+        let (nl, n) = (layout.loop_n(), layout.n());
+        let x = LoopState::<D, N>::from_column_slice(&w[..nl]);
         match self.map {
             Map::Loop => {
                 let (k, phi) = gains_and_faults(layout, base, &w[n..]);
@@ -112,11 +127,32 @@ impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
                 let (k, phi) = gains_and_faults(layout, base, &w[n..]);
                 cl.rhs(&x, &k, &phi).as_slice().to_vec()
             }
-            Map::Sampled => {
-                let e = SVector::<D, N>::from_column_slice(&w[n..n + N]);
-                let v = SVector::<D, N>::from_column_slice(&w[n + N..n + 2 * N]);
-                let phi = faults_from(layout, base, &w[n + 2 * N..]);
-                cl.rhs_sampled(&x, &e, &v, &phi).as_slice().to_vec()
+            Map::Sampled | Map::Commanded => {
+                let e = SVector::<D, N>::from_column_slice(&w[nl..nl + N]);
+                let held = SVector::<D, N>::from_column_slice(&w[nl + N..nl + 2 * N]);
+                let phi = faults_from(layout, base, &w[nl + 2 * N..]);
+                let f = if self.map == Map::Sampled {
+                    cl.rhs_sampled(&x, &e, &held, &phi)
+                } else {
+                    cl.rhs_commanded(&x, &e, &held, &phi)
+                };
+                f.as_slice().to_vec()
+            }
+            Map::DelayedSignals { first } => {
+                let (k, phi) = gains_and_faults(layout, base, &w[n..]);
+                let (error, qdot) = cl.readings(&x, &phi);
+                let before = (!first).then(|| {
+                    (
+                        SVector::<D, N>::from_column_slice(&w[nl..nl + N]),
+                        SVector::<D, N>::from_column_slice(&w[nl + N..nl + 2 * N]),
+                    )
+                });
+                let ups: SVector<D, N> = x.column(2).into_owned();
+                let (effort, command) = cl.delayed_command(before.as_ref(), &ups, &k, &error);
+                [error, command, effort, qdot]
+                    .iter()
+                    .flat_map(|s| s.iter().copied())
+                    .collect()
             }
             Map::Signals => {
                 let (k, phi) = gains_and_faults(layout, base, &w[n..]);
@@ -142,6 +178,11 @@ pub struct StagePatterns {
     pub sampled: Structure,
     /// [`Map::Signals`].
     pub signals: Structure,
+    /// [`Map::Commanded`] (layouts with the previous readings only; empty otherwise).
+    pub commanded: Structure,
+    /// [`Map::DelayedSignals`] of the first step and of the others (layouts with the previous
+    /// readings only; empty otherwise).
+    pub delayed_signals: [Structure; 2],
 }
 
 impl StagePatterns {
@@ -159,6 +200,7 @@ impl StagePatterns {
             .map(|_| {
                 let base = Point {
                     x: LoopState::from_column_slice(&draw(3 * N, -1.0, 1.0)),
+                    z: SMatrix::<f64, N, 2>::from_column_slice(&draw(2 * N, -1.0, 1.0)),
                     k: Gains::from_columns(&SMatrix::<f64, N, 3>::from_column_slice(&draw(
                         3 * N,
                         0.5,
@@ -173,7 +215,7 @@ impl StagePatterns {
             let maps: Vec<_> = bases
                 .iter()
                 .map(|(base, w)| {
-                    let point = if map == Map::Sampled {
+                    let point = if matches!(map, Map::Sampled | Map::Commanded) {
                         w.clone()
                     } else {
                         flatten(layout, base)
@@ -183,11 +225,23 @@ impl StagePatterns {
                 .collect();
             Structure::detect(&maps)
         };
+        let delayed = |map: Map| {
+            if layout.previous_readings {
+                structure(map)
+            } else {
+                Structure::detect::<LoopMap<'_, R, N>>(&[])
+            }
+        };
         StagePatterns {
             adams: structure(Map::Loop),
             plain: structure(Map::Plain),
             sampled: structure(Map::Sampled),
             signals: structure(Map::Signals),
+            commanded: delayed(Map::Commanded),
+            delayed_signals: [
+                delayed(Map::DelayedSignals { first: true }),
+                delayed(Map::DelayedSignals { first: false }),
+            ],
         }
     }
 }

@@ -43,8 +43,9 @@ pub fn max_state_difference(
         .fold(0.0, f64::max)
 }
 
-/// A random stage operating point of the 3-joint loop: state in (−1, 1), gains in (5, 100),
-/// faults in (−0.5, 0.5) — where the derivative tests evaluate the stage maps.
+/// A random stage operating point of the 3-joint loop: state and previous readings in (−1, 1),
+/// gains in (5, 100), faults in (−0.5, 0.5) — where the derivative tests evaluate the stage maps
+/// (z is drawn last, so the other draws are those of a point without it).
 pub fn random_stage_point(
     rng: &mut rand_chacha::ChaCha8Rng,
 ) -> faultpid::synthesis::stage::Point<3> {
@@ -55,5 +56,6 @@ pub fn random_stage_point(
             |_, _| rng.random_range(5.0..100.0),
         )),
         phi: nalgebra::SMatrix::<f64, 3, 3>::from_fn(|_, _| rng.random_range(-0.5..0.5)),
+        z: nalgebra::SMatrix::<f64, 3, 2>::from_fn(|_, _| rng.random_range(-1.0..1.0)),
     }
 }

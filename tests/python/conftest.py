@@ -101,21 +101,34 @@ class Tuned:
         self.phi_star = fmu / "phi_star.csv"
 
 
-@pytest.fixture(scope="session")
-def tuned(faultpid_bin, fmu_dir, tmp_path_factory):
-    """Both built-in cases (paper, engineering) synthesised once per session with
-    `faultpid synthesize --method sampled --fmu-out DIR --fmu-from <the untuned FMUs>`. Returns
-    {"cases": {case: Tuned}, "untuned_pid_bytes": the untuned PID FMU's bytes before}."""
-    before = (fmu_dir / "faultpid_pid.fmu").read_bytes()
+def synthesise_bundles(faultpid_bin, fmu_dir, tmp_path_factory, method):
+    """Both built-in cases synthesised with `faultpid synthesize --method METHOD --fmu-out DIR
+    --fmu-from <the untuned FMUs>`: {case: Tuned}."""
     cases = {}
     for case in ("paper", "engineering"):
-        base = tmp_path_factory.mktemp(f"tuned-{case}")
-        # The sampled-data game is the loop the FMUs run (the engineering case's default; the
-        # paper case's SPEC discretisation is AB4, which no co-simulation reproduces).
+        base = tmp_path_factory.mktemp(f"tuned-{method}-{case}")
         subprocess.run(
-            [str(faultpid_bin), "synthesize", "--case", case, "--method", "sampled", "--no-plots",
+            [str(faultpid_bin), "synthesize", "--case", case, "--method", method, "--no-plots",
              "--out", str(base / "synthesis"), "--fmu-out", str(base / "fmu"), "--fmu-from", str(fmu_dir)],
             check=True, capture_output=True, text=True,
         )
         cases[case] = Tuned(case, base / "synthesis", base / "fmu")
+    return cases
+
+
+@pytest.fixture(scope="session")
+def tuned(faultpid_bin, fmu_dir, tmp_path_factory):
+    """Both built-in cases (paper, engineering) synthesised once per session for a feedthrough
+    master, `--method sampled` (the sampled-data game is the loop the FMUs run; the paper case's
+    SPEC discretisation is AB4, which no co-simulation reproduces). Returns
+    {"cases": {case: Tuned}, "untuned_pid_bytes": the untuned PID FMU's bytes before}."""
+    before = (fmu_dir / "faultpid_pid.fmu").read_bytes()
+    cases = synthesise_bundles(faultpid_bin, fmu_dir, tmp_path_factory, "sampled")
     return {"cases": cases, "untuned_pid_bytes": before}
+
+
+@pytest.fixture(scope="session")
+def tuned_jacobi(faultpid_bin, fmu_dir, tmp_path_factory):
+    """Both built-in cases synthesised once per session for a Jacobi master, `--method
+    sampled-delay` (the one-sample-delay game). Returns {case: Tuned}."""
+    return synthesise_bundles(faultpid_bin, fmu_dir, tmp_path_factory, "sampled-delay")

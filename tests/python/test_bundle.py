@@ -9,6 +9,9 @@
   suite's Jacobi master to rounding, and its J_μ against J* is printed and bounded; the core
   library's one-sample-delay loop (`faultpid simulate --method sampled-delay`) computes it to
   rounding;
+* a bundle tuned for a Jacobi master (`synthesize --method sampled-delay`, the one-sample-delay
+  game) runs in `fmpy.ssp.simulate_ssp` as that game's loop: its J_μ is the game's J* less what the
+  master cannot deliver at the first steps (a bound, measured and printed);
 * the SSD and every SSV validate against the SSP 1.0 XSDs (shipped by pyssp-standard); every
   connection names both elements, and each component binds its own parameter set."""
 
@@ -38,6 +41,33 @@ def score_run(t, run, tmp_path, name):
     master.write_csv(run, csv)
     master.write_faults_csv(run, phi)
     return master.score(csv, t.result_path, faults=phi)["cost"]["J"]
+
+
+def ssp_gap(ssp, rust, n):
+    """Largest difference in q, q' and u between an `fmpy.ssp` run and a `faultpid simulate`
+    trajectory over n steps, relative to each signal's scale (at least 1). fmpy.ssp records, at
+    row k, the values after the step from t_k: grid point k + 1."""
+    worst = 0.0
+    for signal, component in (("q", "plant"), ("qdot", "plant"), ("u", "pid")):
+        for j in (1, 2, 3):
+            c = f"{signal}[{j}]"
+            scale = max(1.0, float(np.max(np.abs(rust[c]))))
+            worst = max(worst, float(np.max(np.abs(ssp[f"{component}.{c}"][:n] - rust[c][1:n + 1]))) / scale)
+    return worst
+
+
+def delay_simulation(faultpid_bin, t, faults_csv, out):
+    """`faultpid simulate --method sampled-delay` of a synthesis' case and k* under a fault table:
+    (trajectory.csv, summary.json)."""
+    gains = t.result["gains"]
+    config = out.parent / f"{out.name}.toml"
+    text = (t.synthesis / "config.toml").read_text()
+    config.write_text(re.sub(r"(?m)^mu = .*$", f"mu = {t.result['mu']!r}", text))
+    subprocess.run([str(faultpid_bin), "simulate", "--config", str(config), "--method", "sampled-delay",
+                    "--kp", ",".join(map(repr, gains["kp"])), "--kd", ",".join(map(repr, gains["kd"])),
+                    "--ki", ",".join(map(repr, gains["ki"])), "--fault-csv", str(faults_csv), "--no-plots",
+                    "--out", str(out)], check=True, capture_output=True, text=True)
+    return read_csv(out / "trajectory.csv"), json.loads((out / "summary.json").read_text())
 
 
 @pytest.mark.parametrize("case", ["paper", "engineering"])
@@ -125,27 +155,11 @@ def test_the_one_sample_delay_loop_is_what_a_jacobi_master_runs(faultpid_bin, tu
     t = tuned["cases"][case]
     tau, tf = t.result["integrator"]["tau"], t.result["integrator"]["tf"]
     n = int(round(tf / tau))
-    gains = t.result["gains"]
-    config = tmp_path / "config.toml"
-    text = (t.synthesis / "config.toml").read_text()
-    config.write_text(re.sub(r"(?m)^mu = .*$", f"mu = {t.result['mu']!r}", text))
     table = tmp_path / "jacobi_faults.csv"
     jacobi_table(t.phi_star, table)
-    out = tmp_path / "delay"
-    subprocess.run([str(faultpid_bin), "simulate", "--config", str(config), "--method", "sampled-delay",
-                    "--kp", ",".join(map(repr, gains["kp"])), "--kd", ",".join(map(repr, gains["kd"])),
-                    "--ki", ",".join(map(repr, gains["ki"])), "--fault-csv", str(table), "--no-plots",
-                    "--out", str(out)], check=True, capture_output=True, text=True)
-    rust = read_csv(out / "trajectory.csv")
-    summary = json.loads((out / "summary.json").read_text())
+    rust, summary = delay_simulation(faultpid_bin, t, table, tmp_path / "delay")
     ssp = simulate_ssp(str(t.ssp), stop_time=tf, step_size=tau)
-    # fmpy.ssp records, at row k, the values after the step from t_k: grid point k + 1.
-    worst = 0.0
-    for signal, component in (("q", "plant"), ("qdot", "plant"), ("u", "pid")):
-        for j in (1, 2, 3):
-            c = f"{signal}[{j}]"
-            scale = max(1.0, float(np.max(np.abs(rust[c]))))
-            worst = max(worst, float(np.max(np.abs(ssp[f"{component}.{c}"][:n] - rust[c][1:n + 1]))) / scale)
+    worst = ssp_gap(ssp, rust, n)
     jacobi = master.cosimulate(t.plant, t.pid, step=tau, stop=tf, faults_fmu=t.faults, coupling="jacobi")
     csv, phi = tmp_path / "jacobi.csv", tmp_path / "jacobi_phi.csv"
     master.write_csv(jacobi, csv)
@@ -170,6 +184,56 @@ def test_the_one_sample_delay_loop_is_what_a_jacobi_master_runs(faultpid_bin, tu
     print(f"{case}: fault energy {energy[0]!r} (delay loop) vs {energy[1]!r} (score of the SSP's faults), "
           f"row N-1's sensor faults {last_row!r}")
     assert abs(energy[1] - last_row - energy[0]) <= 1e-9 * energy[1]
+
+
+def delivered_table(phi_star, path):
+    """φ* of the one-sample-delay game less what fmpy's SSP master cannot deliver: its connections
+    start at 0, so the plant's first step gets no fault, and the readings of t_0 and t_1 carry none
+    (row i < 2: no sensor faults; row 0: no actuator fault)."""
+    phi = read_csv(phi_star)
+    names = [c for c in phi.dtype.names if c != "time"]
+    with open(path, "w") as f:
+        f.write(",".join(["time"] + names) + "\n")
+        for i, t in enumerate(phi["time"]):
+            row = [float(t)] + [0.0 if i < (1 if c.startswith("phi_a") else 2) else float(phi[c][i]) for c in names]
+            f.write(",".join(repr(v) for v in row) + "\n")
+
+
+@pytest.mark.parametrize("case", ["paper", "engineering"])
+def test_a_bundle_tuned_for_jacobi_runs_its_game_in_fmpy_ssp(faultpid_bin, tuned_jacobi, case, tmp_path):
+    """`synthesize --method sampled-delay --fmu-out`: the bundle records coupling = jacobi, and
+    `fmpy.ssp.simulate_ssp` of it with no parameter set and no input runs the one-sample-delay
+    game's worst case: the trajectory of the core's delay loop under φ* less what the master
+    cannot deliver (rounding), and J_μ within a stated bound of the game's J*."""
+    t = tuned_jacobi[case]
+    tau, tf = t.result["integrator"]["tau"], t.result["integrator"]["tf"]
+    n = int(round(tf / tau))
+    record = json.loads((t.fmu / "tuning.json").read_text())
+    assert record["coupling"] == "jacobi"
+    # The game's answer, by an independent simulation of its loop under φ* itself.
+    _, game = delay_simulation(faultpid_bin, t, t.phi_star, tmp_path / "game")
+    rel_game = abs(game["J"] - t.result["J_star"]) / abs(t.result["J_star"])
+    # The SSP as a user runs it: nothing applied.
+    ssp = simulate_ssp(str(t.ssp), stop_time=tf, step_size=tau)
+    table = tmp_path / "delivered.csv"
+    delivered_table(t.phi_star, table)
+    rust, delivered = delay_simulation(faultpid_bin, t, table, tmp_path / "delivered")
+    worst = ssp_gap(ssp, rust, n)
+    jacobi = master.cosimulate(t.plant, t.pid, step=tau, stop=tf, faults_fmu=t.faults, coupling="jacobi")
+    scored = score_run(t, jacobi, tmp_path, "jacobi")
+    rel = (delivered["J"] - t.result["J_star"]) / t.result["J_star"]
+    rel_scored = (scored - t.result["J_star"]) / t.result["J_star"]
+    print(f"{case} (tuned for Jacobi): J_mu(k*, phi*) of the delay loop {game['J']!r} vs J* {t.result['J_star']!r} "
+          f"({rel_game:.1e}); fmpy.ssp vs the delay loop under the delivered faults: max |Δ| {worst:.1e}; "
+          f"J_mu of the SSP run {delivered['J']!r} ({rel:+.2e} against J*), as `fmu score` counts it "
+          f"{scored!r} ({rel_scored:+.2e})")
+    assert rel_game <= 1e-9
+    assert worst <= 1e-9
+    # The SSP's faults are φ* less the first two readings' sensor faults and the first step's
+    # actuator fault: a feasible fault path of the game, so its J_μ cannot exceed the certified
+    # maximum J*; measured −8.3e-4 (paper) and −6.8e-4 (engineering) below it.
+    assert delivered["J"] <= t.result["J_star"] * (1 + 1e-12)
+    assert abs(rel) <= 2e-3 and abs(rel_scored - rel) <= 1e-9
 
 
 def validate(xml_bytes, xsd):
