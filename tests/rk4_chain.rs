@@ -165,6 +165,13 @@ fn check_stage(
 ) {
     let kind = StageKind::rk4(hold);
     let (n, ny) = (layout.n(), layout.ny());
+    // The URDF robot's sampled and delayed steps go through its own dynamics derivatives.
+    let by_robot = engine.second_order_passes(kind).gradient > 0;
+    assert_eq!(
+        by_robot,
+        robot == "URDF" && hold != Hold::Continuous,
+        "{robot}, {hold:?}: differentiated by the robot's own derivatives"
+    );
     {
         let (mut worst_j, mut worst_h) = (0.0_f64, 0.0_f64);
         for _ in 0..5 {

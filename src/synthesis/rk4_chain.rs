@@ -21,8 +21,8 @@
 //! Only the structurally non-zero pairs of `∇²F` and `∇²h` are evaluated (one hyper-dual pass
 //! each, found once per engine, [`super::stage_maps::StagePatterns`]), so the cost is
 //! `4 × pairs(F)` passes of `F` instead of `ny²/2` passes of the whole four-evaluation composite:
-//! the identity is exact, only the order of the rounding changes. A sampled step on a robot with
-//! its own dynamics derivatives takes `Aⱼ` and `∇²(āⱼᵀF)` from them instead
+//! the identity is exact, only the order of the rounding changes. A sampled or one-sample-delay
+//! step on a robot with its own dynamics derivatives takes `Aⱼ` and `∇²(āⱼᵀF)` from them instead
 //! ([`super::robot_node`]): the same pairs, no hyper-dual passes of `F`.
 
 use super::flat::{Structure, contracted_second, values_and_jacobian};
@@ -38,7 +38,7 @@ use nalgebra::DMatrix;
 const OFFSETS: [f64; 3] = [0.5, 0.5, 1.0];
 
 /// The passes one RK4 stage's second order takes: four per pair of `F`, one per pair of the
-/// signals — or, for a sampled step with the robot's own derivatives, `3N` dual passes of the
+/// signals — or, for a sampled or one-sample-delay step with the robot's own derivatives, `3N` dual passes of the
 /// inverse-dynamics gradient per evaluation instead of `F`'s pairs.
 pub fn passes(
     patterns: &StagePatterns,
@@ -49,7 +49,7 @@ pub fn passes(
     let (node, signals) = maps(patterns, hold);
     let signals = signals.1.pairs.len();
     match (hold, robot_node) {
-        (Hold::Sampled, Some(_)) => SecondOrderPasses {
+        (Hold::Sampled | Hold::Delayed { .. }, Some(_)) => SecondOrderPasses {
             hyper_dual: signals,
             gradient: 4 * 3 * joints,
         },
@@ -160,7 +160,8 @@ pub struct Rk4Chain<const N: usize> {
 }
 
 /// First order of an RK4 step at `p`: `∂G/∂y`, `∂f/∂y`, `∂v/∂y`, and the chain for
-/// [`second_order`]. A sampled step's evaluations are differentiated by `robot_node` when given.
+/// [`second_order`]. The evaluations of a sampled or a one-sample-delay step are differentiated
+/// by `robot_node` when given (the engine gives it for those steps only).
 #[allow(clippy::too_many_arguments)] // the engine's parts, the step, the point
 pub fn first_order<R: Manipulator<N>, const N: usize>(
     closed_loop: &ClosedLoop<R, N>,
@@ -200,7 +201,6 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         (r, shared)
     };
     let node = LoopMap::new(closed_loop, layout, p, map);
-    let robot_node = robot_node.filter(|_| hold == Hold::Sampled);
     let mut dynamics = Vec::new();
     let mut chain = Vec::with_capacity(4);
     let mut d1 = DMatrix::zeros(nl, ny);

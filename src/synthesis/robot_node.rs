@@ -9,6 +9,12 @@
 //! `q''` rows (plus the identities of `q'` and `e`), and the Hessian of `λᵀF` is the curvature of
 //! `λ_{q''}ᵀ q''` with each input of `w` mapped to the argument it feeds (with the weights of
 //! `Fa` for an actuator fault). Robots without their own derivatives keep the dual-number path.
+//!
+//! The one-sample-delay step's right-hand side ([`super::stage_maps::Map::Commanded`],
+//! `w = (s, rate, u, φ_active)`) is the plain forward dynamics under the held command,
+//! `q''(q, q', u + Fa·φa)`: the compensated dynamics at a constant compensation point `c`
+//! (here `q_d`) with `u + Fa·φa − g(c)`, so the same derivatives serve it with the rate feeding no
+//! argument of `q''` and `u` feeding `U`.
 
 use super::stage::{Layout, Point};
 use super::stage_maps::faults_from;
@@ -25,13 +31,18 @@ type Feed = (DynamicsArg, usize, f64);
 pub struct RobotNode {
     /// Per input of `w`, the arguments of `q''` it enters and with which weight.
     feeds: Vec<Vec<Feed>>,
+    /// The one-sample-delay step's map (held rate and command) instead of the sampled step's
+    /// (held error and effort).
+    commanded: bool,
 }
 
 impl RobotNode {
-    /// The map for `layout`, or `None` when the loop's robot has no derivatives of its own.
+    /// The map for `layout` — of the sampled step, or with `commanded` of the one-sample-delay
+    /// step — or `None` when the loop's robot has no derivatives of its own.
     pub fn new<R: Manipulator<N>, const N: usize>(
         closed_loop: &ClosedLoop<R, N>,
         layout: &Layout,
+        commanded: bool,
     ) -> Option<Self> {
         closed_loop.robot.dynamics_derivatives()?;
         let fa = closed_loop.channels.matrix(ChannelGroup::Actuator);
@@ -40,9 +51,12 @@ impl RobotNode {
             feeds.extend((0..N).map(|j| vec![(arg, j, 1.0)]));
         }
         feeds.extend((0..N).map(|_| Vec::new())); // υ: not read by F
-        for arg in [DynamicsArg::Qc, DynamicsArg::U] {
-            feeds.extend((0..N).map(|j| vec![(arg, j, 1.0)]));
+        if commanded {
+            feeds.extend((0..N).map(|_| Vec::new())); // the rate: υ' only
+        } else {
+            feeds.extend((0..N).map(|j| vec![(DynamicsArg::Qc, j, 1.0)]));
         }
+        feeds.extend((0..N).map(|j| vec![(DynamicsArg::U, j, 1.0)]));
         for &flat in &layout.faults {
             // Column-major N×3 faults: the third column is φa, entering as u += Fa·φa.
             let feed = if flat / N == 2 {
@@ -56,7 +70,7 @@ impl RobotNode {
             };
             feeds.push(feed);
         }
-        Some(RobotNode { feeds })
+        Some(RobotNode { feeds, commanded })
     }
 
     /// `F(w)` and `∂F/∂w` (3N × |w|), and the forward dynamics' Jacobians for
@@ -73,15 +87,24 @@ impl RobotNode {
             .dynamics_derivatives()
             .expect("a RobotNode exists only for robots with their own derivatives");
         let n = 3 * N;
-        // The same arithmetic as ClosedLoop::rhs_sampled, so the values are the simulation's.
+        // The same arithmetic as ClosedLoop::rhs_sampled, so the values are the simulation's (the
+        // commanded step's to rounding: g(c) is added and taken off again).
         let x = LoopState::<f64, N>::from_column_slice(&w[..n]);
         let q: SVector<f64, N> = x.column(0) + closed_loop.q_ref;
         let qdot: SVector<f64, N> = x.column(1).into_owned();
         let e = SVector::<f64, N>::from_column_slice(&w[n..n + N]);
-        let v = SVector::<f64, N>::from_column_slice(&w[n + N..n + 2 * N]);
+        let held = SVector::<f64, N>::from_column_slice(&w[n + N..n + 2 * N]);
         let phi = faults_from(layout, base, &w[n + 2 * N..]);
-        let q_c = e + closed_loop.q_ref;
-        let u = v + closed_loop.channels.actuator_fault(&phi);
+        let (q_c, u) = if self.commanded {
+            let c = closed_loop.q_ref;
+            let applied = held + closed_loop.channels.actuator_fault(&phi);
+            (c, applied - closed_loop.robot.gravity(&c))
+        } else {
+            (
+                e + closed_loop.q_ref,
+                held + closed_loop.channels.actuator_fault(&phi),
+            )
+        };
         let jac = dynamics.dynamics_jacobians(&q, &qdot, &q_c, &u);
         let values = LoopState::<f64, N>::from_columns(&[qdot, jac.acceleration, e]);
 

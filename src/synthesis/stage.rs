@@ -228,6 +228,8 @@ pub struct StageEngine<R, const N: usize> {
     patterns: StagePatterns,
     /// The sampled step by the robot's own dynamics derivatives, when it has them.
     robot_node: Option<RobotNode>,
+    /// The one-sample-delay step likewise (layouts with the previous readings only).
+    commanded_node: Option<RobotNode>,
     tau: f64,
 }
 
@@ -236,12 +238,17 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
     pub fn new(closed_loop: &ClosedLoop<R, N>, layout: Layout, tau: f64) -> Self {
         assert_eq!(layout.joints, N);
         let patterns = StagePatterns::detect(closed_loop, &layout);
-        let robot_node = RobotNode::new(closed_loop, &layout);
+        let robot_node = RobotNode::new(closed_loop, &layout, false);
+        let commanded_node = layout
+            .previous_readings
+            .then(|| RobotNode::new(closed_loop, &layout, true))
+            .flatten();
         StageEngine {
             closed_loop: closed_loop.clone(),
             layout,
             patterns,
             robot_node,
+            commanded_node,
             tau,
         }
     }
@@ -255,8 +262,18 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                 gradient: 0,
             },
             StageKind::Rk4 { hold } => {
-                rk4_chain::passes(&self.patterns, self.robot_node.as_ref(), hold, N)
+                rk4_chain::passes(&self.patterns, self.node_for(hold), hold, N)
             }
+        }
+    }
+
+    /// The robot's own derivatives of the step's right-hand side, when it has them (the sampled
+    /// and the one-sample-delay steps).
+    fn node_for(&self, hold: Hold) -> Option<&RobotNode> {
+        match hold {
+            Hold::Continuous => None,
+            Hold::Sampled => self.robot_node.as_ref(),
+            Hold::Delayed { .. } => self.commanded_node.as_ref(),
         }
     }
 
@@ -311,7 +328,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                     cl,
                     &self.layout,
                     &self.patterns,
-                    self.robot_node.as_ref(),
+                    self.node_for(hold),
                     hold,
                     self.tau,
                     p,
@@ -361,7 +378,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                     out.hess[(b, a)] = h;
                 }
             }
-            StageKind::Rk4 { .. } => {
+            StageKind::Rk4 { hold } => {
                 let kept = out
                     .rk4
                     .take()
@@ -371,7 +388,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                     &self.layout,
                     &self.patterns,
                     self.tau,
-                    self.robot_node.as_ref(),
+                    self.node_for(hold),
                     p,
                     &kept,
                     w,
