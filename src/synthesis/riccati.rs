@@ -139,32 +139,64 @@ fn cholesky_in_place(a: &mut DMatrix<f64>) -> Option<f64> {
     Some(min_pivot)
 }
 
-/// Solve `L X = B` in place (L lower triangular from [`cholesky_in_place`]).
-fn forward_subst(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+/// Solve `L X = B` (`lower`) or `Lᵀ X = B` in place, `L` lower triangular from
+/// [`cholesky_in_place`]. Each column's recurrence is the textbook one (the same operations in
+/// the same order); four columns run side by side, so the loop is not bound by the latency of
+/// one running sum.
+fn triangular_solve(l: &DMatrix<f64>, b: &mut DMatrix<f64>, lower: bool) {
     let m = l.nrows();
-    for col in 0..b.ncols() {
-        for i in 0..m {
-            let mut s = b[(i, col)];
-            for k in 0..i {
-                s -= l[(i, k)] * b[(k, col)];
+    if m == 0 {
+        return;
+    }
+    let lv = l.as_slice();
+    // L[(i, k)] for the forward solve, Lᵀ[(i, k)] = L[(k, i)] for the backward one.
+    let at = |i: usize, k: usize| if lower { lv[k * m + i] } else { lv[i * m + k] };
+    let order: Vec<usize> = if lower {
+        (0..m).collect()
+    } else {
+        (0..m).rev().collect()
+    };
+    let others = |i: usize| if lower { 0..i } else { i + 1..m };
+    let mut blocks = b.as_mut_slice().chunks_exact_mut(4 * m);
+    for block in &mut blocks {
+        let (c0, rest) = block.split_at_mut(m);
+        let (c1, rest) = rest.split_at_mut(m);
+        let (c2, c3) = rest.split_at_mut(m);
+        for &i in &order {
+            let mut s = [c0[i], c1[i], c2[i], c3[i]];
+            for k in others(i) {
+                let lik = at(i, k);
+                s[0] -= lik * c0[k];
+                s[1] -= lik * c1[k];
+                s[2] -= lik * c2[k];
+                s[3] -= lik * c3[k];
             }
-            b[(i, col)] = s / l[(i, i)];
+            let d = at(i, i);
+            c0[i] = s[0] / d;
+            c1[i] = s[1] / d;
+            c2[i] = s[2] / d;
+            c3[i] = s[3] / d;
+        }
+    }
+    for col in blocks.into_remainder().chunks_exact_mut(m) {
+        for &i in &order {
+            let mut s = col[i];
+            for k in others(i) {
+                s -= at(i, k) * col[k];
+            }
+            col[i] = s / at(i, i);
         }
     }
 }
 
+/// Solve `L X = B` in place (L lower triangular from [`cholesky_in_place`]).
+fn forward_subst(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+    triangular_solve(l, b, true);
+}
+
 /// Solve `Lᵀ X = B` in place.
 fn backward_subst(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
-    let m = l.nrows();
-    for col in 0..b.ncols() {
-        for i in (0..m).rev() {
-            let mut s = b[(i, col)];
-            for k in i + 1..m {
-                s -= l[(k, i)] * b[(k, col)];
-            }
-            b[(i, col)] = s / l[(i, i)];
-        }
-    }
+    triangular_solve(l, b, false);
 }
 
 /// Reusable buffers of the backward pass.

@@ -117,18 +117,28 @@ fn mul_add(out: &mut DMatrix<f64>, a: &DMatrix<f64>, from: usize, b: &DMatrix<f6
     }
 }
 
-/// `out += Aᵀ · B` for a symmetric result (`A`, `B` with equal row counts): the upper triangle by
-/// column dot products, mirrored.
-fn sym_tr_mul_add(out: &mut DMatrix<f64>, a: &DMatrix<f64>, b: &DMatrix<f64>) {
-    let depth = a.nrows();
+/// `out += Aᵀ · B` for a symmetric `out` (ny × ny), with `A` and `B` (depth × ny) stored
+/// transposed: `at`, `bt` are ny × depth, so row `s` of `A` is column `s` of `at`. The upper
+/// triangle is formed column by column as axpys over the contiguous columns of `at` (every entry
+/// still sums its `depth` products in order from `-0.0`, as a dot product would, but the entries
+/// of a column are independent, so the loop vectorises instead of waiting on one sum), then
+/// mirrored. `acc` is scratch of length ny.
+fn sym_tr_mul_add(out: &mut DMatrix<f64>, at: &DMatrix<f64>, bt: &DMatrix<f64>, acc: &mut [f64]) {
     let size = out.nrows();
-    let (av, bv) = (a.as_slice(), b.as_slice());
+    let depth = at.ncols();
+    let (av, bv) = (at.as_slice(), bt.as_slice());
     let o = out.as_mut_slice();
     for c in 0..size {
-        let bc = &bv[c * depth..(c + 1) * depth];
-        for r in 0..=c {
-            let ar = &av[r * depth..(r + 1) * depth];
-            let sum: f64 = ar.iter().zip(bc).map(|(x, y)| x * y).sum();
+        let acc = &mut acc[..=c];
+        acc.fill(-0.0);
+        for s in 0..depth {
+            let b = bv[s * size + c];
+            let col = &av[s * size..s * size + c + 1];
+            for (x, a) in acc.iter_mut().zip(col) {
+                *x += a * b;
+            }
+        }
+        for (r, &sum) in acc.iter().enumerate() {
             o[c * size + r] += sum;
             if r != c {
                 o[r * size + c] += sum;
@@ -313,19 +323,22 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     let node = LoopMap::new(closed_loop, layout, p, map);
     let act = &pattern.active;
     if !act.is_empty() {
-        let mut jact = DMatrix::zeros(act.len(), ny);
-        let mut prod = DMatrix::zeros(act.len(), ny);
+        // Jⱼ[act, :] and ∇²(āⱼᵀF)[act, act] · Jⱼ[act, :], both stored transposed (ny × |act|):
+        // a row of either is then a contiguous column.
+        let mut jt = DMatrix::zeros(ny, act.len());
+        let mut pt = DMatrix::zeros(ny, act.len());
+        let mut acc = vec![0.0; ny];
         for (j, adj_j) in adj.iter().enumerate() {
             // Rows of Jⱼ = [Dⱼ; R] at the active inputs.
             for (s, &a) in act.iter().enumerate() {
-                if a < n {
-                    jact.row_mut(s).copy_from(&kept.chain[j].row(a));
+                let row = if a < n {
+                    kept.chain[j].row(a)
                 } else {
-                    jact.row_mut(s).copy_from(&kept.shared.row(a - n));
-                }
+                    kept.shared.row(a - n)
+                };
+                jt.column_mut(s).tr_copy_from(&row);
             }
-            // prod = ∇²(āⱼᵀF)[act, act] · Jⱼ[act, :], from the non-zero pairs.
-            prod.fill(0.0);
+            pt.fill(0.0);
             // With the robot's own derivatives: the curvature of λᵀq'' (λ = the q'' rows).
             let curvature = robot_node.filter(|_| !kept.dynamics.is_empty()).map(|rn| {
                 let dynamics = closed_loop
@@ -335,22 +348,29 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
                 let lambda = nalgebra::SVector::<f64, N>::from_column_slice(&adj_j[N..2 * N]);
                 (rn, dynamics.dynamics_curvature(&kept.dynamics[j], &lambda))
             });
+            let (jv, pv) = (jt.as_slice(), pt.as_mut_slice());
             for &(a, b) in &pattern.pairs {
                 let h = match &curvature {
                     Some((rn, c)) => rn.second(c, a, b),
                     None => contracted_second(&node, &kept.points[j], adj_j, a, b),
                 };
                 let (sa, sb) = (pattern.slot[a], pattern.slot[b]);
-                for c in 0..ny {
-                    prod[(sa, c)] += h * jact[(sb, c)];
+                for (p, x) in pv[sa * ny..(sa + 1) * ny]
+                    .iter_mut()
+                    .zip(&jv[sb * ny..(sb + 1) * ny])
+                {
+                    *p += h * x;
                 }
                 if a != b {
-                    for c in 0..ny {
-                        prod[(sb, c)] += h * jact[(sa, c)];
+                    for (p, x) in pv[sb * ny..(sb + 1) * ny]
+                        .iter_mut()
+                        .zip(&jv[sa * ny..(sa + 1) * ny])
+                    {
+                        *p += h * x;
                     }
                 }
             }
-            sym_tr_mul_add(hess, &jact, &prod);
+            sym_tr_mul_add(hess, &jt, &pt, &mut acc);
         }
     }
     // The signals' own curvature: adjoint of h = Σⱼ A_rⱼᵀāⱼ on the held rows (sampled and
