@@ -3,8 +3,9 @@
 //! end-to-end synthesis of the default case with its Newton iterations per feasibility test. With
 //! `--config F`: the Newton iteration of that robot's game at its own horizon, and the cost of one
 //! stage derivative (Jacobian, contracted Hessian, hyper-dual passes) of the inner and the outer
-//! problem. With `--scaling --config F…`: µs per stage (model, Riccati) of each robot at
-//! N = 500 … 8000. A benchmark, not a test: it asserts nothing.
+//! problem. Both forms also time an outer Newton step's own work (model over `(x, k, φ)`,
+//! Riccati, prediction). With `--scaling --config F…`: µs per stage (model, Riccati) of each robot
+//! at N = 500 … 8000. A benchmark, not a test: it asserts nothing.
 
 use anyhow::{Result, anyhow};
 use faultpid::config::Config;
@@ -50,6 +51,52 @@ fn newton_iteration<const N: usize>(config: &Config, mu: f64, runs: usize) -> Re
         }
     }
     Ok(parts.into_iter().map(median).collect())
+}
+
+/// Medians over `runs` runs of an outer Newton step's own work [ms] — the model over `(x, k, φ)`,
+/// its Riccati pass (the reduced Hessian in k), the prediction of φ for a step δk — and their
+/// total, at the same point as [`newton_iteration`]. The inner re-solve of the line search is
+/// not included: it is inner Newton iterations.
+fn outer_step<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<Vec<f64>> {
+    let s = solver::<N>(config, mu);
+    let k = config.gains::<N>();
+    let phi = s.game.zero_faults();
+    let roll = s.game.rollout(&k, &phi)?;
+    let dk = DVector::from_element(3 * N, 1.0);
+    let mut parts = vec![Vec::new(); 4];
+    for _ in 0..runs {
+        let t0 = Instant::now();
+        let model = build(&s.game, &s.outer_engine, &k, &phi, &roll.states);
+        let t1 = Instant::now();
+        let ric =
+            backward(&model, 0.0).map_err(|e| anyhow!("not certified at stage {}", e.stage))?;
+        let t2 = Instant::now();
+        std::hint::black_box(forward(&model, &ric, Some(&dk)));
+        let t3 = Instant::now();
+        for (slot, (a, b)) in [(t0, t1), (t1, t2), (t2, t3), (t0, t3)]
+            .into_iter()
+            .enumerate()
+        {
+            parts[slot].push((b - a).as_secs_f64() * 1e3);
+        }
+    }
+    Ok(parts.into_iter().map(median).collect())
+}
+
+/// The header of [`outer_step`]'s rows.
+fn print_outer_header() {
+    println!(
+        "{:>6} {:>12} {:>12} {:>12} {:>12}",
+        "", "model", "Riccati", "prediction", "total"
+    );
+}
+
+/// One row of [`outer_step`]'s medians.
+fn print_outer(label: &str, m: &[f64]) {
+    println!(
+        "{label:>6} {:>12.2} {:>12.2} {:>12.2} {:>12.2}",
+        m[0], m[1], m[2], m[3]
+    );
 }
 
 fn print_row(label: &str, tf: f64, m: &[f64]) {
@@ -149,6 +196,12 @@ fn run_config<const N: usize>(config: &Config) -> Result<()> {
     );
     let m = newton_iteration::<N>(config, mu, runs)?;
     print_row(&config.horizon.steps.to_string(), config.horizon.tf, &m);
+    println!(
+        "an outer Newton step's own work at the same point (over (x, k, φ); its inner re-solve not included), median of {runs} [ms]"
+    );
+    let m = outer_step::<N>(config, mu, runs)?;
+    print_outer_header();
+    print_outer(&config.horizon.steps.to_string(), &m);
     Ok(())
 }
 
@@ -193,6 +246,15 @@ pub fn run(config: Option<&Config>) -> Result<()> {
         engineering.horizon.tf,
         &m,
     );
+    println!(
+        "\nan outer Newton step's own work at the same points (over (x, k, φ); its inner re-solve not included), median of 7 [ms]"
+    );
+    let paper = Config::default();
+    print_outer_header();
+    for (label, config) in [("paper", &paper), ("eng.", &engineering)] {
+        let m = outer_step::<3>(config, 3e5, 7)?;
+        print_outer(label, &m);
+    }
 
     println!(
         "\nend-to-end synthesis of the default case (μ*(K0), bracket search, bisection; no evaluation or files)"
