@@ -23,6 +23,16 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// Push the laps between consecutive `marks` into `parts[0..]`, and the whole span into the slot
+/// after them (ms).
+fn record_laps(parts: &mut [Vec<f64>], marks: &[Instant]) {
+    let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+    for (slot, pair) in marks.windows(2).enumerate() {
+        parts[slot].push(ms(pair[0], pair[1]));
+    }
+    parts[marks.len() - 1].push(ms(marks[0], marks[marks.len() - 1]));
+}
+
 /// Medians over `runs` runs of one exact Newton iteration's parts [ms]: model, Riccati, step,
 /// rollout, total — for `config` at fault penalty `mu`, φ = 0, the initial gains.
 fn newton_iteration<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<Vec<f64>> {
@@ -43,12 +53,7 @@ fn newton_iteration<const N: usize>(config: &Config, mu: f64, runs: usize) -> Re
         let trial = s.step_faults(&phi, &dir, 1.0);
         std::hint::black_box(s.game.rollout(&k, &trial)?);
         let t4 = Instant::now();
-        for (slot, (a, b)) in [(t0, t1), (t1, t2), (t2, t3), (t3, t4), (t0, t4)]
-            .into_iter()
-            .enumerate()
-        {
-            parts[slot].push((b - a).as_secs_f64() * 1e3);
-        }
+        record_laps(&mut parts, &[t0, t1, t2, t3, t4]);
     }
     Ok(parts.into_iter().map(median).collect())
 }
@@ -73,12 +78,7 @@ fn outer_step<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<V
         let t2 = Instant::now();
         std::hint::black_box(forward(&model, &ric, Some(&dk)));
         let t3 = Instant::now();
-        for (slot, (a, b)) in [(t0, t1), (t1, t2), (t2, t3), (t0, t3)]
-            .into_iter()
-            .enumerate()
-        {
-            parts[slot].push((b - a).as_secs_f64() * 1e3);
-        }
+        record_laps(&mut parts, &[t0, t1, t2, t3]);
     }
     Ok(parts.into_iter().map(median).collect())
 }

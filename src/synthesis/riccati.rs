@@ -151,18 +151,15 @@ fn triangular_solve(l: &DMatrix<f64>, b: &mut DMatrix<f64>, lower: bool) {
     let lv = l.as_slice();
     // L[(i, k)] for the forward solve, Lᵀ[(i, k)] = L[(k, i)] for the backward one.
     let at = |i: usize, k: usize| if lower { lv[k * m + i] } else { lv[i * m + k] };
-    let order: Vec<usize> = if lower {
-        (0..m).collect()
-    } else {
-        (0..m).rev().collect()
-    };
+    // Rows in the order the substitution needs them: down for L, up for Lᵀ.
+    let row = |step: usize| if lower { step } else { m - 1 - step };
     let others = |i: usize| if lower { 0..i } else { i + 1..m };
     let mut blocks = b.as_mut_slice().chunks_exact_mut(4 * m);
     for block in &mut blocks {
         let (c0, rest) = block.split_at_mut(m);
         let (c1, rest) = rest.split_at_mut(m);
         let (c2, c3) = rest.split_at_mut(m);
-        for &i in &order {
+        for i in (0..m).map(row) {
             let mut s = [c0[i], c1[i], c2[i], c3[i]];
             for k in others(i) {
                 let lik = at(i, k);
@@ -179,7 +176,7 @@ fn triangular_solve(l: &DMatrix<f64>, b: &mut DMatrix<f64>, lower: bool) {
         }
     }
     for col in blocks.into_remainder().chunks_exact_mut(m) {
-        for &i in &order {
+        for i in (0..m).map(row) {
             let mut s = col[i];
             for k in others(i) {
                 s -= at(i, k) * col[k];
