@@ -2,6 +2,13 @@
 
 mod cli;
 
+/// mimalloc instead of the system allocator: building the synthesis model allocates and frees
+/// small matrices per stage on the worker threads, and glibc's malloc/free took a fifth of the
+/// engineering synthesis' samples (`docs/benchmarks.md`, "The allocator"). The arithmetic is
+/// untouched, so every result is the same to the bit.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> std::process::ExitCode {
     restore_default_sigpipe();
     cli::run()
