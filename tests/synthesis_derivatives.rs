@@ -12,7 +12,7 @@ use faultpid::robot::Robot;
 use faultpid::synthesis::game::Hold;
 use faultpid::synthesis::hessian::{dense_hessian, hessian_vector};
 use faultpid::synthesis::inner::path_dot;
-use faultpid::synthesis::model::{build, build_on};
+use faultpid::synthesis::model::{build, build_on, build_with_backward_on};
 use faultpid::synthesis::riccati::{backward, forward};
 use faultpid::synthesis::stage::{Contraction, Layout, Point, StageDerivatives};
 use faultpid::synthesis::{Game, Settings, Solver, StageKind};
@@ -612,6 +612,64 @@ fn the_model_is_the_same_on_any_number_of_threads() {
             }
             assert_eq!(one.grad_phi, many.grad_phi);
             assert_eq!(one.lambda0, many.lambda0);
+        }
+    }
+}
+
+/// Every entry as bits (so that `-0.0` and `0.0` differ and NaN equals itself).
+fn bits<'a>(values: impl IntoIterator<Item = &'a f64>) -> Vec<u64> {
+    values.into_iter().map(|v| v.to_bits()).collect()
+}
+
+#[test]
+fn the_sweep_behind_the_build_equals_build_then_backward() {
+    // The Riccati sweep runs behind the model build, stage by stage as the workers finish them:
+    // model and sweep must equal `build_on` then `backward` to the bit, on any number of threads,
+    // and a failing certificate must fail at the same stage. μ = 10·μ*(K0) is concave at these faults;
+    // a tiny μ is not.
+    for method in [Method::Ab4, Method::Sampled, Method::SampledDelay] {
+        let mut rng = ChaCha8Rng::seed_from_u64(29);
+        let mut c = config(Startup::Rk4, 301, 0.301);
+        c.integrator.method = method;
+        let k = c.gains::<3>();
+        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        for mu in [10.0 * mu_star, 1e-9] {
+            let s = solver(&c, mu);
+            let phi = random_faults(&s.game, &mut rng, 0.01);
+            let roll = s.game.rollout(&k, &phi).unwrap();
+            for engine in [&s.inner_engine, &s.outer_engine] {
+                let model = build_on(&s.game, engine, &k, &phi, &roll.states, 1);
+                let expected = backward(&model, 0.0);
+                for threads in [1, 2, 3, 7] {
+                    let what = format!("{method}, μ = {mu}, {threads} threads");
+                    let (m, r) =
+                        build_with_backward_on(&s.game, engine, &k, &phi, &roll.states, threads);
+                    for (a, b) in m.stages.iter().zip(&model.stages) {
+                        assert_eq!(bits(a.yy.iter()), bits(b.yy.iter()), "{what}");
+                        assert_eq!(bits(a.lyy.iter()), bits(b.lyy.iter()), "{what}");
+                        assert_eq!(bits(a.ly.iter()), bits(b.ly.iter()), "{what}");
+                    }
+                    assert_eq!(m.stages.len(), model.stages.len(), "{what}");
+                    assert_eq!(bits(m.lambda0.iter()), bits(model.lambda0.iter()), "{what}");
+                    match (&r, &expected) {
+                        (Ok(a), Ok(b)) => {
+                            assert_eq!(bits(a.p0.iter()), bits(b.p0.iter()), "{what}: P₀");
+                            assert_eq!(bits(a.p0_vec.iter()), bits(b.p0_vec.iter()), "{what}");
+                            assert_eq!(a.min_pivot.to_bits(), b.min_pivot.to_bits(), "{what}");
+                            for (x, y) in a.feedback.iter().zip(&b.feedback) {
+                                assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: K");
+                            }
+                            for (x, y) in a.feedforward.iter().zip(&b.feedforward) {
+                                assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: κ");
+                            }
+                        }
+                        (Err(a), Err(b)) => assert_eq!(a, b, "{what}"),
+                        _ => panic!("{what}: the sweeps disagree on the certificate"),
+                    }
+                }
+                // Both outcomes are exercised.
+                assert_eq!(expected.is_ok(), mu > 1.0, "{method}, μ = {mu}");
+            }
         }
     }
 }

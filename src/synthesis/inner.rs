@@ -6,7 +6,7 @@ use super::Solver;
 use super::game::{FaultPath, Rollout};
 use super::hessian::hessian_vector;
 use super::lanczos::{LanczosResult, lambda_max};
-use super::model::{Model, build};
+use super::model::{Model, build, build_with_backward};
 use super::riccati::{Riccati, backward, forward};
 use crate::controller::Gains;
 use crate::faults::FaultVector;
@@ -142,9 +142,10 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let mut iterations = 0;
         let mut at_start = true;
         loop {
-            let model = build(game, &self.inner_engine, k, &phi, &roll.states);
+            let (model, certificate) =
+                build_with_backward(game, &self.inner_engine, k, &phi, &roll.states);
             let residual = model.residual(tau);
-            let riccati = match backward(&model, 0.0) {
+            let riccati = match certificate {
                 Ok(r) => Some(r),
                 Err(fail) => {
                     if cold && at_start {

@@ -19,6 +19,7 @@
 //! [`super::hessian`] both work from this model.
 
 use super::game::{Game, StageKind};
+use super::riccati::{BackwardSweep, CertificateFailure, Riccati, backward};
 use super::stage::{Contraction, Layout, Point, StageDerivatives, StageEngine};
 use crate::closed_loop::LoopState;
 use crate::controller::Gains;
@@ -184,6 +185,55 @@ pub fn build_on<R: Manipulator<N> + Clone, const N: usize>(
     states: &[LoopState<f64, N>],
     threads: usize,
 ) -> Model {
+    build_with(game, engine, k, phi, states, threads, false).0
+}
+
+/// [`build`] and the exact backward pass on it ([`backward`] with ν = 0: the Newton step and the
+/// certificate), the sweep running behind the build: the stages' second order is computed in
+/// descending stage order on the worker threads while the calling thread takes each stage's
+/// Riccati step as soon as that stage is done, so the serial sweep hides behind the parallel
+/// part instead of following it. Model and sweep are the same to the bit as `build` then
+/// `backward` (each stage's arithmetic is unchanged, only when it runs), on any number of
+/// threads.
+pub fn build_with_backward<R: Manipulator<N> + Clone, const N: usize>(
+    game: &Game<R, N>,
+    engine: &StageEngine<R, N>,
+    k: &Gains<f64, N>,
+    phi: &[FaultVector<f64, N>],
+    states: &[LoopState<f64, N>],
+) -> (Model, Result<Riccati, CertificateFailure>) {
+    build_with_backward_on(game, engine, k, phi, states, default_threads())
+}
+
+/// [`build_with_backward`] on `threads` threads (one: the build, then the sweep).
+pub fn build_with_backward_on<R: Manipulator<N> + Clone, const N: usize>(
+    game: &Game<R, N>,
+    engine: &StageEngine<R, N>,
+    k: &Gains<f64, N>,
+    phi: &[FaultVector<f64, N>],
+    states: &[LoopState<f64, N>],
+    threads: usize,
+) -> (Model, Result<Riccati, CertificateFailure>) {
+    if threads <= 1 {
+        let model = build_on(game, engine, k, phi, states, 1);
+        let riccati = backward(&model, 0.0);
+        return (model, riccati);
+    }
+    let (model, riccati) = build_with(game, engine, k, phi, states, threads, true);
+    (model, riccati.expect("the streamed build runs the sweep"))
+}
+
+/// The three passes of [`build_on`]; with `sweep`, the third streamed into the backward pass
+/// ([`build_with_backward`]).
+fn build_with<R: Manipulator<N> + Clone, const N: usize>(
+    game: &Game<R, N>,
+    engine: &StageEngine<R, N>,
+    k: &Gains<f64, N>,
+    phi: &[FaultVector<f64, N>],
+    states: &[LoopState<f64, N>],
+    threads: usize,
+    sweep: bool,
+) -> (Model, Option<Result<Riccati, CertificateFailure>>) {
     let layout = engine.layout().clone();
     let (n, ny, nzeta) = (layout.n(), layout.ny(), layout.nzeta());
     let steps = game.steps();
@@ -288,7 +338,7 @@ pub fn build_on<R: Manipulator<N> + Clone, const N: usize>(
 
     // (3) Contracted Hessians and the Lagrangian Hessians.
     let work: Vec<_> = derivatives.into_iter().zip(adjoint_parts).collect();
-    let stages: Vec<StageModel> = parallel_map(threads, work, |i, (mut d, (c, yy, ly))| {
+    let second = |i: usize, (mut d, (c, yy, ly)): (StageDerivatives<N>, AdjointPart)| {
         let kind = game.kind(i);
         engine.second_order(kind, &point(i), &c, &mut d);
         let mut lyy = d.hess.clone();
@@ -308,15 +358,80 @@ pub fn build_on<R: Manipulator<N> + Clone, const N: usize>(
             lyy[(phi_start + slot, phi_start + slot)] -= 2.0 * tau * mu;
         }
         StageModel { kind, yy, lyy, ly }
-    });
-    Model {
+    };
+    let (stages, riccati) = if sweep {
+        let mut backward = BackwardSweep::new(&layout, &terminal_hess, &terminal_grad, steps, 0.0);
+        let stages = streamed_backward(threads, work, second, |i, stage| backward.step(i, stage));
+        let riccati = stages.1.map_or_else(|| Ok(backward.finish()), Err);
+        (stages.0, Some(riccati))
+    } else {
+        (parallel_map(threads, work, second), None)
+    };
+    let model = Model {
         layout,
         stages,
         terminal_hess,
         terminal_grad,
         lambda0: lambda,
         grad_phi,
+    };
+    (model, riccati)
+}
+
+/// What the adjoint sweep gives each stage: contraction weights, `Y_y`, `∇ℓ`.
+type AdjointPart = (Contraction, DMatrix<f64>, DVector<f64>);
+
+/// `items.into_iter().enumerate().map(f)` computed in descending index order on `threads` worker
+/// threads (item i on worker `(len − 1 − i) mod threads`), with `step(i, &f(i, item))` called on
+/// the calling thread for i = len − 1 down to 0 as the results arrive, until a step fails (the
+/// rest are still computed). The results, in the order of the items, and the first failure.
+fn streamed_backward<T: Send, U: Send, E>(
+    threads: usize,
+    items: Vec<T>,
+    f: impl Fn(usize, T) -> U + Sync,
+    mut step: impl FnMut(usize, &U) -> Result<(), E>,
+) -> (Vec<U>, Option<E>) {
+    let threads = threads.max(1);
+    let len = items.len();
+    let mut lanes: Vec<Vec<(usize, T)>> = (0..threads).map(|_| Vec::new()).collect();
+    for (i, item) in items.into_iter().enumerate() {
+        lanes[(len - 1 - i) % threads].push((i, item));
     }
+    let mut out: Vec<Option<U>> = (0..len).map(|_| None).collect();
+    let mut failure = None;
+    let f = &f;
+    std::thread::scope(|scope| {
+        let results: Vec<std::sync::mpsc::Receiver<U>> = lanes
+            .into_iter()
+            .map(|lane| {
+                let (send, receive) = std::sync::mpsc::channel();
+                scope.spawn(move || {
+                    for (i, item) in lane.into_iter().rev() {
+                        if send.send(f(i, item)).is_err() {
+                            return;
+                        }
+                    }
+                });
+                receive
+            })
+            .collect();
+        for i in (0..len).rev() {
+            let value = results[(len - 1 - i) % threads]
+                .recv()
+                .expect("a stage evaluation panicked");
+            if failure.is_none()
+                && let Err(e) = step(i, &value)
+            {
+                failure = Some(e);
+            }
+            out[i] = Some(value);
+        }
+    });
+    let out = out
+        .into_iter()
+        .map(|v| v.expect("every item was computed"))
+        .collect();
+    (out, failure)
 }
 
 /// `items.into_iter().enumerate().map(f)` on up to `threads` threads, in contiguous chunks on

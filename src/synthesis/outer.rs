@@ -11,8 +11,8 @@
 
 use super::Solver;
 use super::inner::{InnerSolution, NotCertified};
-use super::model::build;
-use super::riccati::{backward, forward};
+use super::model::build_with_backward;
+use super::riccati::forward;
 use crate::controller::Gains;
 use crate::faults::FaultVector;
 use crate::robot::Manipulator;
@@ -212,14 +212,14 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let mut values: Vec<f64> = Vec::new();
         let mut inner_total = inner.iterations;
         for it in 0.. {
-            let model = build(
+            let (model, riccati) = build_with_backward(
                 &self.game,
                 &self.outer_engine,
                 &gains,
                 &inner.phi,
                 &inner.rollout.states,
             );
-            let ric = match backward(&model, 0.0) {
+            let ric = match riccati {
                 Ok(r) => r,
                 Err(_) => {
                     return Err(OuterFailure::NotConverged {

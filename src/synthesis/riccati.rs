@@ -23,7 +23,7 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the block formulas
 
 use super::linalg::{Op, gemm};
-use super::model::{Model, e_add, pi_apply};
+use super::model::{Model, StageModel, e_add, pi_apply};
 use super::stage::Layout;
 use crate::synthesis::game::{Hold, StageKind};
 use nalgebra::{DMatrix, DVector};
@@ -281,46 +281,103 @@ fn e_t_vec(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut DVector
 /// The backward pass with regularisation `ν ≥ 0` (`Q_φφ − νI`; ν = 0 is the exact Newton step and
 /// the certificate).
 pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
-    let layout = &model.layout;
-    let (n, ny, m, nzeta) = (layout.n(), layout.ny(), layout.m(), layout.nzeta());
     let steps = model.stages.len();
-    let phi_start = layout.phi_start();
-    let mut p = DMatrix::zeros(nzeta, nzeta);
-    p.view_mut((0, 0), (n, n)).copy_from(&model.terminal_hess);
-    let mut pv = DVector::zeros(nzeta);
-    pv.rows_mut(0, n).copy_from(&model.terminal_grad);
-
-    let qmap: Vec<usize> = (0..phi_start).map(|a| layout.q_index(a)).collect();
-    let alloc = |no: usize| Work {
-        t1: DMatrix::zeros(nzeta, nzeta),
-        ut: DMatrix::zeros(no, nzeta),
-        pn: DMatrix::zeros(nzeta, nzeta),
-        u: DMatrix::zeros(nzeta, no),
-        v1: DMatrix::zeros(nzeta, no),
-        w: DMatrix::zeros(no, no),
-        c: DMatrix::zeros(nzeta, ny),
-        z: DMatrix::zeros(no, ny),
-        ywy: DMatrix::zeros(ny, ny),
-        yy: DMatrix::zeros(no, ny),
-        et: DVector::zeros(no),
-        t: DVector::zeros(ny),
-        pit: DVector::zeros(nzeta),
-        qphi: DVector::zeros(m),
-        qpz: DMatrix::zeros(m, nzeta),
-        neg_qpp: DMatrix::zeros(m, m),
-    };
-    let mut work_adams = alloc(n);
-    let mut work_rk4 = alloc(outputs(StageKind::rk4(Hold::Continuous), layout));
-    let mut feedback = vec![DMatrix::zeros(0, 0); steps];
-    let mut feedforward = vec![DVector::zeros(0); steps];
-    let mut min_pivot = f64::INFINITY;
-
+    let mut sweep = BackwardSweep::new(
+        &model.layout,
+        &model.terminal_hess,
+        &model.terminal_grad,
+        steps,
+        nu,
+    );
     for i in (0..steps).rev() {
-        let st = &model.stages[i];
+        sweep.step(i, &model.stages[i])?;
+    }
+    Ok(sweep.finish())
+}
+
+/// The backward pass one stage at a time, from the last stage down to the first: [`backward`]
+/// runs it over a built model, [`super::model::build_with_backward`] behind the model's build
+/// (stage i's step needs only stage i's model). The same arithmetic either way.
+pub struct BackwardSweep {
+    layout: Layout,
+    nu: f64,
+    p: DMatrix<f64>,
+    pv: DVector<f64>,
+    qmap: Vec<usize>,
+    work_adams: Work,
+    work_rk4: Work,
+    feedback: Vec<DMatrix<f64>>,
+    feedforward: Vec<DVector<f64>>,
+    min_pivot: f64,
+    /// The stage the next [`step`](Self::step) takes (one past it).
+    next: usize,
+}
+
+impl BackwardSweep {
+    /// A sweep of `steps` stages in `layout` from the terminal cost's Hessian and gradient on x,
+    /// with regularisation `nu`.
+    pub fn new(
+        layout: &Layout,
+        terminal_hess: &DMatrix<f64>,
+        terminal_grad: &DVector<f64>,
+        steps: usize,
+        nu: f64,
+    ) -> Self {
+        let (n, ny, m, nzeta) = (layout.n(), layout.ny(), layout.m(), layout.nzeta());
+        let phi_start = layout.phi_start();
+        let mut p = DMatrix::zeros(nzeta, nzeta);
+        p.view_mut((0, 0), (n, n)).copy_from(terminal_hess);
+        let mut pv = DVector::zeros(nzeta);
+        pv.rows_mut(0, n).copy_from(terminal_grad);
+        let alloc = |no: usize| Work {
+            t1: DMatrix::zeros(nzeta, nzeta),
+            ut: DMatrix::zeros(no, nzeta),
+            pn: DMatrix::zeros(nzeta, nzeta),
+            u: DMatrix::zeros(nzeta, no),
+            v1: DMatrix::zeros(nzeta, no),
+            w: DMatrix::zeros(no, no),
+            c: DMatrix::zeros(nzeta, ny),
+            z: DMatrix::zeros(no, ny),
+            ywy: DMatrix::zeros(ny, ny),
+            yy: DMatrix::zeros(no, ny),
+            et: DVector::zeros(no),
+            t: DVector::zeros(ny),
+            pit: DVector::zeros(nzeta),
+            qphi: DVector::zeros(m),
+            qpz: DMatrix::zeros(m, nzeta),
+            neg_qpp: DMatrix::zeros(m, m),
+        };
+        BackwardSweep {
+            layout: layout.clone(),
+            nu,
+            p,
+            pv,
+            qmap: (0..phi_start).map(|a| layout.q_index(a)).collect(),
+            work_adams: alloc(n),
+            work_rk4: alloc(outputs(StageKind::rk4(Hold::Continuous), layout)),
+            feedback: vec![DMatrix::zeros(0, 0); steps],
+            feedforward: vec![DVector::zeros(0); steps],
+            min_pivot: f64::INFINITY,
+            next: steps,
+        }
+    }
+
+    /// Stage `i`'s step (the stages come in descending order, each once).
+    pub fn step(&mut self, i: usize, st: &StageModel) -> Result<(), CertificateFailure> {
+        assert_eq!(
+            i + 1,
+            self.next,
+            "the backward sweep takes the stages in descending order"
+        );
+        self.next = i;
+        let layout = &self.layout;
+        let (n, m, nzeta) = (layout.n(), layout.m(), layout.nzeta());
+        let phi_start = layout.phi_start();
+        let (p, pv, qmap, nu) = (&mut self.p, &mut self.pv, &self.qmap, self.nu);
         let kind = st.kind;
         let wk = match kind {
-            StageKind::Adams { .. } => &mut work_adams,
-            StageKind::Rk4 { .. } => &mut work_rk4,
+            StageKind::Adams { .. } => &mut self.work_adams,
+            StageKind::Rk4 { .. } => &mut self.work_rk4,
         };
         let no = outputs(kind, layout);
         // Y_y: f's Jacobian (Adams), [G; f]'s (RK4 with a history) or G's (RK4 without).
@@ -329,7 +386,7 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
             StageKind::Rk4 { .. } => wk.yy.copy_from(&st.yy.rows(0, no)),
         }
         // U = P'E', W = E'ᵀP'E', V1 = ΠᵀU.
-        right_e(kind, layout, &p, &mut wk.u);
+        right_e(kind, layout, p, &mut wk.u);
         wk.u.transpose_to(&mut wk.ut);
         right_e(kind, layout, &wk.ut, &mut wk.w);
         left_pi_t(kind, layout, &wk.u, &mut wk.v1);
@@ -339,10 +396,10 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
         gemm(1.0, &wk.yy, Op::T, &wk.z, Op::N, 0.0, &mut wk.ywy);
         wk.ywy += &st.lyy;
         // Linear terms: t = Y_yᵀE'ᵀp' + ∇ℓ, q_ζ = Πᵀp' + S_ζᵀt, q_φ = t_φ.
-        e_t_vec(kind, layout, &pv, &mut wk.et);
+        e_t_vec(kind, layout, pv, &mut wk.et);
         wk.t.gemv_tr(1.0, &wk.yy, &wk.et, 0.0);
         wk.t += &st.ly;
-        super::model::pi_transpose(kind, layout, &pv, &mut wk.pit);
+        super::model::pi_transpose(kind, layout, pv, &mut wk.pit);
         for a in 0..phi_start {
             wk.pit[qmap[a]] += wk.t[a];
         }
@@ -365,9 +422,9 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
             wk.neg_qpp[(a, a)] += nu;
         }
         let pivot = cholesky_in_place(&mut wk.neg_qpp).ok_or(CertificateFailure { stage: i })?;
-        min_pivot = min_pivot.min(pivot);
+        self.min_pivot = self.min_pivot.min(pivot);
         // P = ΠᵀP'Π + S C + Cᵀ Sᵀ + S YWY Sᵀ + XᵀX with X = L⁻¹ Q_φζ.
-        right_pi(kind, layout, &p, &mut wk.t1);
+        right_pi(kind, layout, p, &mut wk.t1);
         left_pi_t(kind, layout, &wk.t1, &mut wk.pn);
         for (b, &qb) in qmap.iter().enumerate() {
             let cb = wk.c.column(b);
@@ -394,19 +451,25 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
                 wk.pn[(b, a)] = avg;
             }
         }
-        std::mem::swap(&mut p, &mut wk.pn);
+        std::mem::swap(p, &mut wk.pn);
         backward_subst(&wk.neg_qpp, &mut x);
         backward_subst(&wk.neg_qpp, &mut s);
-        feedback[i] = x;
-        feedforward[i] = s.column(0).into_owned();
+        self.feedback[i] = x;
+        self.feedforward[i] = s.column(0).into_owned();
+        Ok(())
     }
-    Ok(Riccati {
-        feedback,
-        feedforward,
-        p0: p,
-        p0_vec: pv,
-        min_pivot,
-    })
+
+    /// The result, once every stage has taken its step.
+    pub fn finish(self) -> Riccati {
+        assert_eq!(self.next, 0, "the backward sweep finishes after stage 0");
+        Riccati {
+            feedback: self.feedback,
+            feedforward: self.feedforward,
+            p0: self.p,
+            p0_vec: self.pv,
+            min_pivot: self.min_pivot,
+        }
+    }
 }
 
 /// The forward pass of the linearised dynamics: the Newton step `δφᵢ = κᵢ + Kᵢδζᵢ` from
