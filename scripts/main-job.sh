@@ -62,6 +62,10 @@ echo "== synthesis: examples/planar2.toml (2-link arm), tuned FMUs"
 "$faultpid" fmu build --config examples/planar2.toml --out "$out/fmu-planar2"
 "$faultpid" synthesize --config examples/planar2.toml --out "$out/synthesis-planar2" \
   --fmu-out "$out/tuned-planar2" --fmu-from "$out/fmu-planar2"
+echo "== synthesis: examples/ur5like.toml (6-joint arm, sampled game, N = 2000), tuned FMUs"
+"$faultpid" fmu build --config examples/ur5like.toml --out "$out/fmu-ur5like"
+"$faultpid" synthesize --config examples/ur5like.toml --out "$out/synthesis-ur5like" \
+  --fmu-out "$out/tuned-ur5like" --fmu-from "$out/fmu-ur5like"
 
 echo "== report: co-simulation of the FMUs against the Rust engine"
 scripts/setup-python.sh

@@ -9,7 +9,7 @@
 use faultpid::robot::{
     ChainModel, ChainRobot, ChainSelection, DynamicsArg, DynamicsDerivatives, Manipulator,
 };
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 use num_dual::{Dual64, HyperDual64};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -118,6 +118,34 @@ fn check<const N: usize>(name: &str, points: usize) -> (f64, f64, f64) {
             }
         }
         worst_hess = worst_hess.max(rel(&ours, &hyper));
+
+        // A fixed compensation point (the one-sample-delay step): the q_c derivatives are not
+        // computed (zero), everything else is the same to the bit.
+        let fixed = r.dynamics_jacobians_with(&q, &qd, &qc, &u, None);
+        assert!(
+            !fixed.compensation_varies && jac.compensation_varies,
+            "{name}"
+        );
+        assert_eq!(
+            fixed.d_qc,
+            SMatrix::<f64, N, N>::zeros(),
+            "{name}: fixed ∂q''/∂q_c"
+        );
+        let same = [
+            (fixed.acceleration.as_slice(), jac.acceleration.as_slice()),
+            (fixed.d_q.as_slice(), jac.d_q.as_slice()),
+            (fixed.d_qdot.as_slice(), jac.d_qdot.as_slice()),
+            (fixed.d_u.as_slice(), jac.d_u.as_slice()),
+        ];
+        for (x, y) in same {
+            assert_eq!(x, y, "{name}: fixed compensation point");
+        }
+        let fixed_curv = r.dynamics_curvature(&fixed, &lambda);
+        assert_eq!(fixed_curv.qc_qc, SMatrix::<f64, N, N>::zeros(), "{name}");
+        assert_eq!(fixed_curv.q_q, curv.q_q, "{name}");
+        assert_eq!(fixed_curv.q_qdot, curv.q_qdot, "{name}");
+        assert_eq!(fixed_curv.qdot_qdot, curv.qdot_qdot, "{name}");
+        assert_eq!(fixed_curv.q_u, curv.q_u, "{name}");
 
         // The gradient of μᵀ ID(q, q', q'') against dual passes of M q'' + C q' + g + D q'.
         let (a, mu) = (jac.acceleration, lambda);

@@ -4,7 +4,7 @@
 
 mod common;
 
-use faultpid::config::Config;
+use faultpid::config::{Config, RobotModel};
 use faultpid::controller::Gains;
 use faultpid::faults::FaultVector;
 use faultpid::integrators::{FixedStep, Method, Startup};
@@ -12,7 +12,7 @@ use faultpid::robot::Robot;
 use faultpid::synthesis::game::Hold;
 use faultpid::synthesis::hessian::{dense_hessian, hessian_vector};
 use faultpid::synthesis::inner::path_dot;
-use faultpid::synthesis::model::{build, build_on, build_with_backward_on};
+use faultpid::synthesis::model::{BuildPoint, Built, build, build_on, build_with_backward_on};
 use faultpid::synthesis::riccati::{backward, forward};
 use faultpid::synthesis::stage::{Contraction, Layout, Point, StageDerivatives};
 use faultpid::synthesis::{Game, Settings, Solver, StageKind};
@@ -669,6 +669,130 @@ fn the_sweep_behind_the_build_equals_build_then_backward() {
                 }
                 // Both outcomes are exercised.
                 assert_eq!(expected.is_ok(), mu > 1.0, "{method}, μ = {mu}");
+            }
+        }
+    }
+}
+
+/// Model and sweep of two builds equal to the bit.
+fn assert_same_build(a: &Built<3>, b: &Built<3>, what: &str) {
+    assert_eq!(a.model.stages.len(), b.model.stages.len(), "{what}");
+    for (x, y) in a.model.stages.iter().zip(&b.model.stages) {
+        assert_eq!(bits(x.yy.iter()), bits(y.yy.iter()), "{what}: Y_y");
+        assert_eq!(bits(x.lyy.iter()), bits(y.lyy.iter()), "{what}: L");
+        assert_eq!(bits(x.ly.iter()), bits(y.ly.iter()), "{what}: ∇ℓ");
+    }
+    assert_eq!(
+        bits(a.model.lambda0.iter()),
+        bits(b.model.lambda0.iter()),
+        "{what}"
+    );
+    for (x, y) in a.model.grad_phi.iter().zip(&b.model.grad_phi) {
+        assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: ∂J/∂φ");
+    }
+    match (&a.riccati, &b.riccati) {
+        (Ok(x), Ok(y)) => {
+            assert_eq!(bits(x.p0.iter()), bits(y.p0.iter()), "{what}: P₀");
+            assert_eq!(bits(x.p0_vec.iter()), bits(y.p0_vec.iter()), "{what}: p₀");
+            assert_eq!(x.min_pivot.to_bits(), y.min_pivot.to_bits(), "{what}");
+        }
+        (Err(x), Err(y)) => assert_eq!(x, y, "{what}"),
+        _ => panic!("{what}: the sweeps disagree on the certificate"),
+    }
+}
+
+#[test]
+fn the_outer_build_reusing_the_inner_builds_evaluations_equals_a_fresh_one() {
+    // The outer Newton step builds over (x, k, φ) at the point of the inner solve's last build
+    // and takes the sampled and one-sample-delay stages' RK4 evaluations from it: model and sweep
+    // must equal a fresh outer build to the bit, every such stage must have reused its
+    // evaluations and their second derivatives, and a cache from another point must be ignored
+    // (nothing reused, the same result). Closed-form robot (dual numbers through the loop) and
+    // the same robot from examples/cylindrical.urdf (the robot's own dynamics derivatives).
+    for urdf in [false, true] {
+        let mut c = config(Startup::Rk4, 41, 0.041);
+        if urdf {
+            c.robot.model = RobotModel::Urdf;
+            c.robot.urdf = Some(
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/cylindrical.urdf"),
+            );
+            c.resolve(None).expect("cylindrical.urdf loads");
+        }
+        for method in [
+            Method::Sampled,
+            Method::SampledDelay,
+            Method::Rk4,
+            Method::Ab4,
+        ] {
+            let mut rng = ChaCha8Rng::seed_from_u64(31);
+            c.integrator.method = method;
+            let k = c.gains::<3>();
+            let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+            let s = solver(&c, 10.0 * mu_star);
+            let phi = random_faults(&s.game, &mut rng, 0.01);
+            let other = random_faults(&s.game, &mut rng, 0.01);
+            let roll = s.game.rollout(&k, &phi).unwrap();
+            let other_roll = s.game.rollout(&k, &other).unwrap();
+            let held = (0..s.game.steps())
+                .filter(|&i| {
+                    matches!(
+                        s.game.kind(i),
+                        StageKind::Rk4 {
+                            hold: Hold::Sampled | Hold::Delayed { .. }
+                        }
+                    )
+                })
+                .count();
+            assert_eq!(
+                held > 0,
+                matches!(method, Method::Sampled | Method::SampledDelay),
+                "{method}"
+            );
+            for threads in [1, 2, 3] {
+                let what = format!("{method}, URDF {urdf}, {threads} threads");
+                let at = |engine, phi, states| BuildPoint {
+                    game: &s.game,
+                    engine,
+                    k: &k,
+                    phi,
+                    states,
+                };
+                let inner =
+                    at(&s.inner_engine, &phi, &roll.states).with_backward(threads, None, true);
+                let nodes = inner.nodes.expect("kept");
+                assert_eq!(nodes.stages_kept(), held, "{what}");
+                let fresh =
+                    at(&s.outer_engine, &phi, &roll.states).with_backward(threads, None, false);
+                let reusing = at(&s.outer_engine, &phi, &roll.states).with_backward(
+                    threads,
+                    Some(nodes),
+                    false,
+                );
+                assert_same_build(&reusing, &fresh, &what);
+                assert_eq!(
+                    reusing.reused.evaluations, held,
+                    "{what}: evaluations reused"
+                );
+                assert_eq!(
+                    reusing.reused.second_derivatives, held,
+                    "{what}: second derivatives reused"
+                );
+                assert!(
+                    fresh.nodes.is_none() && fresh.reused.evaluations == 0,
+                    "{what}"
+                );
+                // A cache from another point: ignored.
+                let stale = at(&s.inner_engine, &other, &other_roll.states)
+                    .with_backward(threads, None, true)
+                    .nodes;
+                let ignoring =
+                    at(&s.outer_engine, &phi, &roll.states).with_backward(threads, stale, false);
+                assert_same_build(&ignoring, &fresh, &format!("{what}, stale cache"));
+                assert_eq!(
+                    ignoring.reused,
+                    Default::default(),
+                    "{what}: stale cache reused"
+                );
             }
         }
     }

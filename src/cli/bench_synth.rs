@@ -11,7 +11,7 @@ use anyhow::{Result, anyhow};
 use faultpid::config::Config;
 use faultpid::robot::Robot;
 use faultpid::synthesis::Solver;
-use faultpid::synthesis::model::build;
+use faultpid::synthesis::model::{BuildPoint, build, default_threads};
 use faultpid::synthesis::report::{mu_star_line, solver};
 use faultpid::synthesis::riccati::{backward, forward};
 use faultpid::synthesis::stage::{Contraction, Point, StageDerivatives, StageEngine};
@@ -60,15 +60,25 @@ fn newton_iteration<const N: usize>(config: &Config, mu: f64, runs: usize) -> Re
 
 /// Medians over `runs` runs of an outer Newton step's own work [ms] — the model over `(x, k, φ)`,
 /// its Riccati pass (the reduced Hessian in k), the prediction of φ for a step δk — and their
-/// total, at the same point as [`newton_iteration`]. The inner re-solve of the line search is
-/// not included: it is inner Newton iterations.
+/// total, at the same point as [`newton_iteration`]; then the model and Riccati pass as the
+/// solver runs them: the sweep behind the build, and the RK4 evaluations of sampled and
+/// one-sample-delay stages taken from the inner build at the same point (untimed). The inner
+/// re-solve of the line search is not included: it is inner Newton iterations.
 fn outer_step<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<Vec<f64>> {
     let s = solver::<N>(config, mu);
     let k = config.gains::<N>();
     let phi = s.game.zero_faults();
     let roll = s.game.rollout(&k, &phi)?;
     let dk = DVector::from_element(3 * N, 1.0);
+    let at = |engine| BuildPoint {
+        game: &s.game,
+        engine,
+        k: &k,
+        phi: &phi,
+        states: &roll.states,
+    };
     let mut parts = vec![Vec::new(); 4];
+    let mut solver_runs = Vec::new();
     for _ in 0..runs {
         let t0 = Instant::now();
         let model = build(&s.game, &s.outer_engine, &k, &phi, &roll.states);
@@ -79,23 +89,37 @@ fn outer_step<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<V
         std::hint::black_box(forward(&model, &ric, Some(&dk)));
         let t3 = Instant::now();
         record_laps(&mut parts, &[t0, t1, t2, t3]);
+        let nodes = at(&s.inner_engine)
+            .with_backward(default_threads(), None, true)
+            .nodes;
+        let t4 = Instant::now();
+        std::hint::black_box(at(&s.outer_engine).with_backward(default_threads(), nodes, false));
+        solver_runs.push((Instant::now() - t4).as_secs_f64() * 1e3);
     }
-    Ok(parts.into_iter().map(median).collect())
+    let mut medians: Vec<f64> = parts.into_iter().map(median).collect();
+    medians.push(median(solver_runs));
+    Ok(medians)
 }
 
 /// The header of [`outer_step`]'s rows.
 fn print_outer_header() {
     println!(
-        "{:>6} {:>12} {:>12} {:>12} {:>12}",
-        "", "model", "Riccati", "prediction", "total"
+        "{:>6} {:>12} {:>12} {:>12} {:>12}   {:>12}\n{:>71}",
+        "",
+        "model",
+        "Riccati",
+        "prediction",
+        "total",
+        "as solved",
+        "(as solved: model + Riccati streamed, the inner build's RK4 evaluations reused)"
     );
 }
 
 /// One row of [`outer_step`]'s medians.
 fn print_outer(label: &str, m: &[f64]) {
     println!(
-        "{label:>6} {:>12.2} {:>12.2} {:>12.2} {:>12.2}",
-        m[0], m[1], m[2], m[3]
+        "{label:>6} {:>12.2} {:>12.2} {:>12.2} {:>12.2}   {:>12.2}",
+        m[0], m[1], m[2], m[3], m[4]
     );
 }
 

@@ -17,7 +17,9 @@
 //!   and `μ` is held fixed; `u` enters only through `A`.
 //!
 //! So only the scalar `μᵀ ID` must be twice differentiated, which a robot with the gradient of
-//! its inverse dynamics does in `2N + N` dual passes (forward over reverse). [`super::ChainRobot`]
+//! its inverse dynamics does in `N` dual passes along `q` (forward over reverse), `N` along `q_c`
+//! where the compensation point varies, and `N` plain passes for `q'` (the gradient is linear in
+//! `q'`). [`super::ChainRobot`]
 //! implements this; robots without it return `None` from
 //! [`Manipulator::dynamics_derivatives`](super::Manipulator::dynamics_derivatives) and are differentiated by dual numbers as before.
 
@@ -45,6 +47,9 @@ pub struct DynamicsJacobians<const N: usize> {
     pub d_qc: SMatrix<f64, N, N>,
     /// `∂q''/∂u = M(q)⁻¹`.
     pub d_u: SMatrix<f64, N, N>,
+    /// Whether `q_c` is an argument. `false`: a fixed compensation point (the one-sample-delay
+    /// step's), `d_qc` is zero and the curvature's `q_c` block is not computed.
+    pub compensation_varies: bool,
 }
 
 /// One of the forward dynamics' four vector arguments.
@@ -101,19 +106,53 @@ impl<const N: usize> DynamicsCurvature<N> {
 /// A robot that differentiates its own forward dynamics (see the module doc); what
 /// [`Manipulator::dynamics_derivatives`](super::Manipulator::dynamics_derivatives) hands out (`f64` only, so it is object safe).
 pub trait DynamicsDerivatives<const N: usize>: Send + Sync {
-    /// `q''` and its Jacobians at `(q, q', q_c, u)`.
+    /// `∂g/∂q` at `q_c`: what the compensation `g(q_c)` contributes to `∂q''/∂q_c` (before
+    /// `M⁻¹`). A sampled step's four evaluations share `q_c`, so they share this Jacobian.
+    fn gravity_jacobian(&self, q_c: &SVector<f64, N>) -> SMatrix<f64, N, N>;
+
+    /// `q''` and its Jacobians at `(q, q', q_c, u)`, with `g_qc` = [`gravity_jacobian`](Self::gravity_jacobian)`(q_c)`
+    /// computed by the caller, or `None` for a fixed compensation point (`∂q''/∂q_c` is then not
+    /// needed and left zero).
+    fn dynamics_jacobians_with(
+        &self,
+        q: &SVector<f64, N>,
+        qdot: &SVector<f64, N>,
+        q_c: &SVector<f64, N>,
+        u: &SVector<f64, N>,
+        g_qc: Option<&SMatrix<f64, N, N>>,
+    ) -> DynamicsJacobians<N>;
+
+    /// `q''` and all its Jacobians at `(q, q', q_c, u)`.
     fn dynamics_jacobians(
         &self,
         q: &SVector<f64, N>,
         qdot: &SVector<f64, N>,
         q_c: &SVector<f64, N>,
         u: &SVector<f64, N>,
-    ) -> DynamicsJacobians<N>;
+    ) -> DynamicsJacobians<N> {
+        let g_qc = self.gravity_jacobian(q_c);
+        self.dynamics_jacobians_with(q, qdot, q_c, u, Some(&g_qc))
+    }
+
+    /// `∇²(λᵀ q'')` at the point of `at`, except that the `(q_c, q_c)` block is `∇²(μ_cᵀ g)(q_c)`
+    /// for the given weight `μ_c` (zero for `None`, or where the compensation point is fixed).
+    /// `λᵀq''` contains `g(q_c)` only as `(M⁻ᵀλ)ᵀ g(q_c)`, so with `μ_c = M⁻ᵀλ` this is the whole
+    /// curvature; evaluations that share `q_c` (a sampled step's four) can instead take the block
+    /// once, for the sum of their weights.
+    fn dynamics_curvature_with(
+        &self,
+        at: &DynamicsJacobians<N>,
+        lambda: &SVector<f64, N>,
+        compensation_weight: Option<&SVector<f64, N>>,
+    ) -> DynamicsCurvature<N>;
 
     /// `∇²(λᵀ q'')` at the point of `at`.
     fn dynamics_curvature(
         &self,
         at: &DynamicsJacobians<N>,
         lambda: &SVector<f64, N>,
-    ) -> DynamicsCurvature<N>;
+    ) -> DynamicsCurvature<N> {
+        let mu = at.d_u.tr_mul(lambda);
+        self.dynamics_curvature_with(at, lambda, Some(&mu))
+    }
 }

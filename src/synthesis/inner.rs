@@ -6,7 +6,7 @@ use super::Solver;
 use super::game::{FaultPath, Rollout};
 use super::hessian::hessian_vector;
 use super::lanczos::{LanczosResult, lambda_max};
-use super::model::{Model, build, build_with_backward};
+use super::model::{BuildPoint, Model, NodeCache, build, default_threads};
 use super::riccati::{Riccati, backward, forward};
 use crate::controller::Gains;
 use crate::faults::FaultVector;
@@ -28,6 +28,9 @@ pub struct InnerSolution<const N: usize> {
     pub iterations: usize,
     /// `‖∇_φ J‖_{L²}` at every iterate (the last one ≤ ε_N).
     pub residuals: Vec<f64>,
+    /// The last build's RK4 evaluations (sampled and one-sample-delay stages), for the outer
+    /// Newton step's build at φ* ([`super::model::NodeCache`]); `None` once taken.
+    pub nodes: Option<NodeCache<N>>,
 }
 
 impl<const N: usize> InnerSolution<N> {
@@ -142,8 +145,15 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let mut iterations = 0;
         let mut at_start = true;
         loop {
-            let (model, certificate) =
-                build_with_backward(game, &self.inner_engine, k, &phi, &roll.states);
+            let built = BuildPoint {
+                game,
+                engine: &self.inner_engine,
+                k,
+                phi: &phi,
+                states: &roll.states,
+            }
+            .with_backward(default_threads(), None, true);
+            let (model, certificate, nodes) = (built.model, built.riccati, built.nodes);
             let residual = model.residual(tau);
             let riccati = match certificate {
                 Ok(r) => Some(r),
@@ -191,6 +201,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     riccati: ric.clone(),
                     iterations,
                     residuals,
+                    nodes,
                 });
             }
             if iterations >= s.max_inner_iterations {

@@ -20,7 +20,8 @@
 
 use super::game::{Game, StageKind};
 use super::riccati::{BackwardSweep, CertificateFailure, Riccati, backward};
-use super::stage::{Contraction, Layout, Point, StageDerivatives, StageEngine};
+use super::rk4_chain::Rk4Nodes;
+use super::stage::{Contraction, Layout, NodeKey, Point, StageDerivatives, StageEngine};
 use crate::closed_loop::LoopState;
 use crate::controller::Gains;
 use crate::faults::FaultVector;
@@ -150,6 +151,64 @@ pub fn e_add(kind: StageKind, layout: &Layout, w: &DVector<f64>, out: &mut DVect
     }
 }
 
+/// Where a model is built: the game, the engine (whose layout says which inputs the stages are
+/// differentiated in), the gains, the faults and the rollout along which the stages are
+/// evaluated.
+#[derive(Debug)]
+pub struct BuildPoint<'a, R, const N: usize> {
+    /// The game (stage kinds, weights, τ).
+    pub game: &'a Game<R, N>,
+    /// The stage-derivative engine (its layout: inner or outer).
+    pub engine: &'a StageEngine<R, N>,
+    /// Gains.
+    pub k: &'a Gains<f64, N>,
+    /// Faults per stage.
+    pub phi: &'a [FaultVector<f64, N>],
+    /// The rollout's states `x₀ … x_N`.
+    pub states: &'a [LoopState<f64, N>],
+}
+
+/// The RK4 right-hand-side evaluations of a build's sampled and one-sample-delay stages
+/// ([`Rk4Nodes`]): they do not depend on whether the gains are inputs, so the outer Newton
+/// step's build at the point of the inner solve's last build takes them from it
+/// ([`BuildPoint::with_backward`]) instead of evaluating them again.
+#[derive(Debug, Clone)]
+pub struct NodeCache<const N: usize> {
+    key: NodeKey,
+    stages: Vec<Option<Rk4Nodes<N>>>,
+}
+
+impl<const N: usize> NodeCache<N> {
+    /// Stages whose evaluations are kept.
+    pub fn stages_kept(&self) -> usize {
+        self.stages.iter().filter(|s| s.is_some()).count()
+    }
+}
+
+/// How much of a build came from a [`NodeCache`]: stages whose four right-hand-side
+/// evaluations were reused, and stages whose evaluations' second derivatives were too.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NodeReuse {
+    /// Stages with all four evaluations (values and Jacobians) from the cache.
+    pub evaluations: usize,
+    /// Stages with all four evaluations' contracted second derivatives from the cache.
+    pub second_derivatives: usize,
+}
+
+/// A model with its exact backward pass ([`backward`] with ν = 0: the Newton step and the
+/// certificate), and what its RK4 evaluations leave for another build at the same point.
+#[derive(Debug)]
+pub struct Built<const N: usize> {
+    /// The model.
+    pub model: Model,
+    /// The backward pass, or the stage where the certificate failed.
+    pub riccati: Result<Riccati, CertificateFailure>,
+    /// This build's evaluations, when asked to keep them.
+    pub nodes: Option<NodeCache<N>>,
+    /// What came from the cache the build was given.
+    pub reused: NodeReuse,
+}
+
 /// Build the model of `J_μ` at gains `k` and faults `φ` along the rollout `states`.
 ///
 /// Three passes, the same arithmetic as one sweep: (1) every stage's values and Jacobians, in
@@ -185,27 +244,17 @@ pub fn build_on<R: Manipulator<N> + Clone, const N: usize>(
     states: &[LoopState<f64, N>],
     threads: usize,
 ) -> Model {
-    build_with(game, engine, k, phi, states, threads, false).0
+    let at = BuildPoint {
+        game,
+        engine,
+        k,
+        phi,
+        states,
+    };
+    build_with(&at, threads, None, None, false).model
 }
 
-/// [`build`] and the exact backward pass on it ([`backward`] with ν = 0: the Newton step and the
-/// certificate), the sweep running behind the build: the stages' second order is computed in
-/// descending stage order on the worker threads while the calling thread takes each stage's
-/// Riccati step as soon as that stage is done, so the serial sweep hides behind the parallel
-/// part instead of following it. Model and sweep are the same to the bit as `build` then
-/// `backward` (each stage's arithmetic is unchanged, only when it runs), on any number of
-/// threads.
-pub fn build_with_backward<R: Manipulator<N> + Clone, const N: usize>(
-    game: &Game<R, N>,
-    engine: &StageEngine<R, N>,
-    k: &Gains<f64, N>,
-    phi: &[FaultVector<f64, N>],
-    states: &[LoopState<f64, N>],
-) -> (Model, Result<Riccati, CertificateFailure>) {
-    build_with_backward_on(game, engine, k, phi, states, default_threads())
-}
-
-/// [`build_with_backward`] on `threads` threads (one: the build, then the sweep).
+/// [`BuildPoint::with_backward`] on `threads` threads, without a cache.
 pub fn build_with_backward_on<R: Manipulator<N> + Clone, const N: usize>(
     game: &Game<R, N>,
     engine: &StageEngine<R, N>,
@@ -214,26 +263,96 @@ pub fn build_with_backward_on<R: Manipulator<N> + Clone, const N: usize>(
     states: &[LoopState<f64, N>],
     threads: usize,
 ) -> (Model, Result<Riccati, CertificateFailure>) {
-    if threads <= 1 {
-        let model = build_on(game, engine, k, phi, states, 1);
-        let riccati = backward(&model, 0.0);
-        return (model, riccati);
-    }
-    let (model, riccati) = build_with(game, engine, k, phi, states, threads, true);
-    (model, riccati.expect("the streamed build runs the sweep"))
+    let at = BuildPoint {
+        game,
+        engine,
+        k,
+        phi,
+        states,
+    };
+    let built = at.with_backward(threads, None, false);
+    (built.model, built.riccati)
 }
 
-/// The three passes of [`build_on`]; with `sweep`, the third streamed into the backward pass
-/// ([`build_with_backward`]).
-fn build_with<R: Manipulator<N> + Clone, const N: usize>(
+impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
+    /// The model and the exact backward pass on it, the sweep running behind the build: the
+    /// stages' second order is computed in descending stage order on the worker threads while
+    /// the calling thread takes each stage's Riccati step as soon as that stage is done (one
+    /// thread: the build, then the sweep). Stages whose evaluations `reuse` holds at the same
+    /// points take them from it (a cache from an engine with another [`NodeKey`] is ignored);
+    /// with `keep`, this build's own are returned. Model and sweep are the same to the bit as
+    /// [`build_on`] then [`backward`], on any number of threads, with or without the cache.
+    pub fn with_backward(
+        &self,
+        threads: usize,
+        reuse: Option<NodeCache<N>>,
+        keep: bool,
+    ) -> Built<N> {
+        let (pieces, riccati) = if threads <= 1 {
+            let pieces = build_with(self, 1, None, reuse, keep);
+            let riccati = backward(&pieces.model, 0.0);
+            (pieces, riccati)
+        } else {
+            let layout = self.engine.layout();
+            let (hess, grad) = terminal(self.game, self.states, layout.n());
+            let mut sweep = BackwardSweep::new(layout, &hess, &grad, self.game.steps(), 0.0);
+            let pieces = build_with(self, threads, Some(&mut sweep), reuse, keep);
+            let riccati = pieces.failure.map_or_else(|| Ok(sweep.finish()), Err);
+            (pieces, riccati)
+        };
+        Built {
+            model: pieces.model,
+            riccati,
+            nodes: pieces.nodes,
+            reused: pieces.reused,
+        }
+    }
+}
+
+/// `∇²ℓ_N` and `∇ℓ_N` of the terminal cost `q̂ᵀ Qf q̂` on x.
+fn terminal<R: Manipulator<N> + Clone, const N: usize>(
     game: &Game<R, N>,
-    engine: &StageEngine<R, N>,
-    k: &Gains<f64, N>,
-    phi: &[FaultVector<f64, N>],
     states: &[LoopState<f64, N>],
+    n: usize,
+) -> (DMatrix<f64>, DVector<f64>) {
+    let w = &game.weights;
+    let mut hess = DMatrix::zeros(n, n);
+    let mut grad = DVector::zeros(n);
+    let q_hat_n = states[game.steps()].column(0).into_owned();
+    for a in 0..N {
+        for b in 0..N {
+            hess[(a, b)] = 2.0 * w.qf[(a, b)];
+            grad[a] += 2.0 * w.qf[(a, b)] * q_hat_n[b];
+        }
+    }
+    (hess, grad)
+}
+
+/// What [`build_with`] gives: a [`Built`] before its sweep is finished.
+struct Pieces<const N: usize> {
+    model: Model,
+    /// Where the streamed sweep failed (never, without one).
+    failure: Option<CertificateFailure>,
+    nodes: Option<NodeCache<N>>,
+    reused: NodeReuse,
+}
+
+/// The three passes of [`build_on`]; with `sweep`, the third streamed into that backward pass
+/// ([`BuildPoint::with_backward`]).
+fn build_with<R: Manipulator<N> + Clone, const N: usize>(
+    at: &BuildPoint<'_, R, N>,
     threads: usize,
-    sweep: bool,
-) -> (Model, Option<Result<Riccati, CertificateFailure>>) {
+    sweep: Option<&mut BackwardSweep>,
+    reuse: Option<NodeCache<N>>,
+    keep: bool,
+) -> Pieces<N> {
+    let BuildPoint {
+        game,
+        engine,
+        k,
+        phi,
+        states,
+    } = *at;
     let layout = engine.layout().clone();
     let (n, ny, nzeta) = (layout.n(), layout.ny(), layout.nzeta());
     let steps = game.steps();
@@ -255,26 +374,20 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         k: *k,
         phi: phi[i],
     };
-
-    // Terminal cost q̂ᵀ Qf q̂.
-    let mut terminal_hess = DMatrix::zeros(n, n);
-    let mut terminal_grad = DVector::zeros(n);
-    let q_hat_n = states[steps].column(0).into_owned();
-    for a in 0..N {
-        for b in 0..N {
-            terminal_hess[(a, b)] = 2.0 * w.qf[(a, b)];
-            terminal_grad[a] += 2.0 * w.qf[(a, b)] * q_hat_n[b];
-        }
-    }
+    let (terminal_hess, terminal_grad) = terminal(game, states, n);
+    let key = engine.node_key();
+    let cached: Vec<Option<Rk4Nodes<N>>> = match reuse {
+        Some(cache) if cache.key == key && cache.stages.len() == steps => cache.stages,
+        _ => (0..steps).map(|_| None).collect(),
+    };
 
     // (1) Values and Jacobians of every stage.
-    let derivatives: Vec<StageDerivatives<N>> =
-        parallel_map(threads, (0..steps).collect(), |i, _| {
-            let mut d = StageDerivatives::new(&layout);
-            engine.first_order(game.kind(i), &point(i), &mut d);
-            d
-        });
-
+    let derivatives: Vec<StageDerivatives<N>> = parallel_map(threads, cached, |i, nodes| {
+        let mut d = StageDerivatives::new(&layout);
+        engine.first_order_reusing(game.kind(i), &point(i), &mut d, nodes);
+        d
+    });
+    let evaluations = derivatives.iter().filter(|d| d.reused().0).count();
     // (2) The adjoint sweep: contraction weights, ∇ℓ, Y_y and ∂J/∂φ per stage.
     let mut lambda = DVector::zeros(nzeta);
     lambda.rows_mut(0, n).copy_from(&terminal_grad);
@@ -341,6 +454,8 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
     let second = |i: usize, (mut d, (c, yy, ly)): (StageDerivatives<N>, AdjointPart)| {
         let kind = game.kind(i);
         engine.second_order(kind, &point(i), &c, &mut d);
+        let reused = d.reused().1;
+        let nodes = if keep { d.take_nodes() } else { None };
         let mut lyy = d.hess.clone();
         let rjv = DMatrix::from_fn(N, ny, |a, col| {
             (0..N).map(|b| w.r[(a, b)] * d.jv[(b, col)]).sum()
@@ -357,16 +472,22 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         for slot in 0..layout.faults.len() {
             lyy[(phi_start + slot, phi_start + slot)] -= 2.0 * tau * mu;
         }
-        StageModel { kind, yy, lyy, ly }
+        (StageModel { kind, yy, lyy, ly }, nodes, reused)
     };
-    let (stages, riccati) = if sweep {
-        let mut backward = BackwardSweep::new(&layout, &terminal_hess, &terminal_grad, steps, 0.0);
-        let stages = streamed_backward(threads, work, second, |i, stage| backward.step(i, stage));
-        let riccati = stages.1.map_or_else(|| Ok(backward.finish()), Err);
-        (stages.0, Some(riccati))
-    } else {
-        (parallel_map(threads, work, second), None)
+    let (results, failure) = match sweep {
+        Some(sweep) => streamed_backward(threads, work, second, |i, stage| sweep.step(i, &stage.0)),
+        None => (parallel_map(threads, work, second), None),
     };
+    let mut stages = Vec::with_capacity(steps);
+    let mut kept = Vec::with_capacity(if keep { steps } else { 0 });
+    let mut second_derivatives = 0;
+    for (stage, nodes, reused) in results {
+        stages.push(stage);
+        if keep {
+            kept.push(nodes);
+        }
+        second_derivatives += usize::from(reused);
+    }
     let model = Model {
         layout,
         stages,
@@ -375,7 +496,15 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         lambda0: lambda,
         grad_phi,
     };
-    (model, riccati)
+    Pieces {
+        model,
+        failure,
+        nodes: keep.then_some(NodeCache { key, stages: kept }),
+        reused: NodeReuse {
+            evaluations,
+            second_derivatives,
+        },
+    }
 }
 
 /// What the adjoint sweep gives each stage: contraction weights, `Y_y`, `∇ℓ`.

@@ -11,7 +11,7 @@
 
 use super::Solver;
 use super::inner::{InnerSolution, NotCertified};
-use super::model::build_with_backward;
+use super::model::{BuildPoint, default_threads};
 use super::riccati::forward;
 use crate::controller::Gains;
 use crate::faults::FaultVector;
@@ -212,13 +212,16 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let mut values: Vec<f64> = Vec::new();
         let mut inner_total = inner.iterations;
         for it in 0.. {
-            let (model, riccati) = build_with_backward(
-                &self.game,
-                &self.outer_engine,
-                &gains,
-                &inner.phi,
-                &inner.rollout.states,
-            );
+            // At φ*, where the inner solve built its last model: its RK4 evaluations serve.
+            let built = BuildPoint {
+                game: &self.game,
+                engine: &self.outer_engine,
+                k: &gains,
+                phi: &inner.phi,
+                states: &inner.rollout.states,
+            }
+            .with_backward(default_threads(), inner.nodes.take(), false);
+            let (model, riccati) = (built.model, built.riccati);
             let ric = match riccati {
                 Ok(r) => r,
                 Err(_) => {

@@ -296,7 +296,7 @@ pub fn backward(model: &Model, nu: f64) -> Result<Riccati, CertificateFailure> {
 }
 
 /// The backward pass one stage at a time, from the last stage down to the first: [`backward`]
-/// runs it over a built model, [`super::model::build_with_backward`] behind the model's build
+/// runs it over a built model, [`super::model::BuildPoint::with_backward`] behind the model's build
 /// (stage i's step needs only stage i's model). The same arithmetic either way.
 pub struct BackwardSweep {
     layout: Layout,

@@ -38,8 +38,9 @@ use nalgebra::DMatrix;
 const OFFSETS: [f64; 3] = [0.5, 0.5, 1.0];
 
 /// The passes one RK4 stage's second order takes: four per pair of `F`, one per pair of the
-/// signals — or, for a sampled or one-sample-delay step with the robot's own derivatives, `3N` dual passes of the
-/// inverse-dynamics gradient per evaluation instead of `F`'s pairs.
+/// signals — or, for a sampled or one-sample-delay step with the robot's own derivatives, `N`
+/// dual passes of the inverse-dynamics gradient per evaluation instead of `F`'s pairs, and for
+/// the sampled step `N` more, once, for the held compensation point.
 pub fn passes(
     patterns: &StagePatterns,
     robot_node: Option<&RobotNode>,
@@ -49,9 +50,13 @@ pub fn passes(
     let (node, signals) = maps(patterns, hold);
     let signals = signals.1.pairs.len();
     match (hold, robot_node) {
-        (Hold::Sampled | Hold::Delayed { .. }, Some(_)) => SecondOrderPasses {
+        (Hold::Sampled, Some(_)) => SecondOrderPasses {
             hyper_dual: signals,
-            gradient: 4 * 3 * joints,
+            gradient: 4 * joints + joints,
+        },
+        (Hold::Delayed { .. }, Some(_)) => SecondOrderPasses {
+            hyper_dual: signals,
+            gradient: 4 * joints,
         },
         _ => SecondOrderPasses {
             hyper_dual: 4 * node.1.pairs.len() + signals,
@@ -147,32 +152,68 @@ fn sym_tr_mul_add(out: &mut DMatrix<f64>, at: &DMatrix<f64>, bt: &DMatrix<f64>, 
     }
 }
 
-/// What the first-order pass keeps for the second: the evaluation points, their Jacobians, the
-/// chain `Dⱼ`, and `R`.
+/// The four right-hand-side evaluations of one RK4 stage: their points, values and Jacobians
+/// (and the robot's dynamics Jacobians), and, once the second order ran, each evaluation's
+/// contracted second derivatives with the adjoint they were contracted with.
+///
+/// For the sampled and the one-sample-delay steps these do not depend on whether the gains are
+/// stage inputs: their right-hand side reads the gains only through the held signals, whose
+/// values are the same either way. So the outer Newton step's build at the point of the inner
+/// solve's last build takes them from that build ([`super::model::NodeCache`]) instead of
+/// evaluating them again. Each evaluation is reused only where its point is equal to the bit,
+/// and each second derivative only where its adjoint is, so the reused numbers are the ones a
+/// fresh evaluation would compute.
+#[derive(Debug, Clone)]
+pub struct Rk4Nodes<const N: usize> {
+    /// The stage's point.
+    base: Point<N>,
+    /// `(sⱼ, r)` of the four evaluations.
+    points: Vec<Vec<f64>>,
+    /// `kⱼ = F(sⱼ, r)`.
+    values: Vec<Vec<f64>>,
+    /// `Aⱼ = ∂F/∂(s, r)` (n × |w|).
+    jacobians: Vec<DMatrix<f64>>,
+    /// The forward dynamics' Jacobians at the four evaluations, when the robot's own derivatives
+    /// differentiate them ([`RobotNode`]; empty otherwise).
+    dynamics: Vec<DynamicsJacobians<N>>,
+    /// Per evaluation (after the second order): `āⱼ`, and `∂²(āⱼᵀF)` at the structure's pairs in
+    /// their order.
+    second: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
+/// What the first-order pass keeps for the second: the evaluations, the chain `Dⱼ`, and `R`.
 #[derive(Debug, Clone)]
 pub struct Rk4Chain<const N: usize> {
     hold: Hold,
     /// `y` of the stage.
     y: Vec<f64>,
-    /// `(sⱼ, r)` of the four evaluations.
-    points: Vec<Vec<f64>>,
-    /// `Aⱼ = ∂F/∂(s, r)` (n × |w|).
-    node_jac: Vec<DMatrix<f64>>,
+    /// The four evaluations of `F`.
+    nodes: Rk4Nodes<N>,
     /// `Dⱼ = ∂sⱼ/∂y` (n × ny).
     chain: Vec<DMatrix<f64>>,
     /// `R = ∂r/∂y` (|r| × ny).
     shared: DMatrix<f64>,
     /// `f = k₁` (3N) and the effort `v` (N) at the stage's point.
     pub(super) values: (Vec<f64>, Vec<f64>),
-    /// The forward dynamics' Jacobians at the four evaluations, when the robot's own derivatives
-    /// differentiate them ([`RobotNode`]; empty otherwise).
-    dynamics: Vec<DynamicsJacobians<N>>,
+    /// Whether the four evaluations, and their second derivatives, came from a reused
+    /// [`Rk4Nodes`].
+    pub(super) reused: (bool, bool),
+}
+
+impl<const N: usize> Rk4Chain<N> {
+    /// The evaluations, for a build at the same point in another layout, if this is a sampled or
+    /// a one-sample-delay step (a plain RK4 step's right-hand side reads the gains directly).
+    pub fn into_nodes(self) -> Option<Rk4Nodes<N>> {
+        (self.hold != Hold::Continuous).then_some(self.nodes)
+    }
 }
 
 /// First order of an RK4 step at `p`: `∂G/∂y`, `∂f/∂y`, `∂v/∂y`, and the chain for
 /// [`second_order`]. The evaluations of a sampled or a one-sample-delay step are differentiated
-/// by `robot_node` when given (the engine gives it for those steps only).
-#[allow(clippy::too_many_arguments)] // the engine's parts, the step, the point
+/// by `robot_node` when given (the engine gives it for those steps only), or taken from `reuse`
+/// where their points are equal (an engine of the same loop and node structure evaluated them:
+/// [`Rk4Nodes`]).
+#[allow(clippy::too_many_arguments)] // the engine's parts, the step, the point, the reuse
 pub fn first_order<R: Manipulator<N>, const N: usize>(
     closed_loop: &ClosedLoop<R, N>,
     layout: &Layout,
@@ -181,6 +222,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     hold: Hold,
     tau: f64,
     p: &Point<N>,
+    reuse: Option<Rk4Nodes<N>>,
 ) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, Rk4Chain<N>) {
     let (n, nl, ny, joints) = (layout.n(), layout.loop_n(), layout.ny(), layout.joints);
     let y = flatten(layout, p);
@@ -211,31 +253,52 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         (r, shared)
     };
     let node = LoopMap::new(closed_loop, layout, p, map);
-    let mut dynamics = Vec::new();
+    let mut cached =
+        reuse.filter(|c| c.base == *p && c.dynamics.len() == robot_node.map_or(0, |_| 4));
+    let mut nodes = Rk4Nodes {
+        base: *p,
+        points: Vec::with_capacity(4),
+        values: Vec::with_capacity(4),
+        jacobians: Vec::with_capacity(4),
+        dynamics: Vec::new(),
+        second: Vec::new(),
+    };
     let mut chain = Vec::with_capacity(4);
     let mut d1 = DMatrix::zeros(nl, ny);
     for a in 0..nl {
         d1[(a, a)] = 1.0;
     }
     chain.push(d1);
-    let mut points = Vec::with_capacity(4);
-    let mut node_jac = Vec::with_capacity(4);
     let mut jg = DMatrix::zeros(n, ny);
     let mut jf = DMatrix::zeros(n, ny);
     let mut dk = DMatrix::zeros(nl, ny);
     let mut s = y[..nl].to_vec();
     let mut k1 = Vec::new();
     let weights = [1.0, 2.0, 2.0, 1.0];
+    let mut compensation = None;
     for j in 0..4 {
         let mut w = s.clone();
         w.extend_from_slice(&r);
-        let (k, a) = match robot_node {
-            Some(rn) => {
-                let (k, a, d) = rn.first_order(closed_loop, layout, p, &w);
-                dynamics.push(d);
+        // The same point as the cached evaluation's: its numbers, not recomputed.
+        let hit = cached.as_mut().filter(|c| c.points[j] == w);
+        let (k, a) = match (hit, robot_node) {
+            (Some(c), _) => {
+                nodes.dynamics.extend(c.dynamics.get(j).copied());
+                (
+                    std::mem::take(&mut c.values[j]),
+                    std::mem::replace(&mut c.jacobians[j], DMatrix::zeros(0, 0)),
+                )
+            }
+            (None, Some(rn)) => {
+                cached = None;
+                let (k, a, d) = rn.first_order(closed_loop, layout, p, &w, &mut compensation);
+                nodes.dynamics.push(d);
                 (k, a)
             }
-            None => values_and_jacobian(&node, &w, Some(&structure.live)),
+            (None, None) => {
+                cached = None;
+                values_and_jacobian(&node, &w, Some(&structure.live))
+            }
         };
         // ∂kⱼ/∂y = A_s Dⱼ + A_r R.
         dk.fill(0.0);
@@ -261,8 +324,14 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
             }
             chain.push(next);
         }
-        points.push(w);
-        node_jac.push(a);
+        nodes.points.push(w);
+        nodes.values.push(k);
+        nodes.jacobians.push(a);
+    }
+    // All four evaluations reused: so are their second derivatives (where the adjoints match).
+    let reused = cached.is_some();
+    if let Some(c) = cached {
+        nodes.second = c.second;
     }
     if matches!(hold, Hold::Delayed { .. }) {
         // z⁺ − z: the readings of the stage less the previous ones.
@@ -274,17 +343,18 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     let kept = Rk4Chain {
         hold,
         y,
-        points,
-        node_jac,
+        nodes,
         chain,
         shared,
         values: (k1, effort),
-        dynamics,
+        reused: (reused, false),
     };
     (jg, jf, jv, kept)
 }
 
-/// `∇²_yy(c_Gᵀ G + c_fᵀ f + ωᵀ v)` of an RK4 step from its [`first_order`] chain.
+/// `∇²_yy(c_Gᵀ G + c_fᵀ f + ωᵀ v)` of an RK4 step from its [`first_order`] chain. Each
+/// evaluation's second derivatives are kept in the chain's [`Rk4Nodes`], and taken from there
+/// where the chain already holds them for the same adjoint.
 #[allow(clippy::too_many_arguments)] // the engine's parts, the point, its chain, weights, output
 pub fn second_order<R: Manipulator<N>, const N: usize>(
     closed_loop: &ClosedLoop<R, N>,
@@ -293,14 +363,14 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     tau: f64,
     robot_node: Option<&RobotNode>,
     p: &Point<N>,
-    kept: &Rk4Chain<N>,
+    kept: &mut Rk4Chain<N>,
     w: &Contraction,
     hess: &mut DMatrix<f64>,
 ) {
     let (n, ny, joints) = (layout.loop_n(), layout.ny(), layout.joints);
     // Adjoints of k₄ … k₁ through the tableau (over the loop state: F's outputs).
     let a_s = |j: usize, v: &[f64]| -> Vec<f64> {
-        let a = &kept.node_jac[j];
+        let a = &kept.nodes.jacobians[j];
         (0..n)
             .map(|c| (0..n).map(|r| a[(r, c)] * v[r]).sum())
             .collect()
@@ -322,6 +392,34 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     let ((map, pattern), (signal_map, signal_pattern)) = maps(patterns, kept.hold);
     let node = LoopMap::new(closed_loop, layout, p, map);
     let act = &pattern.active;
+    // The second derivatives of an earlier build of this stage, if made with the same adjoints.
+    let mut cached = std::mem::take(&mut kept.nodes.second);
+    let reuse = cached.len() == adj.len()
+        && cached
+            .iter()
+            .zip(&adj)
+            .all(|((adjoint, _), adj_j)| adjoint == adj_j);
+    // With the robot's own derivatives: the curvature of λⱼᵀq'' (λⱼ = the q'' rows of āⱼ). A
+    // sampled step's evaluations share the held q_c, which enters λⱼᵀq'' only as μⱼᵀg(q_c)
+    // (μⱼ = Mⱼ⁻ᵀλⱼ) through the same rows R of every Jⱼ: its block is taken once, at the last
+    // evaluation, for Σⱼ μⱼ (the other evaluations' q_c block is zero).
+    let nodes = &kept.nodes;
+    let robot = robot_node.filter(|_| !nodes.dynamics.is_empty()).map(|rn| {
+        let dynamics = closed_loop
+            .robot
+            .dynamics_derivatives()
+            .expect("the first order used the robot's derivatives");
+        let lambdas: Vec<nalgebra::SVector<f64, N>> = adj
+            .iter()
+            .map(|a| nalgebra::SVector::<f64, N>::from_column_slice(&a[N..2 * N]))
+            .collect();
+        let mut mu_c = nalgebra::SVector::<f64, N>::zeros();
+        for (at, lambda) in nodes.dynamics.iter().zip(&lambdas) {
+            mu_c += at.d_u.tr_mul(lambda);
+        }
+        (rn, dynamics, lambdas, mu_c)
+    });
+    let mut fresh = Vec::with_capacity(adj.len());
     if !act.is_empty() {
         // Jⱼ[act, :] and ∇²(āⱼᵀF)[act, act] · Jⱼ[act, :], both stored transposed (ny × |act|):
         // a row of either is then a contiguous column.
@@ -339,21 +437,26 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
                 jt.column_mut(s).tr_copy_from(&row);
             }
             pt.fill(0.0);
-            // With the robot's own derivatives: the curvature of λᵀq'' (λ = the q'' rows).
-            let curvature = robot_node.filter(|_| !kept.dynamics.is_empty()).map(|rn| {
-                let dynamics = closed_loop
-                    .robot
-                    .dynamics_derivatives()
-                    .expect("the first order used the robot's derivatives");
-                let lambda = nalgebra::SVector::<f64, N>::from_column_slice(&adj_j[N..2 * N]);
-                (rn, dynamics.dynamics_curvature(&kept.dynamics[j], &lambda))
-            });
+            let values: Vec<f64> = if reuse {
+                std::mem::take(&mut cached[j].1)
+            } else {
+                let curvature = robot.as_ref().map(|(rn, dynamics, lambdas, mu_c)| {
+                    let weight = (j + 1 == adj.len()).then_some(mu_c);
+                    let c =
+                        dynamics.dynamics_curvature_with(&nodes.dynamics[j], &lambdas[j], weight);
+                    (rn, c)
+                });
+                pattern
+                    .pairs
+                    .iter()
+                    .map(|&(a, b)| match &curvature {
+                        Some((rn, c)) => rn.second(c, a, b),
+                        None => contracted_second(&node, &nodes.points[j], adj_j, a, b),
+                    })
+                    .collect()
+            };
             let (jv, pv) = (jt.as_slice(), pt.as_mut_slice());
-            for &(a, b) in &pattern.pairs {
-                let h = match &curvature {
-                    Some((rn, c)) => rn.second(c, a, b),
-                    None => contracted_second(&node, &kept.points[j], adj_j, a, b),
-                };
+            for (&(a, b), &h) in pattern.pairs.iter().zip(&values) {
                 let (sa, sb) = (pattern.slot[a], pattern.slot[b]);
                 for (p, x) in pv[sa * ny..(sa + 1) * ny]
                     .iter_mut()
@@ -371,8 +474,11 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
                 }
             }
             sym_tr_mul_add(hess, &jt, &pt, &mut acc);
+            fresh.push((adj_j.clone(), values));
         }
     }
+    kept.nodes.second = fresh;
+    kept.reused.1 = reuse;
     // The signals' own curvature: adjoint of h = Σⱼ A_rⱼᵀāⱼ on the held rows (sampled and
     // delayed steps), ω on the effort, and (delayed step) G's weights on the rows z⁺ copies.
     let rows = match kept.hold {
@@ -382,7 +488,7 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     let mut adj_h = vec![0.0; rows];
     if kept.hold != Hold::Continuous {
         for (j, adj_j) in adj.iter().enumerate() {
-            let a = &kept.node_jac[j];
+            let a = &kept.nodes.jacobians[j];
             for (c, slot) in adj_h.iter_mut().take(2 * joints).enumerate() {
                 *slot += (0..n).map(|r| a[(r, n + c)] * adj_j[r]).sum::<f64>();
             }

@@ -21,13 +21,13 @@ use super::stage_maps::faults_from;
 use crate::closed_loop::{ClosedLoop, LoopState};
 use crate::faults::ChannelGroup;
 use crate::robot::{DynamicsArg, DynamicsCurvature, DynamicsJacobians, Manipulator};
-use nalgebra::{DMatrix, SVector};
+use nalgebra::{DMatrix, SMatrix, SVector};
 
 /// One argument a sampled-step input feeds: `(argument, joint, weight)`.
 type Feed = (DynamicsArg, usize, f64);
 
 /// How each input of the sampled step's right-hand side feeds the forward dynamics.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RobotNode {
     /// Per input of `w`, the arguments of `q''` it enters and with which weight.
     feeds: Vec<Vec<Feed>>,
@@ -75,12 +75,15 @@ impl RobotNode {
 
     /// `F(w)` and `∂F/∂w` (3N × |w|), and the forward dynamics' Jacobians for
     /// [`second`](Self::second). `base` provides the faults the layout does not vary.
+    /// `compensation` holds `(q_c, ∂g/∂q_c)` from an earlier evaluation of the same step (its
+    /// four evaluations share the held `q_c`), computed here where it does not match.
     pub fn first_order<R: Manipulator<N>, const N: usize>(
         &self,
         closed_loop: &ClosedLoop<R, N>,
         layout: &Layout,
         base: &Point<N>,
         w: &[f64],
+        compensation: &mut Option<(SVector<f64, N>, SMatrix<f64, N, N>)>,
     ) -> (Vec<f64>, DMatrix<f64>, DynamicsJacobians<N>) {
         let dynamics = closed_loop
             .robot
@@ -105,7 +108,16 @@ impl RobotNode {
                 held + closed_loop.channels.actuator_fault(&phi),
             )
         };
-        let jac = dynamics.dynamics_jacobians(&q, &qdot, &q_c, &u);
+        // The one-sample-delay step compensates at the fixed q_d: no q_c derivatives.
+        let g_qc = if self.commanded {
+            None
+        } else {
+            if compensation.as_ref().is_none_or(|(at, _)| *at != q_c) {
+                *compensation = Some((q_c, dynamics.gravity_jacobian(&q_c)));
+            }
+            compensation.as_ref().map(|(_, g)| g)
+        };
+        let jac = dynamics.dynamics_jacobians_with(&q, &qdot, &q_c, &u, g_qc);
         let values = LoopState::<f64, N>::from_columns(&[qdot, jac.acceleration, e]);
 
         let mut a = DMatrix::zeros(n, w.len());

@@ -13,9 +13,10 @@
 //! through their four evaluations ([`super::rk4_chain`]), a sampled step's evaluations by the
 //! robot's own dynamics derivatives when it has them ([`super::robot_node`]).
 
+use super::flat::Structure;
 use super::flat::{contracted_second, values_and_jacobian};
 use super::game::{Hold, StageKind};
-use super::rk4_chain::{self, Rk4Chain};
+use super::rk4_chain::{self, Rk4Chain, Rk4Nodes};
 use super::robot_node::RobotNode;
 use super::stage_maps::{LoopMap, Map, StagePatterns, flatten};
 use crate::closed_loop::{ClosedLoop, LoopState};
@@ -150,7 +151,7 @@ impl Layout {
 }
 
 /// A stage's operating point `(x, z, k, φ)`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Point<const N: usize> {
     /// State.
     pub x: LoopState<f64, N>,
@@ -217,6 +218,31 @@ impl<const N: usize> StageDerivatives<N> {
             rk4: None,
         }
     }
+
+    /// Whether this stage's RK4 evaluations, and their second derivatives, were taken from the
+    /// [`Rk4Nodes`] given to [`StageEngine::first_order_reusing`].
+    pub fn reused(&self) -> (bool, bool) {
+        self.rk4.as_ref().map_or((false, false), |c| c.reused)
+    }
+
+    /// The RK4 right-hand-side evaluations of a sampled or one-sample-delay stage, for an outer
+    /// build at the same point ([`StageEngine::first_order_reusing`]); `None` for other stages.
+    pub fn take_nodes(&mut self) -> Option<Rk4Nodes<N>> {
+        self.rk4.take().and_then(Rk4Chain::into_nodes)
+    }
+}
+
+/// What an engine's sampled and one-sample-delay right-hand-side evaluations depend on besides
+/// the loop and the point: the right-hand sides' structures, how the robot's own derivatives
+/// feed them, and τ. Two engines of one loop with equal keys evaluate them alike, so one can take
+/// the other's [`Rk4Nodes`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeKey {
+    sampled: Structure,
+    commanded: Structure,
+    robot_node: Option<RobotNode>,
+    commanded_node: Option<RobotNode>,
+    tau: f64,
 }
 
 /// The stage-derivative engine of one loop: the loop, a layout and the structure of the loop's
@@ -277,6 +303,17 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
         }
     }
 
+    /// The key of this engine's RK4 right-hand-side evaluations ([`NodeKey`]).
+    pub fn node_key(&self) -> NodeKey {
+        NodeKey {
+            sampled: self.patterns.sampled.clone(),
+            commanded: self.patterns.commanded.clone(),
+            robot_node: self.robot_node.clone(),
+            commanded_node: self.commanded_node.clone(),
+            tau: self.tau,
+        }
+    }
+
     /// Whether the sampled step is differentiated by the robot's own dynamics derivatives
     /// ([`super::robot_node`]) rather than by dual numbers through the loop.
     pub fn uses_robot_derivatives(&self) -> bool {
@@ -307,6 +344,19 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
     /// `Dual64` pass per input; RK4 steps: by the chain rule, [`rk4_chain::first_order`]).
     /// Independent of the adjoint, so the stages can be evaluated in any order.
     pub fn first_order(&self, kind: StageKind, p: &Point<N>, out: &mut StageDerivatives<N>) {
+        self.first_order_reusing(kind, p, out, None);
+    }
+
+    /// [`first_order`](Self::first_order), taking an RK4 stage's right-hand-side evaluations
+    /// from `reuse` where they were evaluated at the same points (by an engine with the same
+    /// [`NodeKey`], [`StageDerivatives::take_nodes`]); the result is the same to the bit.
+    pub fn first_order_reusing(
+        &self,
+        kind: StageKind,
+        p: &Point<N>,
+        out: &mut StageDerivatives<N>,
+        reuse: Option<Rk4Nodes<N>>,
+    ) {
         let cl = &self.closed_loop;
         let nl = self.layout.loop_n();
         match kind {
@@ -332,6 +382,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                     hold,
                     self.tau,
                     p,
+                    reuse,
                 );
                 if matches!(hold, Hold::Delayed { .. }) {
                     // The delay loop's own f = k₁ and effort (rhs_and_effort is the undelayed loop's).
@@ -379,7 +430,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                 }
             }
             StageKind::Rk4 { hold } => {
-                let kept = out
+                let mut kept = out
                     .rk4
                     .take()
                     .expect("first_order runs before second_order on an RK4 stage");
@@ -390,7 +441,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                     self.tau,
                     self.node_for(hold),
                     p,
-                    &kept,
+                    &mut kept,
                     w,
                     &mut out.hess,
                 );

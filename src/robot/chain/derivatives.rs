@@ -1,7 +1,9 @@
 //! [`DynamicsDerivatives`] for a URDF chain: the implicit differentiation of the module doc of
 //! [`crate::robot::derivatives`]: the inverse dynamics' Jacobians (and `M(q)`) by one RNEA and one
 //! reverse sweep per joint ([`super::adjoint`]), its weighted Hessian by one dual pass of the
-//! RNEA's gradient per input (`3N` passes of `O(N)` work each).
+//! RNEA's gradient per position input (`q`, and `q_c` where the compensation point varies) and
+//! one `f64` pass per velocity (the gradient is linear in `q'`): `2N` dual and `N` plain passes of
+//! `O(N)` work each.
 
 use super::ChainRobot;
 use super::adjoint::{GradientWork, rnea_adjoint, rnea_gradient};
@@ -149,21 +151,26 @@ impl<const N: usize> ChainRobot<N> {
 }
 
 impl<const N: usize> DynamicsDerivatives<N> for ChainRobot<N> {
-    fn dynamics_jacobians(
+    fn gravity_jacobian(&self, q_c: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        let [g_qc, _, _] = self.rnea_jacobians(&self.poses(q_c), None, None, true);
+        g_qc
+    }
+
+    fn dynamics_jacobians_with(
         &self,
         q: &SVector<f64, N>,
         qdot: &SVector<f64, N>,
         q_c: &SVector<f64, N>,
         u: &SVector<f64, N>,
+        g_qc: Option<&SMatrix<f64, N, N>>,
     ) -> DynamicsJacobians<N> {
         let acceleration = self.forward_dynamics_compensated(q, qdot, q_c, u);
-        // ∂ID/∂q, ∂ID/∂q' and M(q) at q'' = FD, and ∂g/∂q_c, by reverse sweeps.
+        // ∂ID/∂q, ∂ID/∂q' and M(q) at q'' = FD, by reverse sweeps.
         let [id_q, mut id_qdot, mut factor] =
             self.rnea_jacobians(&self.poses(q), Some(qdot), Some(&acceleration), true);
         for i in 0..N {
             id_qdot[(i, i)] += self.joints[i].damping;
         }
-        let [g_qc, _, _] = self.rnea_jacobians(&self.poses(q_c), None, None, true);
         // M(q)⁻¹, column by column from one LDLᵀ factor of M's symmetric part (its rows come
         // from separate reverse sweeps, symmetric only to rounding).
         factor = (factor + factor.transpose()) * 0.5;
@@ -180,24 +187,29 @@ impl<const N: usize> DynamicsDerivatives<N> for ChainRobot<N> {
             acceleration,
             d_q: -(d_u * id_q),
             d_qdot: -(d_u * id_qdot),
-            d_qc: d_u * g_qc,
+            d_qc: g_qc.map_or_else(SMatrix::zeros, |g| d_u * g),
             d_u,
+            compensation_varies: g_qc.is_some(),
         }
     }
 
-    fn dynamics_curvature(
+    fn dynamics_curvature_with(
         &self,
         at: &DynamicsJacobians<N>,
         lambda: &SVector<f64, N>,
+        compensation_weight: Option<&SVector<f64, N>>,
     ) -> DynamicsCurvature<N> {
         // μ = M⁻ᵀ λ, held fixed while μᵀ ID is differentiated.
-        let mu = seeded(&at.d_u.tr_mul(lambda), None);
+        let mu_f = at.d_u.tr_mul(lambda);
+        let mu = seeded(&mu_f, None);
+        let mu_c = compensation_weight
+            .filter(|_| at.compensation_varies)
+            .map(|m| seeded(m, None));
         let (qd_const, acc_const) = (seeded(&at.qdot, None), seeded(&at.acceleration, None));
-        let xs_const = self.poses(&seeded(&at.q, None));
+        let xs = self.poses(&at.q);
         let mut h_qq = SMatrix::<f64, N, N>::zeros();
         let mut h_qdq = SMatrix::<f64, N, N>::zeros(); // row q', column q
         let mut h_aq = SMatrix::<f64, N, N>::zeros(); // row q'', column q
-        let mut h_qqd = SMatrix::<f64, N, N>::zeros(); // row q, column q'
         let mut h_qdqd = SMatrix::<f64, N, N>::zeros();
         let mut g_cc = SMatrix::<f64, N, N>::zeros();
         for k in 0..N {
@@ -206,13 +218,17 @@ impl<const N: usize> DynamicsDerivatives<N> for ChainRobot<N> {
             h_qq.set_column(k, &eps(&gq));
             h_qdq.set_column(k, &eps(&gqd));
             h_aq.set_column(k, &eps(&gqdd));
-            let qd_k = seeded(&at.qdot, Some(k));
-            let (gq, gqd, _) =
-                self.rnea_gradient_with(&xs_const, Some(&qd_k), Some(&acc_const), true, &mu);
-            h_qqd.set_column(k, &eps(&gq));
-            h_qdqd.set_column(k, &eps(&gqd));
-            let qc_k = seeded(&at.q_c, Some(k));
-            g_cc.set_column(k, &eps(&self.gravity_gradient(&qc_k, &mu)));
+            // The RNEA's velocity terms C(q, q')q' are quadratic in q' (and q'', gravity and
+            // damping enter linearly), so ∇_q' μᵀ ID is linear in q': its velocity part at
+            // q' = e_k, with no q'' and no gravity, is column k of ∂²/∂q'² — one f64 pass.
+            let mut e_k = SVector::<f64, N>::zeros();
+            e_k[k] = 1.0;
+            let (_, gqd, _) = self.rnea_gradient_with(&xs, Some(&e_k), None, false, &mu_f);
+            h_qdqd.set_column(k, &gqd);
+            if let Some(mu_c) = &mu_c {
+                let qc_k = seeded(&at.q_c, Some(k));
+                g_cc.set_column(k, &eps(&self.gravity_gradient(&qc_k, mu_c)));
+            }
         }
         let sym = |m: SMatrix<f64, N, N>| (m + m.transpose()) * 0.5;
         // H_qa = ∂²(μᵀ ID)/∂q∂q'' and its products with A (the q rows of H_ya·A).
@@ -220,7 +236,7 @@ impl<const N: usize> DynamicsDerivatives<N> for ChainRobot<N> {
         let e_q = h_qa * at.d_q;
         DynamicsCurvature {
             q_q: -sym(h_qq + e_q + e_q.transpose()),
-            q_qdot: -((h_qqd + h_qdq.transpose()) * 0.5 + h_qa * at.d_qdot),
+            q_qdot: -(h_qdq.transpose() + h_qa * at.d_qdot),
             qdot_qdot: -sym(h_qdqd),
             q_qc: -(h_qa * at.d_qc),
             q_u: -(h_qa * at.d_u),
