@@ -413,10 +413,14 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
             .iter()
             .map(|a| nalgebra::SVector::<f64, N>::from_column_slice(&a[N..2 * N]))
             .collect();
-        let mut mu_c = nalgebra::SVector::<f64, N>::zeros();
-        for (at, lambda) in nodes.dynamics.iter().zip(&lambdas) {
-            mu_c += at.d_u.tr_mul(lambda);
-        }
+        // The one-sample-delay step compensates at the fixed q_d: no q_c block.
+        let mu_c = (kept.hold == Hold::Sampled).then(|| {
+            let mut sum = nalgebra::SVector::<f64, N>::zeros();
+            for (at, lambda) in nodes.dynamics.iter().zip(&lambdas) {
+                sum += at.d_u.tr_mul(lambda);
+            }
+            sum
+        });
         (rn, dynamics, lambdas, mu_c)
     });
     let mut fresh = Vec::with_capacity(adj.len());
@@ -441,7 +445,7 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
                 std::mem::take(&mut cached[j].1)
             } else {
                 let curvature = robot.as_ref().map(|(rn, dynamics, lambdas, mu_c)| {
-                    let weight = (j + 1 == adj.len()).then_some(mu_c);
+                    let weight = mu_c.as_ref().filter(|_| j + 1 == adj.len());
                     let c =
                         dynamics.dynamics_curvature_with(&nodes.dynamics[j], &lambdas[j], weight);
                     (rn, c)
