@@ -310,21 +310,37 @@ pub fn run(config: Option<&Config>) -> Result<()> {
     Ok(())
 }
 
-/// Where an end-to-end synthesis spent its time: per feasibility test its seconds and its
-/// Newton iterations (inner, on φ; outer, on k).
+/// Where an end-to-end synthesis spent its time: per feasibility test its seconds, its Newton
+/// iterations (inner, on φ; outer, on k), and the second-order models it built with their time
+/// (the builds are most of the time, and more than the iterations: each inner solve's certifying
+/// last build and every rejected line-search trial build too).
 fn print_tests(steps: &[faultpid::synthesis::bisection::BisectionStep]) {
     let inner: usize = steps.iter().map(|s| s.inner_iterations).sum();
     let outer: usize = steps.iter().map(|s| s.outer_iterations).sum();
+    let builds = faultpid::synthesis::bisection::model_builds(steps);
+    let seconds: f64 = steps.iter().map(|s| s.seconds).sum();
     println!(
-        "Newton iterations: {inner} inner, {outer} outer; per test (phase, μ, s, inner, outer):"
+        "Newton iterations: {inner} inner, {outer} outer; models built: {} over (x, φ) in {:.2} s, {} over (x, k, φ) in {:.2} s, of {seconds:.2} s in the tests",
+        builds.inner, builds.inner_seconds, builds.outer, builds.outer_seconds
+    );
+    println!(
+        "per test: phase, μ, s, Newton iterations (inner, outer), models built (inner, outer), their s"
     );
     for s in steps {
         let placed = s.placed_at_mu_star.map_or(String::new(), |m| {
             format!("  (re-based: start_factor·μ*(k₁), μ*(k₁) ≥ {m:.6})")
         });
+        let b = &s.model_builds;
         println!(
-            "  {:>9} {:>14.6e} {:>8.2} {:>5} {:>5}{placed}",
-            s.phase, s.mu, s.seconds, s.inner_iterations, s.outer_iterations
+            "  {:>9} {:>14.6e} {:>8.2} {:>5} {:>5} {:>6} {:>5} {:>8.2}{placed}",
+            s.phase,
+            s.mu,
+            s.seconds,
+            s.inner_iterations,
+            s.outer_iterations,
+            b.inner,
+            b.outer,
+            b.inner_seconds + b.outer_seconds
         );
     }
 }

@@ -608,13 +608,18 @@ fn run_with<const N: usize>(
             .collect();
         println!("gains on the box: {}", names.join(", "));
     }
+    let builds = faultpid::synthesis::bisection::model_builds(&result.bisection);
     println!(
-        "{} feasibility tests, {:.2} s (set-up {:.2} s, solve {:.2} s, evaluation {:.2} s)",
+        "{} feasibility tests, {:.2} s (set-up {:.2} s, solve {:.2} s, evaluation {:.2} s); the tests built {} models over (x, φ) in {:.2} s and {} over (x, k, φ) in {:.2} s",
         result.bisection.len(),
         result.timings.total,
         t_setup,
         t_solve,
-        t_eval
+        t_eval,
+        builds.inner,
+        builds.inner_seconds,
+        builds.outer,
+        builds.outer_seconds
     );
     println!("\n{table}");
     println!(

@@ -28,6 +28,7 @@
 //! bisecting: feasible there means the bound is not attained.
 
 use super::Solver;
+use super::ledger::BuildCount;
 use super::outer::{OuterFailure, OuterSolution, Stop};
 use crate::controller::Gains;
 use crate::faults::FaultVector;
@@ -79,6 +80,19 @@ pub struct BisectionStep {
     pub placed_at_mu_star: Option<f64>,
     /// Wall time of the test [s] (the Lanczos run that placed it included).
     pub seconds: f64,
+    /// The second-order models the test built, and their time: most of `seconds`
+    /// ([`BuildCount`]; the iteration counts above leave out the certifying last build of every
+    /// inner solve and the rejected line-search trials).
+    pub model_builds: BuildCount,
+}
+
+/// The models every test of a search built, summed.
+pub fn model_builds(steps: &[BisectionStep]) -> BuildCount {
+    let mut total = BuildCount::default();
+    for step in steps {
+        total += step.model_builds;
+    }
+    total
 }
 
 /// How the search ended.
@@ -149,6 +163,7 @@ pub struct Progress {
 struct Placement {
     mu_star: Option<f64>,
     seconds: f64,
+    builds: BuildCount,
 }
 
 impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
@@ -165,7 +180,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
     /// the floor on it too), else the halving μ_u/2, never below the floor.
     fn first_descent(&self, mu_u: f64, k_u: &Gains<f64, N>, floor: f64) -> (f64, Placement) {
         let start = Instant::now();
-        let threshold = self
+        let probe = self.at_mu(mu_u);
+        let threshold = probe
             .mu_star_to(k_u, Self::PLACEMENT_ITERATIONS, Self::PLACEMENT_TOLERANCE)
             .map(|(m, _)| m)
             .filter(|m| m.is_finite() && *m > 0.0);
@@ -173,7 +189,12 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let factor = self.settings.start_factor;
         let mu_star = threshold.filter(|m| factor * m * Self::REBASE_RATIO < mu_u);
         let mu = mu_star.map_or((0.5 * mu_u).max(floor), |m| factor * m);
-        (mu, Placement { mu_star, seconds })
+        let placement = Placement {
+            mu_star,
+            seconds,
+            builds: probe.builds.count(),
+        };
+        (mu, placement)
     }
 
     /// Run the search from gains `k0`; `mu_start` seeds the bracket search when no bracket is
@@ -196,8 +217,10 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                         steps: &mut Vec<BisectionStep>| {
             let start = Instant::now();
             let step = steps.len();
+            let mut builds = BuildCount::default();
             let mut solve = |mu_t: f64, k: &Gains<f64, N>, phi: Option<&[FaultVector<f64, N>]>| {
-                self.at_mu(mu_t).solve_outer(k, phi, |it, v, r| {
+                let solver = self.at_mu(mu_t);
+                let solution = solver.solve_outer(k, phi, |it, v, r| {
                     progress(&Progress {
                         step,
                         mu: mu_t,
@@ -206,7 +229,9 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                         value: v,
                         residual: r,
                     })
-                })
+                });
+                builds += solver.builds.count();
+                solution
             };
             let mut corner_solves = 0;
             let mut from_corner = false;
@@ -265,6 +290,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 from_corner,
                 placed_at_mu_star: None,
                 seconds,
+                model_builds: builds,
             });
             result.ok()
         };
@@ -336,6 +362,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 if let (Some(last), Some(p)) = (steps.last_mut(), placement.take()) {
                     last.placed_at_mu_star = p.mu_star;
                     last.seconds += p.seconds;
+                    last.model_builds += p.builds;
                 }
                 match outcome {
                     Some(sol) => {

@@ -12,6 +12,7 @@ use crate::controller::Gains;
 use crate::faults::FaultVector;
 use crate::robot::Manipulator;
 use nalgebra::DVector;
+use std::time::Instant;
 
 /// A certified inner maximum.
 #[derive(Debug, Clone)]
@@ -145,6 +146,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let mut iterations = 0;
         let mut at_start = true;
         loop {
+            let started = Instant::now();
             let built = BuildPoint {
                 game,
                 engine: &self.inner_engine,
@@ -153,6 +155,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 states: &roll.states,
             }
             .with_backward(default_threads(), None, true);
+            self.builds.record(false, started.elapsed());
             let (model, certificate, nodes) = (built.model, built.riccati, built.nodes);
             let residual = model.residual(tau);
             let riccati = match certificate {
@@ -288,7 +291,9 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let game = self.game.with_mu(0.0);
         let phi = game.zero_faults();
         let roll = game.rollout(k, &phi).ok()?;
+        let started = Instant::now();
         let model = build(&game, &self.inner_engine, k, &phi, &roll.states);
+        self.builds.record(false, started.elapsed());
         let m = game.faults_per_stage();
         let steps = game.steps();
         let result = lambda_max(

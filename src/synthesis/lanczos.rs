@@ -6,6 +6,7 @@
 //! run [`converged`](LanczosResult::converged). With a clustered top spectrum the iteration cap
 //! can stop it first; every output therefore carries the [`LanczosState`] and says "≥" then.
 
+use super::tridiagonal::{largest_eigenvalue, last_component_squared};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -52,11 +53,9 @@ pub fn lambda_max(
         tolerance: tol,
         vector: DVector::zeros(0),
     };
-    let mut ritz = DVector::zeros(0);
     for it in 0..max_iter {
-        let qj = basis[it].clone();
-        let mut w = apply(&qj);
-        let a = w.dot(&qj);
+        let mut w = apply(&basis[it]);
+        let a = w.dot(&basis[it]);
         alpha.push(a);
         // Full reorthogonalisation (twice is enough).
         for _ in 0..2 {
@@ -66,26 +65,14 @@ pub fn lambda_max(
             }
         }
         let bnorm = w.norm();
-        // Ritz values of the tridiagonal matrix.
-        let k = alpha.len();
-        let t = DMatrix::from_fn(k, k, |r, c| {
-            if r == c {
-                alpha[r]
-            } else if r + 1 == c {
-                beta[r]
-            } else if c + 1 == r {
-                beta[c]
-            } else {
-                0.0
-            }
-        });
-        let eig = t.symmetric_eigen();
-        let (imax, theta) = eig.eigenvalues.iter().copied().enumerate().fold(
-            (0, f64::NEG_INFINITY),
-            |acc, (i, v)| if v > acc.1 { (i, v) } else { acc },
-        );
-        let residual = (bnorm * eig.eigenvectors[(k - 1, imax)]).abs();
-        ritz = eig.eigenvectors.column(imax).into_owned();
+        // The largest Ritz value and the last entry of its eigenvector of the tridiagonal matrix:
+        // O(k) by Sturm bisection (super::tridiagonal), the dense solver only where that formula
+        // cannot resolve the entry.
+        let theta = largest_eigenvalue(&alpha, &beta);
+        let last = last_component_squared(&alpha, &beta, theta)
+            .map(f64::sqrt)
+            .unwrap_or_else(|| top_eigenvector(&alpha, &beta)[alpha.len() - 1].abs());
+        let residual = bnorm * last;
         best = LanczosResult {
             lambda_max: theta,
             residual,
@@ -101,6 +88,8 @@ pub fn lambda_max(
         beta.push(bnorm);
         basis.push(w / bnorm);
     }
+    // The Ritz vector: the tridiagonal matrix's top eigenvector (one dense solve) in the basis.
+    let ritz = top_eigenvector(&alpha, &beta[..alpha.len() - 1]);
     let mut y = DVector::zeros(dim);
     for (b, c) in basis.iter().zip(ritz.iter()) {
         y.axpy(*c, b, 1.0);
@@ -111,6 +100,34 @@ pub fn lambda_max(
     }
     best.vector = y;
     best
+}
+
+/// The unit eigenvector of the largest eigenvalue of the symmetric tridiagonal matrix with
+/// diagonal `alpha` and off-diagonal `beta` (nalgebra's dense symmetric eigensolver).
+fn top_eigenvector(alpha: &[f64], beta: &[f64]) -> DVector<f64> {
+    let k = alpha.len();
+    let t = DMatrix::from_fn(k, k, |r, c| {
+        if r == c {
+            alpha[r]
+        } else if r + 1 == c {
+            beta[r]
+        } else if c + 1 == r {
+            beta[c]
+        } else {
+            0.0
+        }
+    });
+    let eig = t.symmetric_eigen();
+    let (top, _) =
+        eig.eigenvalues
+            .iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |acc, (i, v)| if v > acc.1 { (i, v) } else { acc },
+            );
+    eig.eigenvectors.column(top).into_owned()
 }
 
 impl LanczosResult {

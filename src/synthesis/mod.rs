@@ -9,6 +9,8 @@
 //! | [`riccati`] | the backward Riccati recursion: exact Newton step, certificate, reduced Hessian in k |
 //! | [`hessian`] | matrix-free Hessian–vector products (second-order adjoint), dense Hessian for tests |
 //! | [`lanczos`] | λ_max by Lanczos |
+//! | [`tridiagonal`] | the largest eigenvalue of the Lanczos matrix, and its eigenvector's last entry |
+//! | [`ledger`] | how many models a solve built, and their time |
 //! | [`inner`] | `V_μ(k) = max_φ J_μ(k, φ)` by Newton with Armijo backtracking, and μ*(k) |
 //! | [`outer`] | `min_k V_μ(k)` in the box by projected Newton (Danskin gradient, reduced Hessian) |
 //! | [`bisection`] | bracket and bisection on μ |
@@ -21,6 +23,7 @@ pub mod game;
 pub mod hessian;
 pub mod inner;
 pub mod lanczos;
+pub mod ledger;
 pub mod linalg;
 pub mod model;
 pub mod outer;
@@ -33,6 +36,7 @@ pub mod robot_node;
 pub mod settings;
 pub mod stage;
 pub mod stage_maps;
+pub mod tridiagonal;
 
 pub use game::{FaultPath, Game, Rollout, StageKind};
 pub use settings::Settings;
@@ -52,6 +56,8 @@ pub struct Solver<R, const N: usize> {
     pub outer_engine: StageEngine<R, N>,
     /// Tolerances and limits.
     pub settings: Settings,
+    /// The models this solver built ([`ledger::BuildLedger`]).
+    pub builds: ledger::BuildLedger,
 }
 
 impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
@@ -76,13 +82,15 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             inner_engine,
             outer_engine,
             settings,
+            builds: ledger::BuildLedger::default(),
         }
     }
 
-    /// The same solver at another μ.
+    /// The same solver at another μ, with a fresh [`ledger::BuildLedger`].
     pub fn at_mu(&self, mu: f64) -> Self {
         let mut s = self.clone();
         s.game.weights.mu = mu;
+        s.builds = ledger::BuildLedger::default();
         s
     }
 }

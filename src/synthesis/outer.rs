@@ -18,6 +18,7 @@ use crate::faults::FaultVector;
 use crate::robot::Manipulator;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
+use std::time::Instant;
 
 /// One outer iteration, for the report.
 #[derive(Debug, Clone, Serialize)]
@@ -213,6 +214,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let mut inner_total = inner.iterations;
         for it in 0.. {
             // At φ*, where the inner solve built its last model: its RK4 evaluations serve.
+            let started = Instant::now();
             let built = BuildPoint {
                 game: &self.game,
                 engine: &self.outer_engine,
@@ -221,6 +223,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 states: &inner.rollout.states,
             }
             .with_backward(default_threads(), inner.nodes.take(), false);
+            self.builds.record(true, started.elapsed());
             let (model, riccati) = (built.model, built.riccati);
             let ric = match riccati {
                 Ok(r) => r,

@@ -1,0 +1,87 @@
+//! What a solve spent on second-order models: how many it built, in which layout, and the wall
+//! time they took (model and Riccati sweep together, [`super::model::BuildPoint::with_backward`]).
+//!
+//! The Newton iteration counts the report already carries undercount this work: an inner solve
+//! of `n` iterations builds `n + 1` models (the last one certifies φ*), and a trial of the outer
+//! line search that is rejected leaves no iterations behind at all. The builds are most of a
+//! synthesis' time, so the bisection report and `faultpid bench synth` show them per test.
+//!
+//! Each [`Solver`](super::Solver) carries its own ledger (interior mutability by atomics, so the
+//! solver stays shareable across threads; [`Solver::at_mu`](super::Solver::at_mu) starts a fresh
+//! one), never a global.
+
+use serde::Serialize;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::time::Duration;
+
+/// Model builds of one solver: counts and nanoseconds, for the inner layout `(x, φ)` and the
+/// outer layout `(x, k, φ)`.
+#[derive(Debug, Default)]
+pub struct BuildLedger {
+    inner: AtomicUsize,
+    outer: AtomicUsize,
+    inner_nanos: AtomicU64,
+    outer_nanos: AtomicU64,
+}
+
+/// A snapshot of a [`BuildLedger`], as the report writes it (`model_builds` of a bisection step).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct BuildCount {
+    /// Models built over `(x, φ)`: inner Newton iterations, their certifying last builds, the
+    /// line-search trials' solves, μ*(k) placements.
+    pub inner: usize,
+    /// Models built over `(x, k, φ)`: one per outer Newton iteration.
+    pub outer: usize,
+    /// Wall seconds of the inner builds (model and Riccati sweep).
+    pub inner_seconds: f64,
+    /// Wall seconds of the outer builds.
+    pub outer_seconds: f64,
+}
+
+impl BuildLedger {
+    /// Record one build over the outer layout (`outer`) or the inner one, and its wall time.
+    pub fn record(&self, outer: bool, elapsed: Duration) {
+        let nanos = u64::try_from(elapsed.as_nanos()).unwrap_or(u64::MAX);
+        let (count, time) = if outer {
+            (&self.outer, &self.outer_nanos)
+        } else {
+            (&self.inner, &self.inner_nanos)
+        };
+        count.fetch_add(1, Ordering::Relaxed);
+        time.fetch_add(nanos, Ordering::Relaxed);
+    }
+
+    /// The builds recorded so far.
+    pub fn count(&self) -> BuildCount {
+        BuildCount {
+            inner: self.inner.load(Ordering::Relaxed),
+            outer: self.outer.load(Ordering::Relaxed),
+            inner_seconds: self.inner_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
+            outer_seconds: self.outer_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
+        }
+    }
+}
+
+impl Clone for BuildLedger {
+    /// A ledger with the same counts (a cloned solver continues the account; `at_mu` resets it).
+    fn clone(&self) -> Self {
+        let copy = |a: &AtomicUsize| AtomicUsize::new(a.load(Ordering::Relaxed));
+        let copy_nanos = |a: &AtomicU64| AtomicU64::new(a.load(Ordering::Relaxed));
+        BuildLedger {
+            inner: copy(&self.inner),
+            outer: copy(&self.outer),
+            inner_nanos: copy_nanos(&self.inner_nanos),
+            outer_nanos: copy_nanos(&self.outer_nanos),
+        }
+    }
+}
+
+/// Summing the builds of several solves (a feasibility test's warm and corner solves).
+impl std::ops::AddAssign for BuildCount {
+    fn add_assign(&mut self, other: Self) {
+        self.inner += other.inner;
+        self.outer += other.outer;
+        self.inner_seconds += other.inner_seconds;
+        self.outer_seconds += other.outer_seconds;
+    }
+}
