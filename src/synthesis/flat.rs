@@ -3,7 +3,7 @@
 //! and the structure (which Jacobian columns and which Hessian pairs can be non-zero) found once
 //! from exact evaluations at random points.
 //!
-//! Every stage derivative of the synthesis goes through these four functions; the maps themselves
+//! Every stage derivative of the synthesis goes through these functions; the maps themselves
 //! ([`super::stage`], [`super::rk4_chain`]) only say how a flat vector becomes the loop's inputs.
 
 use crate::scalar::Real;
@@ -12,8 +12,16 @@ use num_dual::{Dual64, HyperDual64};
 
 /// A smooth map of flat inputs, written once over the scalar type.
 pub trait FlatMap {
-    /// `F(w)` over any scalar (f64, dual or hyper-dual numbers).
-    fn eval<D: Real>(&self, w: &[D]) -> Vec<D>;
+    /// `F(w)` over any scalar (f64, dual or hyper-dual numbers), written into `out` (cleared
+    /// first): the derivative passes below reuse one buffer instead of allocating per pass.
+    fn eval_into<D: Real>(&self, w: &[D], out: &mut Vec<D>);
+
+    /// `F(w)` as a new vector.
+    fn eval<D: Real>(&self, w: &[D]) -> Vec<D> {
+        let mut out = Vec::new();
+        self.eval_into(w, &mut out);
+        out
+    }
 }
 
 /// The structure of a map: the inputs its Jacobian can depend on and the pairs its Hessian can.
@@ -83,19 +91,31 @@ fn hyper_seeded(w: &[f64], a: usize, b: usize) -> Vec<HyperDual64> {
     wd
 }
 
-/// `∂²(weightᵀ F)/∂w_a∂w_b` at `w` (one hyper-dual pass).
-pub fn contracted_second<M: FlatMap>(
+/// `∂²(weightᵀ F)/∂w_a∂w_b` at `w` for each `(a, b)` of `pairs`, in order: one hyper-dual pass
+/// each, through one lifted input vector and one output buffer (no allocation per pass).
+pub fn contracted_seconds<M: FlatMap>(
     map: &M,
     w: &[f64],
     weight: &[f64],
-    a: usize,
-    b: usize,
-) -> f64 {
-    map.eval(&hyper_seeded(w, a, b))
+    pairs: &[(usize, usize)],
+) -> Vec<f64> {
+    let mut lifted: Vec<HyperDual64> = w.iter().map(|&v| HyperDual64::from(v)).collect();
+    let mut out = Vec::new();
+    pairs
         .iter()
-        .zip(weight)
-        .map(|(d, c)| c * d.eps1eps2)
-        .sum()
+        .map(|&(a, b)| {
+            if a == b {
+                lifted[a] = HyperDual64::new(w[a], 1.0, 1.0, 0.0);
+            } else {
+                lifted[a] = HyperDual64::new(w[a], 1.0, 0.0, 0.0);
+                lifted[b] = HyperDual64::new(w[b], 0.0, 1.0, 0.0);
+            }
+            map.eval_into(&lifted, &mut out);
+            lifted[a] = HyperDual64::from(w[a]);
+            lifted[b] = HyperDual64::from(w[b]);
+            out.iter().zip(weight).map(|(d, c)| c * d.eps1eps2).sum()
+        })
+        .collect()
 }
 
 /// Values and Jacobian of `map` at `w`: one `Dual64` pass per live input (measured faster than
@@ -110,9 +130,11 @@ pub fn values_and_jacobian<M: FlatMap>(
     let mut lifted: Vec<Dual64> = w.iter().map(|&v| Dual64::from(v)).collect();
     let values: Vec<f64> = map.eval(w);
     let mut jac = DMatrix::zeros(values.len(), w.len());
+    let mut out = Vec::with_capacity(values.len());
     let mut column = |c: usize, lifted: &mut Vec<Dual64>| {
         lifted[c] = Dual64::new(w[c], 1.0);
-        for (r, d) in map.eval(lifted).iter().enumerate() {
+        map.eval_into(lifted, &mut out);
+        for (r, d) in out.iter().enumerate() {
             jac[(r, c)] = d.eps;
         }
         lifted[c] = Dual64::from(w[c]);

@@ -211,9 +211,10 @@ pub struct Built<const N: usize> {
 
 /// Build the model of `J_μ` at gains `k` and faults `φ` along the rollout `states`.
 ///
-/// Three passes, the same arithmetic as one sweep: (1) every stage's values and Jacobians, in
-/// parallel (they do not depend on the adjoint); (2) the backward adjoint sweep, which gives each
-/// stage its contraction weights `λᵢ₊₁` and `∇ℓᵢ`; (3) every stage's contracted Hessian and
+/// Three passes, the same arithmetic as one sweep: (1) every stage's values and Jacobians, and
+/// what of its cost does not depend on the adjoint (`∇ℓᵢ`, `Y_y`, the effort's weight ω), in
+/// parallel; (2) the backward adjoint sweep, the only sequential part, which gives each stage its
+/// contraction weights from `λᵢ₊₁` and `∂J/∂φᵢ`; (3) every stage's contracted Hessian and
 /// Lagrangian Hessian, in parallel. Stages are independent in (1) and (3), so the result does not
 /// depend on the number of threads ([`default_threads`]; [`build_on`] takes it explicitly).
 pub fn build<R: Manipulator<N> + Clone, const N: usize>(
@@ -381,35 +382,13 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         _ => (0..steps).map(|_| None).collect(),
     };
 
-    // (1) Values and Jacobians of every stage.
-    let derivatives: Vec<StageDerivatives<N>> = parallel_map(threads, cached, |i, nodes| {
-        let mut d = StageDerivatives::new(&layout);
-        engine.first_order_reusing(game.kind(i), &point(i), &mut d, nodes);
-        d
-    });
-    let evaluations = derivatives.iter().filter(|d| d.reused().0).count();
-    // (2) The adjoint sweep: contraction weights, ∇ℓ, Y_y and ∂J/∂φ per stage.
-    let mut lambda = DVector::zeros(nzeta);
-    lambda.rows_mut(0, n).copy_from(&terminal_grad);
-    // Per stage, in reverse order: (contraction weights, Y_y, ∇ℓ).
-    let mut adjoint_parts: Vec<(Contraction, DMatrix<f64>, DVector<f64>)> =
-        Vec::with_capacity(steps);
-    let mut grad_phi = vec![DVector::zeros(layout.m()); steps];
-    let mut et = DVector::zeros(2 * n);
-    let mut t = DVector::zeros(ny);
-    let mut next = DVector::zeros(nzeta);
-    for i in (0..steps).rev() {
-        let kind = game.kind(i);
+    // (1) Values and Jacobians of every stage, and what of the stage's cost and map does not
+    // depend on the adjoint: ω, ∇ℓ and Y_y.
+    let local = |i: usize, d: &StageDerivatives<N>| -> StageLocal {
         let p = point(i);
-        let d = &derivatives[i];
         let omega = DVector::from_fn(N, |a, _| {
             (0..N).map(|b| 2.0 * tau * w.r[(a, b)] * d.v[b]).sum()
         });
-        let contraction = Contraction {
-            c_g: DVector::from_fn(n, |r, _| lambda[r]),
-            c_f: DVector::from_fn(n, |r, _| f_weight(kind, &layout, &lambda, r)),
-            omega,
-        };
         // ℓ = τ(q̂ᵀQq̂ + vᵀRv − μφᵀφ): gradient over y.
         let mut ly = DVector::zeros(ny);
         let rv = DVector::from_fn(N, |a, _| (0..N).map(|b| w.r[(a, b)] * d.v[b]).sum::<f64>());
@@ -434,7 +413,34 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         let mut yy = DMatrix::zeros(2 * n, ny);
         yy.rows_mut(0, n).copy_from(&d.jg);
         yy.rows_mut(n, n).copy_from(&d.jf);
-
+        StageLocal { omega, yy, ly }
+    };
+    let derivatives: Vec<(StageDerivatives<N>, StageLocal)> =
+        parallel_map(threads, cached, |i, nodes| {
+            let mut d = StageDerivatives::new(&layout);
+            engine.first_order_reusing(game.kind(i), &point(i), &mut d, nodes);
+            let parts = local(i, &d);
+            (d, parts)
+        });
+    let evaluations = derivatives.iter().filter(|d| d.0.reused().0).count();
+    // (2) The adjoint sweep: contraction weights and ∂J/∂φ per stage (the only sequential part).
+    let mut lambda = DVector::zeros(nzeta);
+    lambda.rows_mut(0, n).copy_from(&terminal_grad);
+    // Per stage, in reverse order: (contraction weights, Y_y, ∇ℓ).
+    let mut adjoint_parts: Vec<(Contraction, DMatrix<f64>, DVector<f64>)> =
+        Vec::with_capacity(steps);
+    let mut grad_phi = vec![DVector::zeros(layout.m()); steps];
+    let mut et = DVector::zeros(2 * n);
+    let mut t = DVector::zeros(ny);
+    let mut next = DVector::zeros(nzeta);
+    let mut derivatives_only = Vec::with_capacity(steps);
+    for (i, (d, StageLocal { omega, yy, ly })) in derivatives.into_iter().enumerate().rev() {
+        let kind = game.kind(i);
+        let contraction = Contraction {
+            c_g: DVector::from_fn(n, |r, _| lambda[r]),
+            c_f: DVector::from_fn(n, |r, _| f_weight(kind, &layout, &lambda, r)),
+            omega,
+        };
         // Adjoint step.
         e_transpose(kind, &layout, &lambda, &mut et);
         t.gemv_tr(1.0, &yy, &et, 0.0);
@@ -446,8 +452,11 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         grad_phi[i].copy_from(&t.rows(phi_start, layout.m()));
         std::mem::swap(&mut lambda, &mut next);
         adjoint_parts.push((contraction, yy, ly));
+        derivatives_only.push(d);
     }
     adjoint_parts.reverse();
+    derivatives_only.reverse();
+    let derivatives = derivatives_only;
 
     // (3) Contracted Hessians and the Lagrangian Hessians.
     let work: Vec<_> = derivatives.into_iter().zip(adjoint_parts).collect();
@@ -456,7 +465,7 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         engine.second_order(kind, &point(i), &c, &mut d);
         let reused = d.reused().1;
         let nodes = if keep { d.take_nodes() } else { None };
-        let mut lyy = d.hess.clone();
+        let mut lyy = std::mem::replace(&mut d.hess, DMatrix::zeros(0, 0));
         let rjv = DMatrix::from_fn(N, ny, |a, col| {
             (0..N).map(|b| w.r[(a, b)] * d.jv[(b, col)]).sum()
         });
@@ -505,6 +514,14 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
             second_derivatives,
         },
     }
+}
+
+/// What a stage's first-order pass gives beside its derivatives, independent of the adjoint:
+/// the effort's contraction weight ω, `Y_y = [∂G/∂y; ∂f/∂y]` and `∇ℓ`.
+struct StageLocal {
+    omega: DVector<f64>,
+    yy: DMatrix<f64>,
+    ly: DVector<f64>,
 }
 
 /// What the adjoint sweep gives each stage: contraction weights, `Y_y`, `∇ℓ`.

@@ -25,7 +25,7 @@
 //! step on a robot with its own dynamics derivatives takes `Aⱼ` and `∇²(āⱼᵀF)` from them instead
 //! ([`super::robot_node`]): the same pairs, no hyper-dual passes of `F`.
 
-use super::flat::{Structure, contracted_second, values_and_jacobian};
+use super::flat::{Structure, contracted_seconds, values_and_jacobian};
 use super::game::Hold;
 use super::robot_node::RobotNode;
 use super::stage::{Contraction, Layout, Point, SecondOrderPasses};
@@ -450,14 +450,14 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
                         dynamics.dynamics_curvature_with(&nodes.dynamics[j], &lambdas[j], weight);
                     (rn, c)
                 });
-                pattern
-                    .pairs
-                    .iter()
-                    .map(|&(a, b)| match &curvature {
-                        Some((rn, c)) => rn.second(c, a, b),
-                        None => contracted_second(&node, &nodes.points[j], adj_j, a, b),
-                    })
-                    .collect()
+                match &curvature {
+                    Some((rn, c)) => pattern
+                        .pairs
+                        .iter()
+                        .map(|&(a, b)| rn.second(c, a, b))
+                        .collect(),
+                    None => contracted_seconds(&node, &nodes.points[j], adj_j, &pattern.pairs),
+                }
             };
             let (jv, pv) = (jt.as_slice(), pt.as_mut_slice());
             for (&(a, b), &h) in pattern.pairs.iter().zip(&values) {
@@ -508,8 +508,8 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
         }
     }
     let signals = LoopMap::new(closed_loop, layout, p, signal_map);
-    for &(a, b) in &signal_pattern.pairs {
-        let h = contracted_second(&signals, &kept.y, &adj_h, a, b);
+    let second = contracted_seconds(&signals, &kept.y, &adj_h, &signal_pattern.pairs);
+    for (&(a, b), &h) in signal_pattern.pairs.iter().zip(&second) {
         hess[(a, b)] += h;
         if a != b {
             hess[(b, a)] += h;

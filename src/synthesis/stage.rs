@@ -14,7 +14,7 @@
 //! robot's own dynamics derivatives when it has them ([`super::robot_node`]).
 
 use super::flat::Structure;
-use super::flat::{contracted_second, values_and_jacobian};
+use super::flat::{contracted_seconds, values_and_jacobian};
 use super::game::{Hold, StageKind};
 use super::rk4_chain::{self, Rk4Chain, Rk4Nodes};
 use super::robot_node::RobotNode;
@@ -423,8 +423,9 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                     .map(|r| w.c_f[r] + g * w.c_g[r])
                     .chain(w.omega.iter().copied())
                     .collect();
-                for &(a, b) in &self.patterns.adams.pairs {
-                    let h = contracted_second(&map, &y, &weight, a, b);
+                let pairs = &self.patterns.adams.pairs;
+                let second = contracted_seconds(&map, &y, &weight, pairs);
+                for (&(a, b), &h) in pairs.iter().zip(&second) {
                     out.hess[(a, b)] = h;
                     out.hess[(b, a)] = h;
                 }

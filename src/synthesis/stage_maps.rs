@@ -112,7 +112,8 @@ impl<'a, R, const N: usize> LoopMap<'a, R, N> {
 }
 
 impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
-    fn eval<D: Real>(&self, w: &[D]) -> Vec<D> {
+    fn eval_into<D: Real>(&self, w: &[D], out: &mut Vec<D>) {
+        out.clear();
         let (cl, layout, base) = (self.closed_loop, self.layout, self.base);
         // The loop state leads every map's inputs; the maps of y continue after the state block.
         let (nl, n) = (layout.loop_n(), layout.n());
@@ -121,11 +122,11 @@ impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
             Map::Loop => {
                 let (k, phi) = gains_and_faults(layout, base, &w[n..]);
                 let (f, v) = cl.rhs_and_effort(&x, &k, &phi);
-                f.iter().chain(v.iter()).copied().collect()
+                out.extend(f.iter().chain(v.iter()).copied());
             }
             Map::Plain => {
                 let (k, phi) = gains_and_faults(layout, base, &w[n..]);
-                cl.rhs(&x, &k, &phi).as_slice().to_vec()
+                out.extend_from_slice(cl.rhs(&x, &k, &phi).as_slice());
             }
             Map::Sampled | Map::Commanded => {
                 let e = SVector::<D, N>::from_column_slice(&w[nl..nl + N]);
@@ -136,7 +137,7 @@ impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
                 } else {
                     cl.rhs_commanded(&x, &e, &held, &phi)
                 };
-                f.as_slice().to_vec()
+                out.extend_from_slice(f.as_slice());
             }
             Map::DelayedSignals { first } => {
                 let (k, phi) = gains_and_faults(layout, base, &w[n..]);
@@ -149,19 +150,16 @@ impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
                 });
                 let ups: SVector<D, N> = x.column(2).into_owned();
                 let (effort, command) = cl.delayed_command(before.as_ref(), &ups, &k, &error);
-                [error, command, effort, qdot]
-                    .iter()
-                    .flat_map(|s| s.iter().copied())
-                    .collect()
+                out.extend(
+                    [error, command, effort, qdot]
+                        .iter()
+                        .flat_map(|s| s.iter().copied()),
+                );
             }
             Map::Signals => {
                 let (k, phi) = gains_and_faults(layout, base, &w[n..]);
                 let (error_measured, effort) = cl.held_signals(&x, &k, &phi);
-                error_measured
-                    .iter()
-                    .chain(effort.iter())
-                    .copied()
-                    .collect()
+                out.extend(error_measured.iter().chain(effort.iter()).copied());
             }
         }
     }
