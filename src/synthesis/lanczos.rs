@@ -65,9 +65,9 @@ pub fn lambda_max(
             }
         }
         let bnorm = w.norm();
-        // The largest Ritz value and the last entry of its eigenvector of the tridiagonal matrix:
-        // O(k) by Sturm bisection (super::tridiagonal), the dense solver only where that formula
-        // cannot resolve the entry.
+        // The largest Ritz value and the last entry of its eigenvector of the tridiagonal matrix,
+        // in O(k) (super::tridiagonal); the dense solver only if the twisted factorisation
+        // overflows.
         let theta = largest_eigenvalue(&alpha, &beta);
         let last = last_component_squared(&alpha, &beta, theta)
             .map(f64::sqrt)
@@ -118,15 +118,7 @@ fn top_eigenvector(alpha: &[f64], beta: &[f64]) -> DVector<f64> {
         }
     });
     let eig = t.symmetric_eigen();
-    let (top, _) =
-        eig.eigenvalues
-            .iter()
-            .copied()
-            .enumerate()
-            .fold(
-                (0, f64::NEG_INFINITY),
-                |acc, (i, v)| if v > acc.1 { (i, v) } else { acc },
-            );
+    let top = eig.eigenvalues.imax();
     eig.eigenvectors.column(top).into_owned()
 }
 
