@@ -82,13 +82,18 @@ impl Structure {
 /// `w` over hyper-dual numbers, seeded on `a` (ε₁) and `b` (ε₂).
 fn hyper_seeded(w: &[f64], a: usize, b: usize) -> Vec<HyperDual64> {
     let mut wd: Vec<HyperDual64> = w.iter().map(|&v| HyperDual64::from(v)).collect();
-    if a == b {
-        wd[a] = HyperDual64::new(w[a], 1.0, 1.0, 0.0);
-    } else {
-        wd[a] = HyperDual64::new(w[a], 1.0, 0.0, 0.0);
-        wd[b] = HyperDual64::new(w[b], 0.0, 1.0, 0.0);
-    }
+    seed(&mut wd, w, a, b);
     wd
+}
+
+/// Seed the lifted `w` on `a` (ε₁) and `b` (ε₂); `a == b` seeds both parts of one entry.
+fn seed(lifted: &mut [HyperDual64], w: &[f64], a: usize, b: usize) {
+    if a == b {
+        lifted[a] = HyperDual64::new(w[a], 1.0, 1.0, 0.0);
+    } else {
+        lifted[a] = HyperDual64::new(w[a], 1.0, 0.0, 0.0);
+        lifted[b] = HyperDual64::new(w[b], 0.0, 1.0, 0.0);
+    }
 }
 
 /// `∂²(weightᵀ F)/∂w_a∂w_b` at `w` for each `(a, b)` of `pairs`, in order: one hyper-dual pass
@@ -104,12 +109,7 @@ pub fn contracted_seconds<M: FlatMap>(
     pairs
         .iter()
         .map(|&(a, b)| {
-            if a == b {
-                lifted[a] = HyperDual64::new(w[a], 1.0, 1.0, 0.0);
-            } else {
-                lifted[a] = HyperDual64::new(w[a], 1.0, 0.0, 0.0);
-                lifted[b] = HyperDual64::new(w[b], 0.0, 1.0, 0.0);
-            }
+            seed(&mut lifted, w, a, b);
             map.eval_into(&lifted, &mut out);
             lifted[a] = HyperDual64::from(w[a]);
             lifted[b] = HyperDual64::from(w[b]);

@@ -415,14 +415,16 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         yy.rows_mut(n, n).copy_from(&d.jf);
         StageLocal { omega, yy, ly }
     };
-    let derivatives: Vec<(StageDerivatives<N>, StageLocal)> =
+    let (derivatives, locals): (Vec<StageDerivatives<N>>, Vec<StageLocal>) =
         parallel_map(threads, cached, |i, nodes| {
             let mut d = StageDerivatives::new(&layout);
             engine.first_order_reusing(game.kind(i), &point(i), &mut d, nodes);
             let parts = local(i, &d);
             (d, parts)
-        });
-    let evaluations = derivatives.iter().filter(|d| d.0.reused().0).count();
+        })
+        .into_iter()
+        .unzip();
+    let evaluations = derivatives.iter().filter(|d| d.reused().0).count();
     // (2) The adjoint sweep: contraction weights and ∂J/∂φ per stage (the only sequential part).
     let mut lambda = DVector::zeros(nzeta);
     lambda.rows_mut(0, n).copy_from(&terminal_grad);
@@ -433,8 +435,7 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
     let mut et = DVector::zeros(2 * n);
     let mut t = DVector::zeros(ny);
     let mut next = DVector::zeros(nzeta);
-    let mut derivatives_only = Vec::with_capacity(steps);
-    for (i, (d, StageLocal { omega, yy, ly })) in derivatives.into_iter().enumerate().rev() {
+    for (i, StageLocal { omega, yy, ly }) in locals.into_iter().enumerate().rev() {
         let kind = game.kind(i);
         let contraction = Contraction {
             c_g: DVector::from_fn(n, |r, _| lambda[r]),
@@ -452,11 +453,8 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         grad_phi[i].copy_from(&t.rows(phi_start, layout.m()));
         std::mem::swap(&mut lambda, &mut next);
         adjoint_parts.push((contraction, yy, ly));
-        derivatives_only.push(d);
     }
     adjoint_parts.reverse();
-    derivatives_only.reverse();
-    let derivatives = derivatives_only;
 
     // (3) Contracted Hessians and the Lagrangian Hessians.
     let work: Vec<_> = derivatives.into_iter().zip(adjoint_parts).collect();
