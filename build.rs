@@ -10,6 +10,11 @@
 //! that is what ends the recursion.
 //!
 //! No crate does this job (Cargo's artifact dependencies are unstable), hence the script.
+//!
+//! It also writes `$OUT_DIR/mimalloc_options.rs`: the index of mimalloc's `mi_option_purge_delay`
+//! in the `mi_option_t` enum of the bundled sources' `mimalloc.h` (the Rust bindings name no
+//! constant for it), so that `src/main.rs` sets the option it means whatever version the lock
+//! file pins.
 
 use std::env;
 use std::fmt::Write as _;
@@ -26,6 +31,7 @@ const NESTED: &str = "FAULTPID_NESTED_FMU_BUILD";
 fn main() {
     println!("cargo:rerun-if-env-changed={NESTED}");
     let out_dir = PathBuf::from(env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+    write_mimalloc_options(&out_dir.join("mimalloc_options.rs"));
     let generated = out_dir.join("embedded_fmus.rs");
     if env::var_os(NESTED).is_some() {
         write(
@@ -103,6 +109,53 @@ fn main() {
     }
     code.push_str("]);\n");
     write(&generated, &code);
+}
+
+/// Write the index of `mi_option_purge_delay`, read from the `mi_option_t` enum of the
+/// `mimalloc.h` that libmimalloc-sys compiles (its build script exports the include directory as
+/// `DEP_MIMALLOC_INCLUDE_DIR`). The enum's options are numbered from 0 in order; the entries
+/// after `_mi_option_last` are aliases.
+fn write_mimalloc_options(path: &Path) {
+    let dir = env::var_os("DEP_MIMALLOC_INCLUDE_DIR")
+        .expect("libmimalloc-sys exports DEP_MIMALLOC_INCLUDE_DIR");
+    let header = Path::new(&dir).join("mimalloc.h");
+    println!("cargo:rerun-if-changed={}", header.display());
+    let text = std::fs::read_to_string(&header)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", header.display()));
+    let body = text
+        .split_once("typedef enum mi_option_e {")
+        .and_then(|(_, rest)| rest.split_once("} mi_option_t;"))
+        .map(|(body, _)| body)
+        .unwrap_or_else(|| panic!("{}: no `mi_option_t` enum", header.display()));
+    let names: Vec<&str> = body
+        .lines()
+        .map(|line| line.split("//").next().unwrap_or("").trim())
+        .flat_map(|line| line.split(','))
+        .map(str::trim)
+        .filter(|name| !name.is_empty())
+        .take_while(|&name| name != "_mi_option_last")
+        .collect();
+    let index = names
+        .iter()
+        .position(|&name| name == "mi_option_purge_delay")
+        .unwrap_or_else(|| {
+            panic!(
+                "{}: `mi_option_t` has no `mi_option_purge_delay`",
+                header.display()
+            )
+        });
+    assert!(
+        names[..index].iter().all(|name| !name.contains('=')),
+        "{}: `mi_option_t` numbers its options explicitly before `mi_option_purge_delay`",
+        header.display()
+    );
+    write(
+        path,
+        &format!(
+            "/// `mi_option_purge_delay`'s value in mimalloc's `mi_option_t` (read from {}).\npub const PURGE_DELAY: i32 = {index};\n",
+            header.display()
+        ),
+    );
 }
 
 fn write(path: &Path, content: &str) {

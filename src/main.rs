@@ -9,9 +9,29 @@ mod cli;
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
+/// mimalloc's option numbers the bindings do not name, read from its header by `build.rs`.
+mod mimalloc_options {
+    include!(concat!(env!("OUT_DIR"), "/mimalloc_options.rs"));
+}
+
 fn main() -> std::process::ExitCode {
+    keep_freed_memory();
     restore_default_sigpipe();
     cli::run()
+}
+
+/// Keep the memory the synthesis frees for its next model instead of returning it to the OS:
+/// each model build frees tens of megabytes of stage matrices and the next one allocates them
+/// again, and by default mimalloc decommits freed pages after a short delay, so every build paid
+/// for fresh, zeroed pages (170 000 page faults, a tenth of the engineering synthesis' wall time;
+/// `docs/benchmarks.md`, "The allocator"). The peak memory is unchanged; only what is released
+/// before exit is.
+fn keep_freed_memory() {
+    // SAFETY: sets one of mimalloc's options (its index read from mimalloc.h at build time) to a
+    // documented value (−1: never purge); mimalloc reads it when it considers a purge.
+    unsafe {
+        libmimalloc_sys::mi_option_set(mimalloc_options::PURGE_DELAY, -1);
+    }
 }
 
 /// Let a closed pipe end the process quietly (`faultpid simulate | head`), as Unix tools do.
