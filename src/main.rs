@@ -15,20 +15,21 @@ mod mimalloc_options {
 }
 
 fn main() -> std::process::ExitCode {
-    keep_freed_memory();
     restore_default_sigpipe();
+    keep_freed_memory();
     cli::run()
 }
 
 /// Keep the memory the synthesis frees for its next model instead of returning it to the OS:
 /// each model build frees tens of megabytes of stage matrices and the next one allocates them
 /// again, and by default mimalloc decommits freed pages after a short delay, so every build paid
-/// for fresh, zeroed pages (170 000 page faults, a tenth of the engineering synthesis' wall time;
-/// `docs/benchmarks.md`, "The allocator"). The peak memory is unchanged; only what is released
-/// before exit is.
+/// for fresh, zeroed pages (115 000–171 000 page faults, a tenth of the engineering synthesis'
+/// wall time; `docs/benchmarks.md`, "The allocator keeps what it frees"). The peak resident
+/// memory rose by a few per cent (191 → 196–208 MB for that synthesis).
 fn keep_freed_memory() {
     // SAFETY: sets one of mimalloc's options (its index read from mimalloc.h at build time) to a
-    // documented value (−1: never purge); mimalloc reads it when it considers a purge.
+    // documented value (−1: never purge), before any thread allocates; mimalloc reads it when it
+    // considers a purge.
     unsafe {
         libmimalloc_sys::mi_option_set(mimalloc_options::PURGE_DELAY, -1);
     }
