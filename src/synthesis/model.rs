@@ -428,9 +428,8 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
     // (2) The adjoint sweep: contraction weights and ∂J/∂φ per stage (the only sequential part).
     let mut lambda = DVector::zeros(nzeta);
     lambda.rows_mut(0, n).copy_from(&terminal_grad);
-    // Per stage, in reverse order: (contraction weights, Y_y, ∇ℓ).
-    let mut adjoint_parts: Vec<(Contraction, DMatrix<f64>, DVector<f64>)> =
-        Vec::with_capacity(steps);
+    // Per stage, in reverse order.
+    let mut adjoint_parts: Vec<AdjointPart> = Vec::with_capacity(steps);
     let mut grad_phi = vec![DVector::zeros(layout.m()); steps];
     let mut et = DVector::zeros(2 * n);
     let mut t = DVector::zeros(ny);
