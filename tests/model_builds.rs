@@ -1,8 +1,9 @@
 //! The build ledger (`synthesis::ledger`): what a solve reports about the second-order models it
 //! built. Checked against the structure of the algorithm (an inner Newton solve of n iterations
 //! builds n + 1 models over (x, φ); an outer solve builds one model over (x, k, φ) per iteration
-//! plus the one that finds the projected gradient small), against an independent replay of the
-//! first feasibility test, and against the tests' own wall time.
+//! plus the one that finds the projected gradient small, some of them made by the inner solves as
+//! their last build, and every extra one a wrong guess of such a solve), against an independent
+//! replay of the first feasibility test, and against the tests' own wall time.
 
 use faultpid::config::Config;
 use faultpid::synthesis::bisection::model_builds;
@@ -30,7 +31,7 @@ fn the_ledger_counts_one_build_per_newton_iteration_and_one_to_certify() {
     println!("inner solve: {} iterations, {count:?}", solution.iterations);
     assert!(solution.iterations >= 1);
     assert_eq!(count.inner, solution.iterations + 1);
-    assert_eq!(count.outer, 0);
+    assert_eq!((count.outer, count.ahead), (0, 0), "no outer step follows");
     assert!(count.inner_seconds > 0.0 && count.outer_seconds == 0.0);
 
     // The first feasibility test's outer solve, replayed on its own solver.
@@ -44,10 +45,17 @@ fn the_ledger_counts_one_build_per_newton_iteration_and_one_to_certify() {
         "outer solve: {iterations} outer, {} inner iterations, {count:?}",
         outer.inner_iterations
     );
-    assert_eq!(count.outer, iterations + 1);
+    // One model over (x, k, φ) per iteration and the final one; an inner solve that made its last
+    // build for an outer step that did not come (a wrong guess) adds one.
+    assert!(count.outer > iterations);
+    assert!(count.outer - (iterations + 1) <= count.ahead);
+    assert!(
+        count.ahead > 0,
+        "the solves converge quadratically: some guess"
+    );
     // The start's solve and every accepted trial's solve certify with one build more than they
-    // iterate; rejected trials build too.
-    assert!(count.inner > outer.inner_iterations + iterations);
+    // iterate, in either layout; rejected trials build too.
+    assert!(count.inner + count.ahead > outer.inner_iterations + iterations);
 
     // The search records the same first test, and its totals are the sum of its tests.
     let search = base.bisect(&k0, mu0, |_| {});
@@ -75,6 +83,7 @@ fn the_ledger_counts_one_build_per_newton_iteration_and_one_to_certify() {
         );
         // Every test builds at least the model of its first inner solve.
         assert!(b.inner >= 1, "{step:?}");
-        assert!(b.outer <= b.inner, "{step:?}");
+        // Every model over (x, k, φ) sits where an inner solve ended, in either layout.
+        assert!(b.outer <= b.inner + b.ahead, "{step:?}");
     }
 }

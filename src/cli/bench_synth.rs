@@ -320,8 +320,8 @@ fn print_tests(steps: &[faultpid::synthesis::bisection::BisectionStep]) {
     let builds = faultpid::synthesis::bisection::model_builds(steps);
     let seconds: f64 = steps.iter().map(|s| s.seconds).sum();
     println!(
-        "Newton iterations: {inner} inner, {outer} outer; models built: {} over (x, φ) in {:.2} s, {} over (x, k, φ) in {:.2} s, of {seconds:.2} s in the tests",
-        builds.inner, builds.inner_seconds, builds.outer, builds.outer_seconds
+        "Newton iterations: {inner} inner, {outer} outer; models built: {} over (x, φ) in {:.2} s, {} over (x, k, φ) in {:.2} s ({} of them an inner solve's last, for the outer step), of {seconds:.2} s in the tests",
+        builds.inner, builds.inner_seconds, builds.outer, builds.outer_seconds, builds.ahead
     );
     println!(
         "per test: phase, μ, s, Newton iterations (inner, outer), models built (inner, outer), their s"

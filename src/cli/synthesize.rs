@@ -610,7 +610,7 @@ fn run_with<const N: usize>(
     }
     let builds = faultpid::synthesis::bisection::model_builds(&result.bisection);
     println!(
-        "{} feasibility tests, {:.2} s (set-up {:.2} s, solve {:.2} s, evaluation {:.2} s); the tests built {} models over (x, φ) in {:.2} s and {} over (x, k, φ) in {:.2} s",
+        "{} feasibility tests, {:.2} s (set-up {:.2} s, solve {:.2} s, evaluation {:.2} s); the tests built {} models over (x, φ) in {:.2} s and {} over (x, k, φ) in {:.2} s ({} of them an inner solve's last, for the outer step)",
         result.bisection.len(),
         result.timings.total,
         t_setup,
@@ -619,7 +619,8 @@ fn run_with<const N: usize>(
         builds.inner,
         builds.inner_seconds,
         builds.outer,
-        builds.outer_seconds
+        builds.outer_seconds,
+        builds.ahead
     );
     println!("\n{table}");
     println!(

@@ -7,7 +7,7 @@ use super::game::{FaultPath, Rollout};
 use super::hessian::hessian_vector;
 use super::lanczos::{LanczosResult, lambda_max};
 use super::model::{BuildPoint, Model, NodeCache, build, default_threads};
-use super::riccati::{Riccati, backward, forward};
+use super::riccati::{CertificateFailure, Riccati, backward, forward};
 use crate::controller::Gains;
 use crate::faults::FaultVector;
 use crate::robot::Manipulator;
@@ -32,6 +32,60 @@ pub struct InnerSolution<const N: usize> {
     /// The last build's RK4 evaluations (sampled and one-sample-delay stages), for the outer
     /// Newton step's build at φ* ([`super::model::NodeCache`]); `None` once taken.
     pub nodes: Option<NodeCache<N>>,
+    /// The model over `(x, k, φ)` at φ* and its backward pass, when the last build was made in
+    /// the outer layout because an outer Newton step was expected to follow ([`Ahead`]); `model`
+    /// is then its cut ([`Model::without_gains`]). `None` once taken.
+    pub outer_build: Option<OuterBuild>,
+}
+
+/// A model over `(x, k, φ)` with its backward pass (or where its certificate failed).
+pub type OuterBuild = Box<(Model, Result<Riccati, CertificateFailure>)>;
+
+/// What an inner solve called by the outer Newton method knows about the step that follows it:
+/// whether the outer method would accept a certified maximum with this rollout (`accepts`: its
+/// Armijo and guard tests, which read only the rollout), and the observed rate of Newton's
+/// quadratic convergence. When both say that the next build will certify φ* and be followed by
+/// an outer step, that build is made over `(x, k, φ)` directly: the inner model is its cut, to
+/// the bit, and the outer step takes the build instead of making its own at the same point
+/// (one build saved; a wrong guess costs the difference between the two layouts' builds).
+pub struct Ahead<'a, const N: usize> {
+    /// Whether the outer step would take a certified maximum with this rollout.
+    pub accepts: &'a dyn Fn(&Rollout<N>) -> bool,
+    /// The convergence rate observed over the outer solve's inner solves.
+    pub rate: &'a mut NewtonRate,
+}
+
+/// Newton's quadratic convergence as observed: the constants `C = r⁺/r²` of the last full steps
+/// (residual `r` before, `r⁺` after). It only decides in which layout a build is made, never a
+/// result.
+#[derive(Debug, Clone, Default)]
+pub struct NewtonRate {
+    constants: Vec<f64>,
+}
+
+impl NewtonRate {
+    /// Constants kept: the prediction takes the largest of the last few (the cautious guess).
+    const KEPT: usize = 3;
+    /// A predicted residual this far below ε_N counts as converged (room for the scatter of `C`).
+    const MARGIN: f64 = 0.3;
+    /// Residuals this far below ε_N are rounding, not convergence: they give no constant.
+    const NOISE: f64 = 1e-3;
+
+    /// Record a full Newton step from residual `before` to `after` (tolerance `eps`).
+    fn observe(&mut self, before: f64, after: f64, eps: f64) {
+        if before > 0.0 && after >= Self::NOISE * eps && after.is_finite() {
+            self.constants.push(after / (before * before));
+            if self.constants.len() > Self::KEPT {
+                self.constants.remove(0);
+            }
+        }
+    }
+
+    /// Whether a full Newton step from residual `r` is expected to end below `eps`.
+    fn converges_from(&self, r: f64, eps: f64) -> bool {
+        let c = self.constants.iter().copied().fold(f64::NAN, f64::max);
+        c.is_finite() && c * r * r <= Self::MARGIN * eps
+    }
 }
 
 impl<const N: usize> InnerSolution<N> {
@@ -123,6 +177,18 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         k: &Gains<f64, N>,
         start: Option<&[FaultVector<f64, N>]>,
     ) -> InnerOutcome<N> {
+        self.solve_inner_ahead(k, start, None)
+    }
+
+    /// [`solve_inner`](Self::solve_inner) for the outer Newton method: with `ahead`, the build
+    /// expected to certify φ* is made over `(x, k, φ)` for the outer step that follows
+    /// ([`Ahead`]). The iterates, the residuals and the solution are the same to the bit.
+    pub fn solve_inner_ahead(
+        &self,
+        k: &Gains<f64, N>,
+        start: Option<&[FaultVector<f64, N>]>,
+        mut ahead: Option<Ahead<'_, N>>,
+    ) -> InnerOutcome<N> {
         let game = &self.game;
         let s = &self.settings;
         let tau = game.tau();
@@ -145,19 +211,41 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let mut residuals = Vec::new();
         let mut iterations = 0;
         let mut at_start = true;
+        // The residual before the last step, when that step was a full Newton step.
+        let mut full_step_from: Option<f64> = None;
         loop {
             let started = Instant::now();
-            let built = BuildPoint {
+            let at = BuildPoint {
                 game,
                 engine: &self.inner_engine,
                 k,
                 phi: &phi,
                 states: &roll.states,
-            }
-            .with_backward(default_threads(), None, true);
-            self.builds.record(false, started.elapsed());
-            let (model, certificate, nodes) = (built.model, built.riccati, built.nodes);
+            };
+            let for_outer = match (&ahead, full_step_from) {
+                (Some(a), Some(r)) => a.rate.converges_from(r, s.eps_newton) && (a.accepts)(&roll),
+                _ => false,
+            };
+            let (model, certificate, nodes, outer_build) = if for_outer {
+                let built = BuildPoint {
+                    engine: &self.outer_engine,
+                    ..at
+                }
+                .with_backward(default_threads(), None, false);
+                let model = built.model.without_gains(self.inner_engine.layout());
+                let certificate = backward(&model, 0.0);
+                self.builds.record_ahead(started.elapsed());
+                let outer: OuterBuild = Box::new((built.model, built.riccati));
+                (model, certificate, None, Some(outer))
+            } else {
+                let built = at.with_backward(default_threads(), None, true);
+                self.builds.record(false, started.elapsed());
+                (built.model, built.riccati, built.nodes, None)
+            };
             let residual = model.residual(tau);
+            if let (Some(a), Some(before)) = (ahead.as_mut(), full_step_from) {
+                a.rate.observe(before, residual, s.eps_newton);
+            }
             let riccati = match certificate {
                 Ok(r) => Some(r),
                 Err(fail) => {
@@ -173,6 +261,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                             .rollout(k, &phi)
                             .map_err(|_| NotCertified::Unbounded { iterations })?;
                         residuals.clear();
+                        full_step_from = None;
                         continue;
                     }
                     None
@@ -194,6 +283,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                         phi = zero;
                         roll = r0;
                         residuals.clear();
+                        full_step_from = None;
                         continue;
                     }
                 }
@@ -205,6 +295,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     iterations,
                     residuals,
                     nodes,
+                    outer_build,
                 });
             }
             if iterations >= s.max_inner_iterations {
@@ -214,6 +305,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 });
             }
             // Direction: exact Newton, or Levenberg-regularised ascent where H is not ≺ 0.
+            let newton = riccati.is_some();
             let ric = match riccati {
                 Some(r) => r,
                 None => {
@@ -250,6 +342,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             };
             iterations += 1;
             at_start = false;
+            full_step_from = (newton && alpha == 1.0).then_some(residual);
             match accepted {
                 Some((trial, r)) => {
                     phi = trial;

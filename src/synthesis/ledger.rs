@@ -3,7 +3,8 @@
 //!
 //! The Newton iteration counts the report already carries undercount this work: an inner solve
 //! of `n` iterations builds `n + 1` models (the last one certifies φ*), and a trial of the outer
-//! line search that is rejected leaves no iterations behind at all. The builds are most of a
+//! line search that is rejected leaves no iterations behind at all. (That last model is made over
+//! `(x, k, φ)` when an outer Newton step is expected to follow: [`BuildCount::ahead`].) The builds are most of a
 //! synthesis' time, so the bisection report and `faultpid bench synth` show them per test.
 //!
 //! Each [`Solver`](super::Solver) carries its own ledger (interior mutability by atomics, so the
@@ -20,6 +21,7 @@ use std::time::Duration;
 pub struct BuildLedger {
     inner: AtomicUsize,
     outer: AtomicUsize,
+    ahead: AtomicUsize,
     inner_nanos: AtomicU64,
     outer_nanos: AtomicU64,
 }
@@ -30,8 +32,13 @@ pub struct BuildCount {
     /// Models built over `(x, φ)`: inner Newton iterations, their certifying last builds, the
     /// line-search trials' solves, μ*(k) placements.
     pub inner: usize,
-    /// Models built over `(x, k, φ)`: one per outer Newton iteration.
+    /// Models built over `(x, k, φ)`: one per outer Newton iteration, and the final one.
     pub outer: usize,
+    /// Of the `outer` builds, those an inner solve made as its last build, for the outer step it
+    /// expected to follow ([`super::inner::Ahead`]; their time includes the cut to `(x, φ)` and its
+    /// certificate). A correct guess is one build fewer over `(x, φ)`; a wrong one an extra
+    /// build over `(x, k, φ)`.
+    pub ahead: usize,
     /// Wall seconds of the inner builds (model and Riccati sweep).
     pub inner_seconds: f64,
     /// Wall seconds of the outer builds.
@@ -51,11 +58,19 @@ impl BuildLedger {
         time.fetch_add(nanos, Ordering::Relaxed);
     }
 
+    /// Record one build over the outer layout made by an inner solve for the outer step
+    /// ([`BuildCount::ahead`]).
+    pub fn record_ahead(&self, elapsed: Duration) {
+        self.record(true, elapsed);
+        self.ahead.fetch_add(1, Ordering::Relaxed);
+    }
+
     /// The builds recorded so far.
     pub fn count(&self) -> BuildCount {
         BuildCount {
             inner: self.inner.load(Ordering::Relaxed),
             outer: self.outer.load(Ordering::Relaxed),
+            ahead: self.ahead.load(Ordering::Relaxed),
             inner_seconds: self.inner_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
             outer_seconds: self.outer_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
         }
@@ -70,6 +85,7 @@ impl Clone for BuildLedger {
         BuildLedger {
             inner: copy(&self.inner),
             outer: copy(&self.outer),
+            ahead: copy(&self.ahead),
             inner_nanos: copy_nanos(&self.inner_nanos),
             outer_nanos: copy_nanos(&self.outer_nanos),
         }
@@ -81,6 +97,7 @@ impl std::ops::AddAssign for BuildCount {
     fn add_assign(&mut self, other: Self) {
         self.inner += other.inner;
         self.outer += other.outer;
+        self.ahead += other.ahead;
         self.inner_seconds += other.inner_seconds;
         self.outer_seconds += other.outer_seconds;
     }

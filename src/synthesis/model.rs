@@ -70,6 +70,46 @@ impl Model {
     pub fn residual(&self, tau: f64) -> f64 {
         (self.grad_phi.iter().map(|g| g.norm_squared()).sum::<f64>() / tau).sqrt()
     }
+
+    /// The model over `(x, φ)` inside this one over `(x, k, φ)`: every stage's rows and columns
+    /// of the inputs other than the gains, and `λ₀` without its gain part. Each kept entry is
+    /// computed from the same numbers in the same order in both layouts (the gains' columns are
+    /// separate columns of every product), so the cut equals the build over `inner` at the same
+    /// point to the bit (`tests/synthesis_derivatives.rs` checks it); the inner solve uses it when
+    /// its last build is made over `(x, k, φ)` for the outer step ([`super::inner`]).
+    pub fn without_gains(&self, inner: &Layout) -> Model {
+        assert!(
+            self.layout.with_k && !inner.with_k,
+            "the cut goes from the outer layout to the inner one"
+        );
+        let keep: Vec<usize> = inner
+            .inputs()
+            .iter()
+            .map(|&input| {
+                self.layout
+                    .index_of(input)
+                    .expect("the inner layout's inputs are the outer layout's")
+            })
+            .collect();
+        let stages = self
+            .stages
+            .iter()
+            .map(|s| StageModel {
+                kind: s.kind,
+                yy: s.yy.select_columns(&keep),
+                lyy: DMatrix::from_fn(keep.len(), keep.len(), |a, b| s.lyy[(keep[a], keep[b])]),
+                ly: s.ly.select_rows(&keep),
+            })
+            .collect();
+        Model {
+            layout: inner.clone(),
+            stages,
+            terminal_hess: self.terminal_hess.clone(),
+            terminal_grad: self.terminal_grad.clone(),
+            lambda0: self.lambda0.rows(0, inner.nzeta()).into_owned(),
+            grad_phi: self.grad_phi.clone(),
+        }
+    }
 }
 
 /// `out = Π v` (forward map of the constant part).

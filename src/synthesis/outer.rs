@@ -10,7 +10,8 @@
 //! rejected like a failed line-search step.
 
 use super::Solver;
-use super::inner::{InnerSolution, NotCertified};
+use super::game::Rollout;
+use super::inner::{Ahead, InnerSolution, NewtonRate, NotCertified};
 use super::model::{BuildPoint, default_threads};
 use super::riccati::forward;
 use crate::controller::Gains;
@@ -182,10 +183,11 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             .fold(0.0, f64::max)
     }
 
-    fn guard_ok(&self, k: &Gains<f64, N>, inner: &InnerSolution<N>) -> bool {
+    /// Whether a rollout with gains `k` passes the stability guard (`τ·KD/M` below the limit).
+    fn guard_ok(&self, k: &Gains<f64, N>, roll: &Rollout<N>) -> bool {
         match self.settings.stability_limit {
             None => true,
-            Some(limit) => self.guard_ratio(k, &inner.rollout.states) < limit,
+            Some(limit) => self.guard_ratio(k, &roll.states) < limit,
         }
     }
 
@@ -201,10 +203,16 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let nk = 3 * N;
         let mut k = project(&k0.to_flat(), lo, hi);
         let mut gains = Gains::from_flat(&k);
+        let mut rate = NewtonRate::default();
+        let starts = |roll: &Rollout<N>| self.guard_ok(&gains, roll);
+        let ahead = Ahead {
+            accepts: &starts,
+            rate: &mut rate,
+        };
         let mut inner = self
-            .solve_inner(&gains, phi0)
+            .solve_inner_ahead(&gains, phi0, Some(ahead))
             .map_err(OuterFailure::StartNotCertified)?;
-        if !self.guard_ok(&gains, &inner) {
+        if !self.guard_ok(&gains, &inner.rollout) {
             return Err(OuterFailure::StartGuard(
                 self.guard_ratio(&gains, &inner.rollout.states),
             ));
@@ -214,17 +222,27 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let mut inner_total = inner.iterations;
         for it in 0.. {
             // At φ*, where the inner solve built its last model: its RK4 evaluations serve.
-            let started = Instant::now();
-            let built = BuildPoint {
-                game: &self.game,
-                engine: &self.outer_engine,
-                k: &gains,
-                phi: &inner.phi,
-                states: &inner.rollout.states,
-            }
-            .with_backward(default_threads(), inner.nodes.take(), false);
-            self.builds.record(true, started.elapsed());
-            let (model, riccati) = (built.model, built.riccati);
+            // (The inner solve may have made that build over (x, k, φ) already.)
+            let (model, riccati) = match inner.outer_build.take() {
+                Some(built) => *built,
+                None => {
+                    let started = Instant::now();
+                    let built = BuildPoint {
+                        game: &self.game,
+                        engine: &self.outer_engine,
+                        k: &gains,
+                        phi: &inner.phi,
+                        states: &inner.rollout.states,
+                    }
+                    .with_backward(
+                        default_threads(),
+                        inner.nodes.take(),
+                        false,
+                    );
+                    self.builds.record(true, started.elapsed());
+                    (built.model, built.riccati)
+                }
+            };
             let ric = match riccati {
                 Ok(r) => r,
                 Err(_) => {
@@ -326,8 +344,17 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 // Warm start: φ* plus the joint Newton prediction for this δk.
                 let pred = forward(&model, &ric, Some(&DVector::from_column_slice(&dk)));
                 let warm = self.step_faults(&inner.phi, &pred, 1.0);
-                match self.solve_inner(&tg, Some(&warm)) {
-                    Ok(ti) if !self.guard_ok(&tg, &ti) => boundary += 1,
+                // The outer step follows this solve when its maximum passes the guard and the
+                // Armijo test, both read off the rollout.
+                let accepts = |roll: &Rollout<N>| {
+                    self.guard_ok(&tg, roll) && roll.cost.total <= v0 + s.armijo * decrease
+                };
+                let ahead = Ahead {
+                    accepts: &accepts,
+                    rate: &mut rate,
+                };
+                match self.solve_inner_ahead(&tg, Some(&warm), Some(ahead)) {
+                    Ok(ti) if !self.guard_ok(&tg, &ti.rollout) => boundary += 1,
                     Ok(ti) if ti.value() <= v0 + s.armijo * decrease => {
                         break Some((trial, tg, ti));
                     }
