@@ -840,7 +840,6 @@ fn the_outer_build_cut_to_the_inner_layout_equals_the_inner_build() {
                     let inner = at(&s.inner_engine).with_backward(threads, None, false);
                     let outer = at(&s.outer_engine).with_backward(threads, None, false);
                     let model = outer.model.without_gains(s.inner_engine.layout());
-                    assert_eq!(model.layout, inner.model.layout, "{what}");
                     assert_eq!(
                         bits(model.terminal_hess.iter().chain(&model.terminal_grad)),
                         bits(
@@ -852,19 +851,41 @@ fn the_outer_build_cut_to_the_inner_layout_equals_the_inner_build() {
                         ),
                         "{what}: terminal cost"
                     );
-                    let cut = Built {
-                        riccati: backward(&model, 0.0),
-                        model,
-                        nodes: None,
-                        reused: Default::default(),
-                    };
-                    assert_same_build(&cut, &inner, &what);
-                    if let (Ok(a), Ok(b)) = (&cut.riccati, &inner.riccati) {
-                        for (x, y) in a.feedback.iter().zip(&b.feedback) {
-                            assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: K");
-                        }
-                        for (x, y) in a.feedforward.iter().zip(&b.feedforward) {
-                            assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: κ");
+                    // The cut then its sweep, and both sweeps streamed behind the build.
+                    let streamed =
+                        at(&s.outer_engine).with_backward_and_cut(threads, s.inner_engine.layout());
+                    assert_same_build(&streamed.built, &outer, &format!("{what}: streamed"));
+                    let cuts = [
+                        (
+                            "cut",
+                            Built {
+                                riccati: backward(&model, 0.0),
+                                model,
+                                nodes: None,
+                                reused: Default::default(),
+                            },
+                        ),
+                        (
+                            "streamed cut",
+                            Built {
+                                model: streamed.cut,
+                                riccati: streamed.cut_riccati,
+                                nodes: None,
+                                reused: Default::default(),
+                            },
+                        ),
+                    ];
+                    for (which, cut) in &cuts {
+                        let what = format!("{what}: {which}");
+                        assert_eq!(cut.model.layout, inner.model.layout, "{what}");
+                        assert_same_build(cut, &inner, &what);
+                        if let (Ok(a), Ok(b)) = (&cut.riccati, &inner.riccati) {
+                            for (x, y) in a.feedback.iter().zip(&b.feedback) {
+                                assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: K");
+                            }
+                            for (x, y) in a.feedforward.iter().zip(&b.feedforward) {
+                                assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: κ");
+                            }
                         }
                     }
                     assert_eq!(inner.riccati.is_ok(), mu > 1.0, "{what}: both outcomes");

@@ -227,16 +227,14 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 _ => false,
             };
             let (model, certificate, nodes, outer_build) = if for_outer {
-                let built = BuildPoint {
+                let both = BuildPoint {
                     engine: &self.outer_engine,
                     ..at
                 }
-                .with_backward(default_threads(), None, false);
-                let model = built.model.without_gains(self.inner_engine.layout());
-                let certificate = backward(&model, 0.0);
+                .with_backward_and_cut(default_threads(), self.inner_engine.layout());
                 self.builds.record_ahead(started.elapsed());
-                let outer: OuterBuild = Box::new((built.model, built.riccati));
-                (model, certificate, None, Some(outer))
+                let outer: OuterBuild = Box::new((both.built.model, both.built.riccati));
+                (both.cut, both.cut_riccati, None, Some(outer))
             } else {
                 let built = at.with_backward(default_threads(), None, true);
                 self.builds.record(false, started.elapsed());

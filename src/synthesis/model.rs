@@ -41,6 +41,31 @@ pub struct StageModel {
     pub ly: DVector<f64>,
 }
 
+impl StageModel {
+    /// The rows and columns `keep` of this stage's inputs ([`Model::without_gains`]).
+    fn cut(&self, keep: &[usize]) -> StageModel {
+        StageModel {
+            kind: self.kind,
+            yy: self.yy.select_columns(keep),
+            lyy: DMatrix::from_fn(keep.len(), keep.len(), |a, b| self.lyy[(keep[a], keep[b])]),
+            ly: self.ly.select_rows(keep),
+        }
+    }
+}
+
+/// Where the inputs of the layout without gains sit in the layout with them.
+fn gain_free_inputs(outer: &Layout, inner: &Layout) -> Vec<usize> {
+    inner
+        .inputs()
+        .iter()
+        .map(|&input| {
+            outer
+                .index_of(input)
+                .expect("the inner layout's inputs are the outer layout's")
+        })
+        .collect()
+}
+
 /// The model of a whole trajectory.
 #[derive(Debug, Clone)]
 pub struct Model {
@@ -82,25 +107,8 @@ impl Model {
             self.layout.with_k && !inner.with_k,
             "the cut goes from the outer layout to the inner one"
         );
-        let keep: Vec<usize> = inner
-            .inputs()
-            .iter()
-            .map(|&input| {
-                self.layout
-                    .index_of(input)
-                    .expect("the inner layout's inputs are the outer layout's")
-            })
-            .collect();
-        let stages = self
-            .stages
-            .iter()
-            .map(|s| StageModel {
-                kind: s.kind,
-                yy: s.yy.select_columns(&keep),
-                lyy: DMatrix::from_fn(keep.len(), keep.len(), |a, b| s.lyy[(keep[a], keep[b])]),
-                ly: s.ly.select_rows(&keep),
-            })
-            .collect();
+        let keep = gain_free_inputs(&self.layout, inner);
+        let stages = self.stages.iter().map(|s| s.cut(&keep)).collect();
         Model {
             layout: inner.clone(),
             stages,
@@ -337,7 +345,13 @@ impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
             let layout = self.engine.layout();
             let (hess, grad) = terminal(self.game, self.states, layout.n());
             let mut sweep = BackwardSweep::new(layout, &hess, &grad, self.game.steps(), 0.0);
-            let pieces = build_with(self, threads, Some(&mut sweep), reuse, keep);
+            let pieces = build_with(
+                self,
+                threads,
+                Some(&mut |i, stage| sweep.step(i, stage)),
+                reuse,
+                keep,
+            );
             let riccati = pieces.failure.map_or_else(|| Ok(sweep.finish()), Err);
             (pieces, riccati)
         };
@@ -346,6 +360,83 @@ impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
             riccati,
             nodes: pieces.nodes,
             reused: pieces.reused,
+        }
+    }
+}
+
+/// A build over `(x, k, φ)` and its cut to `(x, φ)` ([`Model::without_gains`]), each with its
+/// backward pass ([`BuildPoint::with_backward_and_cut`]).
+#[derive(Debug)]
+pub struct BuiltWithCut<const N: usize> {
+    /// The build over `(x, k, φ)`.
+    pub built: Built<N>,
+    /// Its cut to the layout without gains.
+    pub cut: Model,
+    /// The backward pass on the cut, or where its certificate failed.
+    pub cut_riccati: Result<Riccati, CertificateFailure>,
+}
+
+impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
+    /// [`with_backward`](Self::with_backward) over an engine with the gains, and the cut of the
+    /// model to `inner` with its own backward pass, both sweeps running behind the build on the
+    /// calling thread (one thread: the build, then the cut, then both sweeps). The cut and its
+    /// sweep equal [`Model::without_gains`] then [`backward`] to the bit, so they equal the build
+    /// over `inner` and its sweep (`tests/synthesis_derivatives.rs`).
+    pub fn with_backward_and_cut(&self, threads: usize, inner: &Layout) -> BuiltWithCut<N> {
+        if threads <= 1 {
+            let built = self.with_backward(1, None, false);
+            let cut = built.model.without_gains(inner);
+            let cut_riccati = backward(&cut, 0.0);
+            return BuiltWithCut {
+                built,
+                cut,
+                cut_riccati,
+            };
+        }
+        let layout = self.engine.layout();
+        let keep = gain_free_inputs(layout, inner);
+        let steps = self.game.steps();
+        let (hess, grad) = terminal(self.game, self.states, layout.n());
+        let mut sweep = BackwardSweep::new(layout, &hess, &grad, steps, 0.0);
+        let mut cut_sweep = BackwardSweep::new(inner, &hess, &grad, steps, 0.0);
+        let (mut failure, mut cut_failure) = (None, None);
+        let mut cut_stages = Vec::with_capacity(steps);
+        let pieces = build_with(
+            self,
+            threads,
+            Some(&mut |i, stage: &StageModel| {
+                if failure.is_none() {
+                    failure = sweep.step(i, stage).err();
+                }
+                let cut = stage.cut(&keep);
+                if cut_failure.is_none() {
+                    cut_failure = cut_sweep.step(i, &cut).err();
+                }
+                cut_stages.push(cut);
+                Ok(())
+            }),
+            None,
+            false,
+        );
+        cut_stages.reverse();
+        let model = &pieces.model;
+        let cut = Model {
+            layout: inner.clone(),
+            stages: cut_stages,
+            terminal_hess: model.terminal_hess.clone(),
+            terminal_grad: model.terminal_grad.clone(),
+            lambda0: model.lambda0.rows(0, inner.nzeta()).into_owned(),
+            grad_phi: model.grad_phi.clone(),
+        };
+        BuiltWithCut {
+            built: Built {
+                model: pieces.model,
+                riccati: failure.map_or_else(|| Ok(sweep.finish()), Err),
+                nodes: pieces.nodes,
+                reused: pieces.reused,
+            },
+            cut,
+            cut_riccati: cut_failure.map_or_else(|| Ok(cut_sweep.finish()), Err),
         }
     }
 }
@@ -378,12 +469,17 @@ struct Pieces<const N: usize> {
     reused: NodeReuse,
 }
 
-/// The three passes of [`build_on`]; with `sweep`, the third streamed into that backward pass
-/// ([`BuildPoint::with_backward`]).
+/// What takes each stage of a streamed build as it arrives (stage index, stage), in descending
+/// order: one backward pass or two ([`build_with`]).
+type StageSink<'a> = dyn FnMut(usize, &StageModel) -> Result<(), CertificateFailure> + 'a;
+
+/// The three passes of [`build_on`]; with `sweep`, each stage of the third handed to it as it
+/// arrives, in descending order (a backward pass, [`BuildPoint::with_backward`], or two,
+/// [`BuildPoint::with_backward_and_cut`]); its first failure is the result's.
 fn build_with<R: Manipulator<N> + Clone, const N: usize>(
     at: &BuildPoint<'_, R, N>,
     threads: usize,
-    sweep: Option<&mut BackwardSweep>,
+    sweep: Option<&mut StageSink<'_>>,
     reuse: Option<NodeCache<N>>,
     keep: bool,
 ) -> Pieces<N> {
@@ -521,7 +617,7 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         (StageModel { kind, yy, lyy, ly }, nodes, reused)
     };
     let (results, failure) = match sweep {
-        Some(sweep) => streamed_backward(threads, work, second, |i, stage| sweep.step(i, &stage.0)),
+        Some(sweep) => streamed_backward(threads, work, second, |i, stage| sweep(i, &stage.0)),
         None => (parallel_map(threads, work, second), None),
     };
     let mut stages = Vec::with_capacity(steps);
