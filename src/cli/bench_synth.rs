@@ -62,8 +62,11 @@ fn newton_iteration<const N: usize>(config: &Config, mu: f64, runs: usize) -> Re
 /// its Riccati pass (the reduced Hessian in k), the prediction of φ for a step δk — and their
 /// total, at the same point as [`newton_iteration`]; then the model and Riccati pass as the
 /// solver runs them: the sweep behind the build, and the RK4 evaluations of sampled and
-/// one-sample-delay stages taken from the inner build at the same point (untimed). The inner
-/// re-solve of the line search is not included: it is inner Newton iterations.
+/// one-sample-delay stages taken from the inner build at the same point (untimed); and the build
+/// an inner solve makes ahead for the outer step (the model over `(x, k, φ)`, its cut to
+/// `(x, φ)` and both sweeps behind the build), which replaces that inner build and this one when
+/// the solve guesses its last build right. The inner re-solve of the line search is not
+/// included: it is inner Newton iterations.
 fn outer_step<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<Vec<f64>> {
     let s = solver::<N>(config, mu);
     let k = config.gains::<N>();
@@ -79,6 +82,7 @@ fn outer_step<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<V
     };
     let mut parts = vec![Vec::new(); 4];
     let mut solver_runs = Vec::new();
+    let mut ahead_runs = Vec::new();
     for _ in 0..runs {
         let t0 = Instant::now();
         let model = build(&s.game, &s.outer_engine, &k, &phi, &roll.states);
@@ -95,31 +99,35 @@ fn outer_step<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<V
         let t4 = Instant::now();
         std::hint::black_box(at(&s.outer_engine).with_backward(default_threads(), nodes, false));
         solver_runs.push((Instant::now() - t4).as_secs_f64() * 1e3);
+        let t5 = Instant::now();
+        std::hint::black_box(
+            at(&s.outer_engine).with_backward_and_cut(default_threads(), s.inner_engine.layout()),
+        );
+        ahead_runs.push((Instant::now() - t5).as_secs_f64() * 1e3);
     }
     let mut medians: Vec<f64> = parts.into_iter().map(median).collect();
     medians.push(median(solver_runs));
+    medians.push(median(ahead_runs));
     Ok(medians)
 }
 
 /// The header of [`outer_step`]'s rows.
 fn print_outer_header() {
     println!(
-        "{:>6} {:>12} {:>12} {:>12} {:>12}   {:>12}\n{:>71}",
-        "",
-        "model",
-        "Riccati",
-        "prediction",
-        "total",
-        "as solved",
-        "(as solved: model + Riccati streamed, the inner build's RK4 evaluations reused)"
+        "{:>6} {:>12} {:>12} {:>12} {:>12}   {:>12} {:>12}",
+        "", "model", "Riccati", "prediction", "total", "as solved", "made ahead",
+    );
+    println!("(as solved: model + Riccati streamed, the inner build's RK4 evaluations reused;");
+    println!(
+        " made ahead: the inner solve's last build over (x, k, φ), its cut to (x, φ), both sweeps streamed)"
     );
 }
 
 /// One row of [`outer_step`]'s medians.
 fn print_outer(label: &str, m: &[f64]) {
     println!(
-        "{label:>6} {:>12.2} {:>12.2} {:>12.2} {:>12.2}   {:>12.2}",
-        m[0], m[1], m[2], m[3], m[4]
+        "{label:>6} {:>12.2} {:>12.2} {:>12.2} {:>12.2}   {:>12.2} {:>12.2}",
+        m[0], m[1], m[2], m[3], m[4], m[5]
     );
 }
 
