@@ -344,8 +344,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 // Warm start: φ* plus the joint Newton prediction for this δk.
                 let pred = forward(&model, &ric, Some(&DVector::from_column_slice(&dk)));
                 let warm = self.step_faults(&inner.phi, &pred, 1.0);
-                // The outer step follows this solve when its maximum passes the guard and the
-                // Armijo test, both read off the rollout.
+                // The trial is taken when its maximum passes the guard and the Armijo test, both
+                // read off the rollout (so the inner solve can tell ahead of its last build).
                 let accepts = |roll: &Rollout<N>| {
                     self.guard_ok(&tg, roll) && roll.cost.total <= v0 + s.armijo * decrease
                 };
@@ -355,7 +355,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 };
                 match self.solve_inner_ahead(&tg, Some(&warm), Some(ahead)) {
                     Ok(ti) if !self.guard_ok(&tg, &ti.rollout) => boundary += 1,
-                    Ok(ti) if ti.value() <= v0 + s.armijo * decrease => {
+                    Ok(ti) if accepts(&ti.rollout) => {
                         break Some((trial, tg, ti));
                     }
                     Ok(_) => {}
