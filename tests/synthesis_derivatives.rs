@@ -666,6 +666,23 @@ fn the_sweep_behind_the_build_equals_build_then_backward() {
                         (Err(a), Err(b)) => assert_eq!(a, b, "{what}"),
                         _ => panic!("{what}: the sweeps disagree on the certificate"),
                     }
+                    // The build that may stop at a failing certificate: the same failure, or
+                    // the same build.
+                    let at = BuildPoint {
+                        game: &s.game,
+                        engine,
+                        k: &k,
+                        phi: &phi,
+                        states: &roll.states,
+                    };
+                    let whole = at.with_backward(threads, None, false);
+                    match (at.with_backward_or_stop(threads, None, false), &expected) {
+                        (Ok(built), Ok(_)) => {
+                            assert_same_build(&built, &whole, &format!("{what}, may stop"))
+                        }
+                        (Err(a), Err(b)) => assert_eq!(&a, b, "{what}, may stop"),
+                        _ => panic!("{what}: the stopping build disagrees on the certificate"),
+                    }
                 }
                 // Both outcomes are exercised.
                 assert_eq!(expected.is_ok(), mu > 1.0, "{method}, μ = {mu}");

@@ -226,6 +226,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 (Some(a), Some(r)) => a.rate.converges_from(r, s.eps_newton) && (a.accepts)(&roll),
                 _ => false,
             };
+            // `model` is `None` only when the build stopped at a failed certificate, which
+            // ends the solve or restarts it below.
             let (model, certificate, nodes, outer_build) = if for_outer {
                 let both = BuildPoint {
                     engine: &self.outer_engine,
@@ -234,15 +236,26 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 .with_backward_and_cut(default_threads(), self.inner_engine.layout());
                 self.builds.record_ahead(started.elapsed());
                 let outer: OuterBuild = Box::new((both.built.model, both.built.riccati));
-                (both.cut, both.cut_riccati, None, Some(outer))
-            } else {
+                (Some(both.cut), both.cut_riccati, None, Some(outer))
+            } else if cold && !at_start {
+                // A model that fails the certificate here still gives a regularised ascent.
                 let built = at.with_backward(default_threads(), None, true);
                 self.builds.record(false, started.elapsed());
-                (built.model, built.riccati, built.nodes, None)
+                (Some(built.model), built.riccati, built.nodes, None)
+            } else {
+                // A failed certificate here ends the solve or restarts it from φ = 0, so the
+                // build may stop where it fails.
+                let built = at.with_backward_or_stop(default_threads(), None, true);
+                self.builds.record(false, started.elapsed());
+                match built {
+                    Ok(b) => (Some(b.model), b.riccati, b.nodes, None),
+                    Err(fail) => (None, Err(fail), None, None),
+                }
             };
-            let residual = model.residual(tau);
-            if let (Some(a), Some(before)) = (ahead.as_mut(), full_step_from) {
-                a.rate.observe(before, residual, s.eps_newton);
+            let residual = model.as_ref().map(|m| m.residual(tau));
+            if let (Some(a), Some(before), Some(after)) = (ahead.as_mut(), full_step_from, residual)
+            {
+                a.rate.observe(before, after, s.eps_newton);
             }
             let riccati = match certificate {
                 Ok(r) => Some(r),
@@ -265,6 +278,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     None
                 }
             };
+            let model = model.expect("a build stops only where the solve ends or restarts");
+            let residual = residual.expect("a model has a residual");
             residuals.push(residual);
             if let Some(ric) = &riccati
                 && residual <= s.eps_newton

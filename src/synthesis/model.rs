@@ -300,7 +300,9 @@ pub fn build_on<R: Manipulator<N> + Clone, const N: usize>(
         phi,
         states,
     };
-    build_with(&at, threads, None, None, false).model
+    build_with(&at, threads, None, None, false, false)
+        .model
+        .expect("a build that does not stop is complete")
 }
 
 /// [`BuildPoint::with_backward`] on `threads` threads, without a cache.
@@ -337,9 +339,40 @@ impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
         reuse: Option<NodeCache<N>>,
         keep: bool,
     ) -> Built<N> {
+        self.streamed(threads, reuse, keep, false)
+            .expect("a build that does not stop is complete")
+    }
+
+    /// [`with_backward`](Self::with_backward) for a caller that has no use for a model whose
+    /// certificate fails: on more than one thread the build stops at the failing stage (the
+    /// stages below it are not computed), and the failure is all it returns. The sweep behind the
+    /// build finds the failure at the same stage as [`backward`] on the whole model would.
+    pub fn with_backward_or_stop(
+        &self,
+        threads: usize,
+        reuse: Option<NodeCache<N>>,
+        keep: bool,
+    ) -> Result<Built<N>, CertificateFailure> {
+        let built = self.streamed(threads, reuse, keep, true)?;
+        match built.riccati {
+            Err(failure) => Err(failure),
+            Ok(_) => Ok(built),
+        }
+    }
+
+    /// The build with the sweep behind it; `Err` only when `stop` and the certificate failed
+    /// (the build then stopped where it failed).
+    fn streamed(
+        &self,
+        threads: usize,
+        reuse: Option<NodeCache<N>>,
+        keep: bool,
+        stop: bool,
+    ) -> Result<Built<N>, CertificateFailure> {
         let (pieces, riccati) = if threads <= 1 {
-            let pieces = build_with(self, 1, None, reuse, keep);
-            let riccati = backward(&pieces.model, 0.0);
+            let pieces = build_with(self, 1, None, reuse, keep, false);
+            let model = pieces.model.as_ref().expect("a build that does not stop");
+            let riccati = backward(model, 0.0);
             (pieces, riccati)
         } else {
             let layout = self.engine.layout();
@@ -351,16 +384,22 @@ impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
                 Some(&mut |i, stage| sweep.step(i, stage)),
                 reuse,
                 keep,
+                stop,
             );
             let riccati = pieces.failure.map_or_else(|| Ok(sweep.finish()), Err);
             (pieces, riccati)
         };
-        Built {
-            model: pieces.model,
+        let model = match (pieces.model, &riccati) {
+            (Some(model), _) => model,
+            (None, Err(failure)) => return Err(*failure),
+            (None, Ok(_)) => unreachable!("a build stops only where its certificate fails"),
+        };
+        Ok(Built {
+            model,
             riccati,
             nodes: pieces.nodes,
             reused: pieces.reused,
-        }
+        })
     }
 }
 
@@ -417,9 +456,10 @@ impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
             }),
             None,
             false,
+            false,
         );
         cut_stages.reverse();
-        let model = &pieces.model;
+        let model = pieces.model.expect("a build that does not stop");
         let cut = Model {
             layout: inner.clone(),
             stages: cut_stages,
@@ -430,7 +470,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
         };
         BuiltWithCut {
             built: Built {
-                model: pieces.model,
+                model,
                 riccati: failure.map_or_else(|| Ok(sweep.finish()), Err),
                 nodes: pieces.nodes,
                 reused: pieces.reused,
@@ -462,7 +502,8 @@ fn terminal<R: Manipulator<N> + Clone, const N: usize>(
 
 /// What [`build_with`] gives: a [`Built`] before its sweep is finished.
 struct Pieces<const N: usize> {
-    model: Model,
+    /// The model (`None` when the build stopped at a failing stage).
+    model: Option<Model>,
     /// Where the streamed sweep failed (never, without one).
     failure: Option<CertificateFailure>,
     nodes: Option<NodeCache<N>>,
@@ -475,13 +516,15 @@ type StageSink<'a> = dyn FnMut(usize, &StageModel) -> Result<(), CertificateFail
 
 /// The three passes of [`build_on`]; with `sweep`, each stage of the third handed to it as it
 /// arrives, in descending order (a backward pass, [`BuildPoint::with_backward`], or two,
-/// [`BuildPoint::with_backward_and_cut`]); its first failure is the result's.
+/// [`BuildPoint::with_backward_and_cut`]); its first failure is the result's, and with `stop` the
+/// build stops there (no model).
 fn build_with<R: Manipulator<N> + Clone, const N: usize>(
     at: &BuildPoint<'_, R, N>,
     threads: usize,
     sweep: Option<&mut StageSink<'_>>,
     reuse: Option<NodeCache<N>>,
     keep: bool,
+    stop: bool,
 ) -> Pieces<N> {
     let BuildPoint {
         game,
@@ -617,8 +660,18 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         (StageModel { kind, yy, lyy, ly }, nodes, reused)
     };
     let (results, failure) = match sweep {
-        Some(sweep) => streamed_backward(threads, work, second, |i, stage| sweep(i, &stage.0)),
-        None => (parallel_map(threads, work, second), None),
+        Some(sweep) => {
+            streamed_backward(threads, work, second, |i, stage| sweep(i, &stage.0), stop)
+        }
+        None => (Some(parallel_map(threads, work, second)), None),
+    };
+    let Some(results) = results else {
+        return Pieces {
+            model: None,
+            failure,
+            nodes: None,
+            reused: NodeReuse::default(),
+        };
     };
     let mut stages = Vec::with_capacity(steps);
     let mut kept = Vec::with_capacity(if keep { steps } else { 0 });
@@ -639,7 +692,7 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         grad_phi,
     };
     Pieces {
-        model,
+        model: Some(model),
         failure,
         nodes: keep.then_some(NodeCache { key, stages: kept }),
         reused: NodeReuse {
@@ -662,14 +715,17 @@ type AdjointPart = (Contraction, DMatrix<f64>, DVector<f64>);
 
 /// `items.into_iter().enumerate().map(f)` computed in descending index order on `threads` worker
 /// threads (item i on worker `(len − 1 − i) mod threads`), with `step(i, &f(i, item))` called on
-/// the calling thread for i = len − 1 down to 0 as the results arrive, until a step fails (the
-/// rest are still computed). The results, in the order of the items, and the first failure.
+/// the calling thread for i = len − 1 down to 0 as the results arrive, until a step fails. Then,
+/// with `stop`, the workers stop (each after at most the item it is computing) and there are no
+/// results; without, the rest are still computed. The results, in the order of the items, and
+/// the first failure.
 fn streamed_backward<T: Send, U: Send, E>(
     threads: usize,
     items: Vec<T>,
     f: impl Fn(usize, T) -> U + Sync,
     mut step: impl FnMut(usize, &U) -> Result<(), E>,
-) -> (Vec<U>, Option<E>) {
+    stop: bool,
+) -> (Option<Vec<U>>, Option<E>) {
     let threads = threads.max(1);
     let len = items.len();
     let mut lanes: Vec<Vec<(usize, T)>> = (0..threads).map(|_| Vec::new()).collect();
@@ -702,15 +758,22 @@ fn streamed_backward<T: Send, U: Send, E>(
                 && let Err(e) = step(i, &value)
             {
                 failure = Some(e);
+                if stop {
+                    // Dropping the receivers ends every worker at its next send.
+                    return;
+                }
             }
             out[i] = Some(value);
         }
     });
+    if stop && failure.is_some() {
+        return (None, failure);
+    }
     let out = out
         .into_iter()
         .map(|v| v.expect("every item was computed"))
         .collect();
-    (out, failure)
+    (Some(out), failure)
 }
 
 /// `items.into_iter().enumerate().map(f)` on up to `threads` threads, in contiguous chunks on
