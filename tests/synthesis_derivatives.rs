@@ -726,84 +726,70 @@ fn the_outer_build_reusing_the_inner_builds_evaluations_equals_a_fresh_one() {
     // evaluations and their second derivatives, and a cache from another point must be ignored
     // (nothing reused, the same result). Closed-form robot (dual numbers through the loop) and
     // the same robot from examples/cylindrical.urdf (the robot's own dynamics derivatives).
-    for urdf in [false, true] {
-        let mut c = config_on(urdf, 41, 0.041);
-        for method in [
-            Method::Sampled,
-            Method::SampledDelay,
-            Method::Rk4,
-            Method::Ab4,
-        ] {
-            let mut rng = ChaCha8Rng::seed_from_u64(31);
-            c.integrator.method = method;
-            let k = c.gains::<3>();
-            let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
-            let s = solver(&c, 10.0 * mu_star);
-            let phi = random_faults(&s.game, &mut rng, 0.01);
-            let other = random_faults(&s.game, &mut rng, 0.01);
-            let roll = s.game.rollout(&k, &phi).unwrap();
-            let other_roll = s.game.rollout(&k, &other).unwrap();
-            let held = (0..s.game.steps())
-                .filter(|&i| {
-                    matches!(
-                        s.game.kind(i),
-                        StageKind::Rk4 {
-                            hold: Hold::Sampled | Hold::Delayed { .. }
-                        }
-                    )
-                })
-                .count();
+    for (urdf, method, c) in games_on_both_engines(&EVERY_METHOD) {
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        let k = c.gains::<3>();
+        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        let s = solver(&c, 10.0 * mu_star);
+        let phi = random_faults(&s.game, &mut rng, 0.01);
+        let other = random_faults(&s.game, &mut rng, 0.01);
+        let roll = s.game.rollout(&k, &phi).unwrap();
+        let other_roll = s.game.rollout(&k, &other).unwrap();
+        let held = (0..s.game.steps())
+            .filter(|&i| {
+                matches!(
+                    s.game.kind(i),
+                    StageKind::Rk4 {
+                        hold: Hold::Sampled | Hold::Delayed { .. }
+                    }
+                )
+            })
+            .count();
+        assert_eq!(
+            held > 0,
+            matches!(method, Method::Sampled | Method::SampledDelay),
+            "{method}"
+        );
+        for threads in [1, 2, 3] {
+            let what = format!("{method}, URDF {urdf}, {threads} threads");
+            let at = |engine, phi, states| BuildPoint {
+                game: &s.game,
+                engine,
+                k: &k,
+                phi,
+                states,
+            };
+            let inner = at(&s.inner_engine, &phi, &roll.states).with_backward(threads, None, true);
+            let nodes = inner.nodes.expect("kept");
+            assert_eq!(nodes.stages_kept(), held, "{what}");
+            let fresh = at(&s.outer_engine, &phi, &roll.states).with_backward(threads, None, false);
+            let reusing =
+                at(&s.outer_engine, &phi, &roll.states).with_backward(threads, Some(nodes), false);
+            assert_same_build(&reusing, &fresh, &what);
             assert_eq!(
-                held > 0,
-                matches!(method, Method::Sampled | Method::SampledDelay),
-                "{method}"
+                reusing.reused.evaluations, held,
+                "{what}: evaluations reused"
             );
-            for threads in [1, 2, 3] {
-                let what = format!("{method}, URDF {urdf}, {threads} threads");
-                let at = |engine, phi, states| BuildPoint {
-                    game: &s.game,
-                    engine,
-                    k: &k,
-                    phi,
-                    states,
-                };
-                let inner =
-                    at(&s.inner_engine, &phi, &roll.states).with_backward(threads, None, true);
-                let nodes = inner.nodes.expect("kept");
-                assert_eq!(nodes.stages_kept(), held, "{what}");
-                let fresh =
-                    at(&s.outer_engine, &phi, &roll.states).with_backward(threads, None, false);
-                let reusing = at(&s.outer_engine, &phi, &roll.states).with_backward(
-                    threads,
-                    Some(nodes),
-                    false,
-                );
-                assert_same_build(&reusing, &fresh, &what);
-                assert_eq!(
-                    reusing.reused.evaluations, held,
-                    "{what}: evaluations reused"
-                );
-                assert_eq!(
-                    reusing.reused.second_derivatives, held,
-                    "{what}: second derivatives reused"
-                );
-                assert!(
-                    fresh.nodes.is_none() && fresh.reused.evaluations == 0,
-                    "{what}"
-                );
-                // A cache from another point: ignored.
-                let stale = at(&s.inner_engine, &other, &other_roll.states)
-                    .with_backward(threads, None, true)
-                    .nodes;
-                let ignoring =
-                    at(&s.outer_engine, &phi, &roll.states).with_backward(threads, stale, false);
-                assert_same_build(&ignoring, &fresh, &format!("{what}, stale cache"));
-                assert_eq!(
-                    ignoring.reused,
-                    Default::default(),
-                    "{what}: stale cache reused"
-                );
-            }
+            assert_eq!(
+                reusing.reused.second_derivatives, held,
+                "{what}: second derivatives reused"
+            );
+            assert!(
+                fresh.nodes.is_none() && fresh.reused.evaluations == 0,
+                "{what}"
+            );
+            // A cache from another point: ignored.
+            let stale = at(&s.inner_engine, &other, &other_roll.states)
+                .with_backward(threads, None, true)
+                .nodes;
+            let ignoring =
+                at(&s.outer_engine, &phi, &roll.states).with_backward(threads, stale, false);
+            assert_same_build(&ignoring, &fresh, &format!("{what}, stale cache"));
+            assert_eq!(
+                ignoring.reused,
+                Default::default(),
+                "{what}: stale cache reused"
+            );
         }
     }
 }
@@ -822,6 +808,27 @@ fn config_on(urdf: bool, steps: usize, tf: f64) -> Config {
     c
 }
 
+/// The four stage kinds' games: sampled, one-sample-delay, RK4, AB4.
+const EVERY_METHOD: [Method; 4] = [
+    Method::Sampled,
+    Method::SampledDelay,
+    Method::Rk4,
+    Method::Ab4,
+];
+
+/// Every game of `methods` on both robot engines ([`config_on`], N = 41): `(urdf, method, config)`.
+fn games_on_both_engines(methods: &[Method]) -> Vec<(bool, Method, Config)> {
+    let mut games = Vec::new();
+    for urdf in [false, true] {
+        let mut c = config_on(urdf, 41, 0.041);
+        for &method in methods {
+            c.integrator.method = method;
+            games.push((urdf, method, c.clone()));
+        }
+    }
+    games
+}
+
 #[test]
 fn the_outer_build_cut_to_the_inner_layout_equals_the_inner_build() {
     // The inner solve makes its last build over (x, k, φ) when the outer step is expected to
@@ -829,84 +836,75 @@ fn the_outer_build_cut_to_the_inner_layout_equals_the_inner_build() {
     // it must equal the inner build and its streamed sweep to the bit, for every stage kind and
     // both robot engines, where the certificate holds (μ = 10·μ*(K0)) and where it fails (tiny μ:
     // at the same stage).
-    for urdf in [false, true] {
-        let mut c = config_on(urdf, 41, 0.041);
-        for method in [
-            Method::Sampled,
-            Method::SampledDelay,
-            Method::Rk4,
-            Method::Ab4,
-        ] {
-            let mut rng = ChaCha8Rng::seed_from_u64(37);
-            c.integrator.method = method;
-            let k = c.gains::<3>();
-            let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
-            for mu in [10.0 * mu_star, 1e-9] {
-                let s = solver(&c, mu);
-                let phi = random_faults(&s.game, &mut rng, 0.01);
-                let roll = s.game.rollout(&k, &phi).unwrap();
-                for threads in [1, 2, 3] {
-                    let what = format!("{method}, URDF {urdf}, μ = {mu:.3e}, {threads} threads");
-                    let at = |engine| BuildPoint {
-                        game: &s.game,
-                        engine,
-                        k: &k,
-                        phi: &phi,
-                        states: &roll.states,
-                    };
-                    let inner = at(&s.inner_engine).with_backward(threads, None, false);
-                    let outer = at(&s.outer_engine).with_backward(threads, None, false);
-                    let model = outer.model.without_gains(s.inner_engine.layout());
-                    assert_eq!(
-                        bits(model.terminal_hess.iter().chain(&model.terminal_grad)),
-                        bits(
-                            inner
-                                .model
-                                .terminal_hess
-                                .iter()
-                                .chain(&inner.model.terminal_grad)
-                        ),
-                        "{what}: terminal cost"
-                    );
-                    // The cut then its sweep, and both sweeps streamed behind the build.
-                    let streamed =
-                        at(&s.outer_engine).with_backward_and_cut(threads, s.inner_engine.layout());
-                    assert_same_build(&streamed.built, &outer, &format!("{what}: streamed"));
-                    let cuts = [
-                        (
-                            "cut",
-                            Built {
-                                riccati: backward(&model, 0.0),
-                                model,
-                                nodes: None,
-                                reused: Default::default(),
-                            },
-                        ),
-                        (
-                            "streamed cut",
-                            Built {
-                                model: streamed.cut,
-                                riccati: streamed.cut_riccati,
-                                nodes: None,
-                                reused: Default::default(),
-                            },
-                        ),
-                    ];
-                    for (which, cut) in &cuts {
-                        let what = format!("{what}: {which}");
-                        assert_eq!(cut.model.layout, inner.model.layout, "{what}");
-                        assert_same_build(cut, &inner, &what);
-                        if let (Ok(a), Ok(b)) = (&cut.riccati, &inner.riccati) {
-                            for (x, y) in a.feedback.iter().zip(&b.feedback) {
-                                assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: K");
-                            }
-                            for (x, y) in a.feedforward.iter().zip(&b.feedforward) {
-                                assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: κ");
-                            }
+    for (urdf, method, c) in games_on_both_engines(&EVERY_METHOD) {
+        let mut rng = ChaCha8Rng::seed_from_u64(37);
+        let k = c.gains::<3>();
+        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        for mu in [10.0 * mu_star, 1e-9] {
+            let s = solver(&c, mu);
+            let phi = random_faults(&s.game, &mut rng, 0.01);
+            let roll = s.game.rollout(&k, &phi).unwrap();
+            for threads in [1, 2, 3] {
+                let what = format!("{method}, URDF {urdf}, μ = {mu:.3e}, {threads} threads");
+                let at = |engine| BuildPoint {
+                    game: &s.game,
+                    engine,
+                    k: &k,
+                    phi: &phi,
+                    states: &roll.states,
+                };
+                let inner = at(&s.inner_engine).with_backward(threads, None, false);
+                let outer = at(&s.outer_engine).with_backward(threads, None, false);
+                let model = outer.model.without_gains(s.inner_engine.layout());
+                assert_eq!(
+                    bits(model.terminal_hess.iter().chain(&model.terminal_grad)),
+                    bits(
+                        inner
+                            .model
+                            .terminal_hess
+                            .iter()
+                            .chain(&inner.model.terminal_grad)
+                    ),
+                    "{what}: terminal cost"
+                );
+                // The cut then its sweep, and both sweeps streamed behind the build.
+                let streamed =
+                    at(&s.outer_engine).with_backward_and_cut(threads, s.inner_engine.layout());
+                assert_same_build(&streamed.built, &outer, &format!("{what}: streamed"));
+                let cuts = [
+                    (
+                        "cut",
+                        Built {
+                            riccati: backward(&model, 0.0),
+                            model,
+                            nodes: None,
+                            reused: Default::default(),
+                        },
+                    ),
+                    (
+                        "streamed cut",
+                        Built {
+                            model: streamed.cut,
+                            riccati: streamed.cut_riccati,
+                            nodes: None,
+                            reused: Default::default(),
+                        },
+                    ),
+                ];
+                for (which, cut) in &cuts {
+                    let what = format!("{what}: {which}");
+                    assert_eq!(cut.model.layout, inner.model.layout, "{what}");
+                    assert_same_build(cut, &inner, &what);
+                    if let (Ok(a), Ok(b)) = (&cut.riccati, &inner.riccati) {
+                        for (x, y) in a.feedback.iter().zip(&b.feedback) {
+                            assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: K");
+                        }
+                        for (x, y) in a.feedforward.iter().zip(&b.feedforward) {
+                            assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: κ");
                         }
                     }
-                    assert_eq!(inner.riccati.is_ok(), mu > 1.0, "{what}: both outcomes");
                 }
+                assert_eq!(inner.riccati.is_ok(), mu > 1.0, "{what}: both outcomes");
             }
         }
     }
@@ -921,68 +919,66 @@ fn an_inner_solve_ending_on_an_outer_build_gives_the_same_solution() {
     // the rate is observed and the last build is made for the outer step; when the outer step
     // would not take the maximum (`accepts` false), no outer build is made.
     use faultpid::synthesis::inner::{Ahead, NewtonRate};
-    for urdf in [false, true] {
-        let mut c = config_on(urdf, 41, 0.041);
-        for method in [Method::Sampled, Method::SampledDelay, Method::Ab4] {
-            c.integrator.method = method;
-            let k = c.gains::<3>();
-            let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
-            let s = solver(&c, 1.5 * mu_star);
-            let what = format!("{method}, URDF {urdf}");
-            let plain = s.solve_inner(&k, None).expect("certified");
-            for accepted in [true, false] {
-                let mut rate = NewtonRate::default();
-                let accepts = |_: &faultpid::synthesis::Rollout<3>| accepted;
-                let ahead = Ahead {
-                    accepts: &accepts,
-                    rate: &mut rate,
-                };
-                let mut sol = s
-                    .solve_inner_ahead(&k, None, Some(ahead))
-                    .expect("certified");
-                let what = format!("{what}, outer step accepts: {accepted}");
-                assert_eq!(sol.iterations, plain.iterations, "{what}");
-                assert_eq!(bits(&sol.residuals), bits(&plain.residuals), "{what}");
-                assert_eq!(
-                    sol.value().to_bits(),
-                    plain.value().to_bits(),
-                    "{what}: V_μ"
-                );
-                for (a, b) in sol.phi.iter().zip(&plain.phi) {
-                    assert_eq!(bits(a.iter()), bits(b.iter()), "{what}: φ*");
+    for (urdf, method, c) in
+        games_on_both_engines(&[Method::Sampled, Method::SampledDelay, Method::Ab4])
+    {
+        let k = c.gains::<3>();
+        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        let s = solver(&c, 1.5 * mu_star);
+        let what = format!("{method}, URDF {urdf}");
+        let plain = s.solve_inner(&k, None).expect("certified");
+        for accepted in [true, false] {
+            let mut rate = NewtonRate::default();
+            let accepts = |_: &faultpid::synthesis::Rollout<3>| accepted;
+            let ahead = Ahead {
+                accepts: &accepts,
+                rate: &mut rate,
+            };
+            let mut sol = s
+                .solve_inner_ahead(&k, None, Some(ahead))
+                .expect("certified");
+            let what = format!("{what}, outer step accepts: {accepted}");
+            assert_eq!(sol.iterations, plain.iterations, "{what}");
+            assert_eq!(bits(&sol.residuals), bits(&plain.residuals), "{what}");
+            assert_eq!(
+                sol.value().to_bits(),
+                plain.value().to_bits(),
+                "{what}: V_μ"
+            );
+            for (a, b) in sol.phi.iter().zip(&plain.phi) {
+                assert_eq!(bits(a.iter()), bits(b.iter()), "{what}: φ*");
+            }
+            let as_built = |model: &faultpid::synthesis::model::Model, ric| Built {
+                model: model.clone(),
+                riccati: Ok(ric),
+                nodes: None,
+                reused: Default::default(),
+            };
+            assert_same_build(
+                &as_built(&sol.model, sol.riccati.clone()),
+                &as_built(&plain.model, plain.riccati.clone()),
+                &what,
+            );
+            let outer = sol.outer_build.take();
+            assert_eq!(outer.is_some(), accepted, "{what}: an outer build");
+            if let Some(outer) = outer {
+                assert!(plain.iterations >= 2, "{what}: the rate was observed");
+                let (model, riccati) = *outer;
+                let fresh = BuildPoint {
+                    game: &s.game,
+                    engine: &s.outer_engine,
+                    k: &k,
+                    phi: &sol.phi,
+                    states: &sol.rollout.states,
                 }
-                let as_built = |model: &faultpid::synthesis::model::Model, ric| Built {
-                    model: model.clone(),
-                    riccati: Ok(ric),
+                .with_backward(2, None, false);
+                let handed = Built {
+                    model,
+                    riccati,
                     nodes: None,
                     reused: Default::default(),
                 };
-                assert_same_build(
-                    &as_built(&sol.model, sol.riccati.clone()),
-                    &as_built(&plain.model, plain.riccati.clone()),
-                    &what,
-                );
-                let outer = sol.outer_build.take();
-                assert_eq!(outer.is_some(), accepted, "{what}: an outer build");
-                if let Some(outer) = outer {
-                    assert!(plain.iterations >= 2, "{what}: the rate was observed");
-                    let (model, riccati) = *outer;
-                    let fresh = BuildPoint {
-                        game: &s.game,
-                        engine: &s.outer_engine,
-                        k: &k,
-                        phi: &sol.phi,
-                        states: &sol.rollout.states,
-                    }
-                    .with_backward(2, None, false);
-                    let handed = Built {
-                        model,
-                        riccati,
-                        nodes: None,
-                        reused: Default::default(),
-                    };
-                    assert_same_build(&handed, &fresh, &format!("{what}: outer build"));
-                }
+                assert_same_build(&handed, &fresh, &format!("{what}: outer build"));
             }
         }
     }

@@ -109,6 +109,11 @@ impl Model {
         );
         let keep = gain_free_inputs(&self.layout, inner);
         let stages = self.stages.iter().map(|s| s.cut(&keep)).collect();
+        self.cut_with(inner, stages)
+    }
+
+    /// The cut of [`without_gains`](Self::without_gains) with its stages already cut.
+    fn cut_with(&self, inner: &Layout, stages: Vec<StageModel>) -> Model {
         Model {
             layout: inner.clone(),
             stages,
@@ -460,14 +465,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
         );
         cut_stages.reverse();
         let model = pieces.model.expect("a build that does not stop");
-        let cut = Model {
-            layout: inner.clone(),
-            stages: cut_stages,
-            terminal_hess: model.terminal_hess.clone(),
-            terminal_grad: model.terminal_grad.clone(),
-            lambda0: model.lambda0.rows(0, inner.nzeta()).into_owned(),
-            grad_phi: model.grad_phi.clone(),
-        };
+        let cut = model.cut_with(inner, cut_stages);
         BuiltWithCut {
             built: Built {
                 model,
