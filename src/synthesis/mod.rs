@@ -6,6 +6,7 @@
 //! | [`game`] | the discrete game: stage map kinds, rollout, `J_μ` |
 //! | [`stage`] | stage derivatives of `f`, `v` (and the RK4 start-up) by dual / hyper-dual numbers |
 //! | [`model`] | the second-order model along a trajectory (adjoint sweep, Lagrangian Hessians) |
+//! | `parallel` | how a build spreads its stages over threads (the same numbers for any count) |
 //! | [`riccati`] | the backward Riccati recursion: exact Newton step, certificate, reduced Hessian in k |
 //! | [`hessian`] | matrix-free Hessian–vector products (second-order adjoint), dense Hessian for tests |
 //! | [`lanczos`] | λ_max by Lanczos |
@@ -27,6 +28,7 @@ pub mod ledger;
 pub mod linalg;
 pub mod model;
 pub mod outer;
+mod parallel;
 pub mod proposition;
 pub mod report;
 pub mod result;

@@ -19,7 +19,8 @@
 //! [`super::hessian`] both work from this model.
 
 use super::game::{Game, StageKind};
-use super::riccati::{BackwardSweep, CertificateFailure, Riccati, backward};
+use super::parallel::pipelined_backward;
+use super::riccati::{BackwardSweep, CertificateFailure, Riccati};
 use super::rk4_chain::Rk4Nodes;
 use super::stage::{Contraction, Layout, NodeKey, Point, StageDerivatives, StageEngine};
 use crate::closed_loop::LoopState;
@@ -248,7 +249,7 @@ pub struct NodeReuse {
     pub second_derivatives: usize,
 }
 
-/// A model with its exact backward pass ([`backward`] with ν = 0: the Newton step and the
+/// A model with its exact backward pass ([`backward`](super::riccati::backward) with ν = 0: the Newton step and the
 /// certificate), and what its RK4 evaluations leave for another build at the same point.
 #[derive(Debug)]
 pub struct Built<const N: usize> {
@@ -332,12 +333,11 @@ pub fn build_with_backward_on<R: Manipulator<N> + Clone, const N: usize>(
 
 impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
     /// The model and the exact backward pass on it, the sweep running behind the build: the
-    /// stages' second order is computed in descending stage order on the worker threads while
-    /// the calling thread takes each stage's Riccati step as soon as that stage is done (one
-    /// thread: the build, then the sweep). Stages whose evaluations `reuse` holds at the same
+    /// build's passes run in descending stage order and overlap, and the calling thread takes
+    /// each stage's Riccati step as soon as that stage is done ([`pipelined_backward`]). Stages whose evaluations `reuse` holds at the same
     /// points take them from it (a cache from an engine with another [`NodeKey`] is ignored);
     /// with `keep`, this build's own are returned. Model and sweep are the same to the bit as
-    /// [`build_on`] then [`backward`], on any number of threads, with or without the cache.
+    /// [`build_on`] then [`backward`](super::riccati::backward), on any number of threads, with or without the cache.
     pub fn with_backward(
         &self,
         threads: usize,
@@ -349,9 +349,9 @@ impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
     }
 
     /// [`with_backward`](Self::with_backward) for a caller that has no use for a model whose
-    /// certificate fails: on more than one thread the build stops at the failing stage (the
-    /// stages below it are not computed), and the failure is all it returns. The sweep behind the
-    /// build finds the failure at the same stage as [`backward`] on the whole model would.
+    /// certificate fails: the build stops at the failing stage (the stages below it are not
+    /// computed), and the failure is all it returns. The sweep behind the
+    /// build finds the failure at the same stage as [`backward`](super::riccati::backward) on the whole model would.
     pub fn with_backward_or_stop(
         &self,
         threads: usize,
@@ -374,26 +374,18 @@ impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
         keep: bool,
         stop: bool,
     ) -> Result<Built<N>, CertificateFailure> {
-        let (pieces, riccati) = if threads <= 1 {
-            let pieces = build_with(self, 1, None, reuse, keep, false);
-            let model = pieces.model.as_ref().expect("a build that does not stop");
-            let riccati = backward(model, 0.0);
-            (pieces, riccati)
-        } else {
-            let layout = self.engine.layout();
-            let (hess, grad) = terminal(self.game, self.states, layout.n());
-            let mut sweep = BackwardSweep::new(layout, &hess, &grad, self.game.steps(), 0.0);
-            let pieces = build_with(
-                self,
-                threads,
-                Some(&mut |i, stage| sweep.step(i, stage)),
-                reuse,
-                keep,
-                stop,
-            );
-            let riccati = pieces.failure.map_or_else(|| Ok(sweep.finish()), Err);
-            (pieces, riccati)
-        };
+        let layout = self.engine.layout();
+        let (hess, grad) = terminal(self.game, self.states, layout.n());
+        let mut sweep = BackwardSweep::new(layout, &hess, &grad, self.game.steps(), 0.0);
+        let pieces = build_with(
+            self,
+            threads,
+            Some(&mut |i, stage| sweep.step(i, stage)),
+            reuse,
+            keep,
+            stop,
+        );
+        let riccati = pieces.failure.map_or_else(|| Ok(sweep.finish()), Err);
         let model = match (pieces.model, &riccati) {
             (Some(model), _) => model,
             (None, Err(failure)) => return Err(*failure),
@@ -423,20 +415,10 @@ pub struct BuiltWithCut<const N: usize> {
 impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
     /// [`with_backward`](Self::with_backward) over an engine with the gains, and the cut of the
     /// model to `inner` with its own backward pass, both sweeps running behind the build on the
-    /// calling thread (one thread: the build, then the cut, then both sweeps). The cut and its
-    /// sweep equal [`Model::without_gains`] then [`backward`] to the bit, so they equal the build
+    /// calling thread. The cut and its
+    /// sweep equal [`Model::without_gains`] then [`backward`](super::riccati::backward) to the bit, so they equal the build
     /// over `inner` and its sweep (`tests/synthesis_derivatives.rs`).
     pub fn with_backward_and_cut(&self, threads: usize, inner: &Layout) -> BuiltWithCut<N> {
-        if threads <= 1 {
-            let built = self.with_backward(1, None, false);
-            let cut = built.model.without_gains(inner);
-            let cut_riccati = backward(&cut, 0.0);
-            return BuiltWithCut {
-                built,
-                cut,
-                cut_riccati,
-            };
-        }
         let layout = self.engine.layout();
         let keep = gain_free_inputs(layout, inner);
         let steps = self.game.steps();
@@ -592,26 +574,25 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         yy.rows_mut(n, n).copy_from(&d.jf);
         StageLocal { omega, yy, ly }
     };
-    let (derivatives, locals): (Vec<StageDerivatives<N>>, Vec<StageLocal>) =
-        parallel_map(threads, cached, |i, nodes| {
-            let mut d = StageDerivatives::new(&layout);
-            engine.first_order_reusing(game.kind(i), &point(i), &mut d, nodes);
-            let parts = local(i, &d);
-            (d, parts)
-        })
-        .into_iter()
-        .unzip();
-    let evaluations = derivatives.iter().filter(|d| d.reused().0).count();
-    // (2) The adjoint sweep: contraction weights and ∂J/∂φ per stage (the only sequential part).
+    // (1) Values and Jacobians of every stage, then (2) the adjoint sweep: contraction weights
+    // and ∂J/∂φ per stage, in reverse order (the only sequential part but the Riccati sweep),
+    // then (3) the contracted Hessians and the Lagrangian Hessians; the passes overlap
+    // ([`pipelined_backward`]).
+    let first = |i: usize, nodes: Option<Rk4Nodes<N>>| {
+        let mut d = StageDerivatives::new(&layout);
+        engine.first_order_reusing(game.kind(i), &point(i), &mut d, nodes);
+        let parts = local(i, &d);
+        (d, parts)
+    };
     let mut lambda = DVector::zeros(nzeta);
     lambda.rows_mut(0, n).copy_from(&terminal_grad);
-    // Per stage, in reverse order.
-    let mut adjoint_parts: Vec<AdjointPart> = Vec::with_capacity(steps);
     let mut grad_phi = vec![DVector::zeros(layout.m()); steps];
+    let mut evaluations = 0;
     let mut et = DVector::zeros(2 * n);
     let mut t = DVector::zeros(ny);
     let mut next = DVector::zeros(nzeta);
-    for (i, StageLocal { omega, yy, ly }) in locals.into_iter().enumerate().rev() {
+    let link = |i: usize, (d, StageLocal { omega, yy, ly }): (StageDerivatives<N>, StageLocal)| {
+        evaluations += usize::from(d.reused().0);
         let kind = game.kind(i);
         let contraction = Contraction {
             c_g: DVector::from_fn(n, |r, _| lambda[r]),
@@ -628,12 +609,9 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         }
         grad_phi[i].copy_from(&t.rows(phi_start, layout.m()));
         std::mem::swap(&mut lambda, &mut next);
-        adjoint_parts.push((contraction, yy, ly));
-    }
-    adjoint_parts.reverse();
-
-    // (3) Contracted Hessians and the Lagrangian Hessians.
-    let work: Vec<_> = derivatives.into_iter().zip(adjoint_parts).collect();
+        let part: AdjointPart = (contraction, yy, ly);
+        (d, part)
+    };
     let second = |i: usize, (mut d, (c, yy, ly)): (StageDerivatives<N>, AdjointPart)| {
         let kind = game.kind(i);
         engine.second_order(kind, &point(i), &c, &mut d);
@@ -658,10 +636,24 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         (StageModel { kind, yy, lyy, ly }, nodes, reused)
     };
     let (results, failure) = match sweep {
-        Some(sweep) => {
-            streamed_backward(threads, work, second, |i, stage| sweep(i, &stage.0), stop)
-        }
-        None => (Some(parallel_map(threads, work, second)), None),
+        Some(sweep) => pipelined_backward(
+            threads,
+            cached,
+            first,
+            link,
+            second,
+            |i, stage| sweep(i, &stage.0),
+            stop,
+        ),
+        None => pipelined_backward(
+            threads,
+            cached,
+            first,
+            link,
+            second,
+            |_, _| Ok::<(), CertificateFailure>(()),
+            false,
+        ),
     };
     let Some(results) = results else {
         return Pieces {
@@ -710,117 +702,3 @@ struct StageLocal {
 
 /// What the adjoint sweep gives each stage: contraction weights, `Y_y`, `∇ℓ`.
 type AdjointPart = (Contraction, DMatrix<f64>, DVector<f64>);
-
-/// `items.into_iter().enumerate().map(f)` computed in descending index order on `threads` worker
-/// threads (item i on worker `(len − 1 − i) mod threads`), with `step(i, &f(i, item))` called on
-/// the calling thread for i = len − 1 down to 0 as the results arrive, until a step fails. Then,
-/// with `stop`, the workers stop (each after at most the item it is computing) and there are no
-/// results; without, the rest are still computed. The results, in the order of the items, and
-/// the first failure.
-fn streamed_backward<T: Send, U: Send, E>(
-    threads: usize,
-    items: Vec<T>,
-    f: impl Fn(usize, T) -> U + Sync,
-    mut step: impl FnMut(usize, &U) -> Result<(), E>,
-    stop: bool,
-) -> (Option<Vec<U>>, Option<E>) {
-    let threads = threads.max(1);
-    let len = items.len();
-    let mut lanes: Vec<Vec<(usize, T)>> = (0..threads).map(|_| Vec::new()).collect();
-    for (i, item) in items.into_iter().enumerate() {
-        lanes[(len - 1 - i) % threads].push((i, item));
-    }
-    let mut out: Vec<Option<U>> = (0..len).map(|_| None).collect();
-    let mut failure = None;
-    let f = &f;
-    std::thread::scope(|scope| {
-        let results: Vec<std::sync::mpsc::Receiver<U>> = lanes
-            .into_iter()
-            .map(|lane| {
-                let (send, receive) = std::sync::mpsc::channel();
-                scope.spawn(move || {
-                    for (i, item) in lane.into_iter().rev() {
-                        if send.send(f(i, item)).is_err() {
-                            return;
-                        }
-                    }
-                });
-                receive
-            })
-            .collect();
-        for i in (0..len).rev() {
-            let value = results[(len - 1 - i) % threads]
-                .recv()
-                .expect("a stage evaluation panicked");
-            if failure.is_none()
-                && let Err(e) = step(i, &value)
-            {
-                failure = Some(e);
-                if stop {
-                    // Dropping the receivers ends every worker at its next send.
-                    return;
-                }
-            }
-            out[i] = Some(value);
-        }
-    });
-    if stop && failure.is_some() {
-        return (None, failure);
-    }
-    let out = out
-        .into_iter()
-        .map(|v| v.expect("every item was computed"))
-        .collect();
-    (Some(out), failure)
-}
-
-/// `items.into_iter().enumerate().map(f)` on up to `threads` threads, in contiguous chunks on
-/// scoped threads: nothing outlives the call and nothing spins afterwards (the Riccati sweep that
-/// follows runs on the same cores; a thread pool's idle spinning measurably slowed it). The result
-/// is in the order of the items, whatever the number of threads.
-fn parallel_map<T: Send, U: Send>(
-    threads: usize,
-    mut items: Vec<T>,
-    f: impl Fn(usize, T) -> U + Sync,
-) -> Vec<U> {
-    let threads = threads.max(1);
-    let len = items.len();
-    let chunk = len.div_ceil(threads).max(64);
-    if len <= chunk {
-        return items
-            .into_iter()
-            .enumerate()
-            .map(|(i, t)| f(i, t))
-            .collect();
-    }
-    let mut chunks = Vec::new();
-    while items.len() > chunk {
-        let start = (items.len() - 1) / chunk * chunk;
-        chunks.push((start, items.split_off(start)));
-    }
-    let f = &f;
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = chunks
-            .into_iter()
-            .rev()
-            .map(|(start, part)| {
-                scope.spawn(move || {
-                    part.into_iter()
-                        .enumerate()
-                        .map(|(j, t)| f(start + j, t))
-                        .collect::<Vec<U>>()
-                })
-            })
-            .collect();
-        let mut out: Vec<U> = items
-            .into_iter()
-            .enumerate()
-            .map(|(i, t)| f(i, t))
-            .collect();
-        out.reserve(len - out.len());
-        for h in handles {
-            out.extend(h.join().expect("a stage evaluation panicked"));
-        }
-        out
-    })
-}
