@@ -34,13 +34,28 @@ fn record_laps(parts: &mut [Vec<f64>], marks: &[Instant]) {
 }
 
 /// Medians over `runs` runs of one exact Newton iteration's parts [ms]: model, Riccati, step,
-/// rollout, total — for `config` at fault penalty `mu`, φ = 0, the initial gains.
-fn newton_iteration<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<Vec<f64>> {
+/// rollout, total — for `config` at fault penalty `mu`, φ = 0, the initial gains — and, with
+/// `as_solved`, the iteration as the inner solve runs it: the model with the Riccati sweep behind
+/// the build (its RK4 evaluations kept for the outer step), the step and the rollout.
+fn newton_iteration<const N: usize>(
+    config: &Config,
+    mu: f64,
+    runs: usize,
+    as_solved: bool,
+) -> Result<Vec<f64>> {
     let s = solver::<N>(config, mu);
     let k = config.gains::<N>();
     let phi = s.game.zero_faults();
     let roll = s.game.rollout(&k, &phi)?;
+    let at = BuildPoint {
+        game: &s.game,
+        engine: &s.inner_engine,
+        k: &k,
+        phi: &phi,
+        states: &roll.states,
+    };
     let mut parts = vec![Vec::new(); 5];
+    let mut solved = Vec::new();
     for _ in 0..runs {
         let t0 = Instant::now();
         let model = build(&s.game, &s.inner_engine, &k, &phi, &roll.states);
@@ -54,8 +69,24 @@ fn newton_iteration<const N: usize>(config: &Config, mu: f64, runs: usize) -> Re
         std::hint::black_box(s.game.rollout(&k, &trial)?);
         let t4 = Instant::now();
         record_laps(&mut parts, &[t0, t1, t2, t3, t4]);
+        if !as_solved {
+            continue;
+        }
+        let t5 = Instant::now();
+        let built = at.with_backward(default_threads(), None, true);
+        let ric = built
+            .riccati
+            .map_err(|e| anyhow!("not certified at stage {}", e.stage))?;
+        let dir = forward(&built.model, &ric, None);
+        let trial = s.step_faults(&phi, &dir, 1.0);
+        std::hint::black_box(s.game.rollout(&k, &trial)?);
+        solved.push((Instant::now() - t5).as_secs_f64() * 1e3);
     }
-    Ok(parts.into_iter().map(median).collect())
+    let mut medians: Vec<f64> = parts.into_iter().map(median).collect();
+    if as_solved {
+        medians.push(median(solved));
+    }
+    Ok(medians)
 }
 
 /// Medians over `runs` runs of an outer Newton step's own work [ms] — the model over `(x, k, φ)`,
@@ -131,10 +162,18 @@ fn print_outer(label: &str, m: &[f64]) {
     );
 }
 
+/// One row of [`newton_iteration`]'s medians.
 fn print_row(label: &str, tf: f64, m: &[f64]) {
     println!(
-        "{label:>6} {tf:>10.1} {:>12.2} {:>12.2} {:>12.2} {:>12.2} {:>12.2}",
-        m[0], m[1], m[2], m[3], m[4]
+        "{label:>6} {tf:>10.1} {:>12.2} {:>12.2} {:>12.2} {:>12.2} {:>12.2}   {:>12.2}",
+        m[0], m[1], m[2], m[3], m[4], m[5]
+    );
+}
+
+/// What [`newton_iteration`]'s last column is.
+fn print_row_note() {
+    println!(
+        "(as solved: model + Riccati streamed, step, rollout, as the inner solve runs an iteration)"
     );
 }
 
@@ -223,10 +262,11 @@ fn run_config<const N: usize>(config: &Config) -> Result<()> {
     // Beyond 3 joints one iteration takes seconds to minutes: one run, not a median.
     let runs = if N <= 3 { 7 } else { 1 };
     println!(
-        "exact Newton iteration of the inner problem (K0, φ = 0, μ = 2 μ*(K0) = {mu:.6}), median of {runs} [ms]\n{:>6} {:>10} {:>12} {:>12} {:>12} {:>12} {:>12}",
-        "N", "tf [s]", "model", "Riccati", "step", "rollout", "total"
+        "exact Newton iteration of the inner problem (K0, φ = 0, μ = 2 μ*(K0) = {mu:.6}), median of {runs} [ms]\n{:>6} {:>10} {:>12} {:>12} {:>12} {:>12} {:>12}   {:>12}",
+        "N", "tf [s]", "model", "Riccati", "step", "rollout", "total", "as solved"
     );
-    let m = newton_iteration::<N>(config, mu, runs)?;
+    print_row_note();
+    let m = newton_iteration::<N>(config, mu, runs, true)?;
     print_row(&config.horizon.steps.to_string(), config.horizon.tf, &m);
     println!(
         "an outer Newton step's own work at the same point (over (x, k, φ); its inner re-solve not included), median of {runs} [ms]"
@@ -246,16 +286,24 @@ pub fn run(config: Option<&Config>) -> Result<()> {
         "exact Newton iteration of the inner problem (paper case, K0, τ = 1 ms, φ = 0, μ = 3e5), median of 7"
     );
     println!(
-        "{:>6} {:>10} {:>12} {:>12} {:>12} {:>12} {:>12}",
-        "N", "tf [s]", "model [ms]", "Riccati [ms]", "step [ms]", "rollout [ms]", "total [ms]"
+        "{:>6} {:>10} {:>12} {:>12} {:>12} {:>12} {:>12}   {:>12}",
+        "N",
+        "tf [s]",
+        "model [ms]",
+        "Riccati [ms]",
+        "step [ms]",
+        "rollout [ms]",
+        "total [ms]",
+        "as solved"
     );
+    print_row_note();
     let mut per_stage = Vec::new();
     for steps in [500usize, 1000, 2000, 4000, 8000] {
         let mut config = Config::default();
         config.horizon.steps = steps;
         config.horizon.tf = steps as f64 * 1e-3;
         config.validate()?;
-        let m = newton_iteration::<3>(&config, 3e5, 7)?;
+        let m = newton_iteration::<3>(&config, 3e5, 7, true)?;
         per_stage.push(m[4] / steps as f64 * 1e3);
         print_row(&steps.to_string(), config.horizon.tf, &m);
     }
@@ -272,7 +320,7 @@ pub fn run(config: Option<&Config>) -> Result<()> {
         "\nthe same for the engineering case's game (sampled: RK4 stages, actuator faults; K0, μ = 3e5)"
     );
     let engineering = Config::engineering();
-    let m = newton_iteration::<3>(&engineering, 3e5, 7)?;
+    let m = newton_iteration::<3>(&engineering, 3e5, 7, true)?;
     print_row(
         &engineering.horizon.steps.to_string(),
         engineering.horizon.tf,
@@ -367,7 +415,7 @@ fn scaling_row<const N: usize>(config: &Config) -> Result<()> {
         c.horizon.tf = steps as f64 * tau;
         c.validate()?;
         let runs = if N <= 3 { 3 } else { 1 };
-        let m = newton_iteration::<N>(&c, 2.0 * mu_star, runs)?;
+        let m = newton_iteration::<N>(&c, 2.0 * mu_star, runs, false)?;
         let per = |ms: f64| ms / steps as f64 * 1e3;
         cells.push(format!("{:>7.1} {:>6.1}", per(m[0]), per(m[1])));
     }
