@@ -44,12 +44,16 @@ fn gains_and_faults<D: Real, const N: usize>(
     (k, faults_from(layout, base, &rest[nk..]))
 }
 
-/// `φ` over `D`: the active entries from `active`, the others from `base`.
+/// `φ` over `D`: the active entries from `active`, the others from `base` (none when every
+/// entry is active, in order: then `active` is `φ`).
 pub(super) fn faults_from<D: Real, const N: usize>(
     layout: &Layout,
     base: &Point<N>,
     active: &[D],
 ) -> FaultVector<D, N> {
+    if layout.faults.len() == 3 * N && layout.faults.iter().enumerate().all(|(s, &j)| s == j) {
+        return FaultVector::from_column_slice(&active[..3 * N]);
+    }
     let mut phi = base.phi.map(D::from);
     for (slot, &j) in layout.faults.iter().enumerate() {
         phi.as_mut_slice()[j] = active[slot];
