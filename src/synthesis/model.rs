@@ -249,8 +249,9 @@ pub struct NodeReuse {
     pub second_derivatives: usize,
 }
 
-/// A model with its exact backward pass ([`backward`](super::riccati::backward) with ν = 0: the Newton step and the
-/// certificate), and what its RK4 evaluations leave for another build at the same point.
+/// A model with its exact backward pass ([`backward`](super::riccati::backward) with ν = 0: the
+/// Newton step and the certificate), and what its RK4 evaluations leave for another build at the
+/// same point.
 #[derive(Debug)]
 pub struct Built<const N: usize> {
     /// The model.
@@ -269,7 +270,8 @@ pub struct Built<const N: usize> {
 /// what of its cost does not depend on the adjoint (`∇ℓᵢ`, `Y_y`, the effort's weight ω), in
 /// parallel; (2) the backward adjoint sweep, the only sequential part, which gives each stage its
 /// contraction weights from `λᵢ₊₁` and `∂J/∂φᵢ`; (3) every stage's contracted Hessian and
-/// Lagrangian Hessian, in parallel. Stages are independent in (1) and (3), so the result does not
+/// Lagrangian Hessian, in parallel. The passes overlap, stage by stage in descending order
+/// ([`pipelined_backward`]). Stages are independent in (1) and (3), so the result does not
 /// depend on the number of threads ([`default_threads`]; [`build_on`] takes it explicitly).
 pub fn build<R: Manipulator<N> + Clone, const N: usize>(
     game: &Game<R, N>,
@@ -334,10 +336,12 @@ pub fn build_with_backward_on<R: Manipulator<N> + Clone, const N: usize>(
 impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
     /// The model and the exact backward pass on it, the sweep running behind the build: the
     /// build's passes run in descending stage order and overlap, and the calling thread takes
-    /// each stage's Riccati step as soon as that stage is done ([`pipelined_backward`]). Stages whose evaluations `reuse` holds at the same
-    /// points take them from it (a cache from an engine with another [`NodeKey`] is ignored);
-    /// with `keep`, this build's own are returned. Model and sweep are the same to the bit as
-    /// [`build_on`] then [`backward`](super::riccati::backward), on any number of threads, with or without the cache.
+    /// each stage's Riccati step as soon as that stage is done ([`pipelined_backward`]). Stages
+    /// whose evaluations `reuse` holds at the same points take them from it (a cache from an
+    /// engine with another [`NodeKey`] is ignored); with `keep`, this build's own are returned.
+    /// Model and sweep are the same to the bit as [`build_on`] then
+    /// [`backward`](super::riccati::backward), on any number of threads, with or without the
+    /// cache.
     pub fn with_backward(
         &self,
         threads: usize,
@@ -350,8 +354,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
 
     /// [`with_backward`](Self::with_backward) for a caller that has no use for a model whose
     /// certificate fails: the build stops at the failing stage (the stages below it are not
-    /// computed), and the failure is all it returns. The sweep behind the
-    /// build finds the failure at the same stage as [`backward`](super::riccati::backward) on the whole model would.
+    /// computed), and the failure is all it returns. The sweep behind the build finds the failure
+    /// at the same stage as [`backward`](super::riccati::backward) on the whole model would.
     pub fn with_backward_or_stop(
         &self,
         threads: usize,
@@ -415,9 +419,9 @@ pub struct BuiltWithCut<const N: usize> {
 impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
     /// [`with_backward`](Self::with_backward) over an engine with the gains, and the cut of the
     /// model to `inner` with its own backward pass, both sweeps running behind the build on the
-    /// calling thread. The cut and its
-    /// sweep equal [`Model::without_gains`] then [`backward`](super::riccati::backward) to the bit, so they equal the build
-    /// over `inner` and its sweep (`tests/synthesis_derivatives.rs`).
+    /// calling thread. The cut and its sweep equal [`Model::without_gains`] then
+    /// [`backward`](super::riccati::backward) to the bit, so they equal the build over `inner` and
+    /// its sweep (`tests/synthesis_derivatives.rs`).
     pub fn with_backward_and_cut(&self, threads: usize, inner: &Layout) -> BuiltWithCut<N> {
         let layout = self.engine.layout();
         let keep = gain_free_inputs(layout, inner);

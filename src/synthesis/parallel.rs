@@ -1,7 +1,7 @@
 //! How a model build spreads its stages over threads. Every stage is a pure function of its
 //! inputs, so who computes it never changes a number: the results are the same, bit for bit, for
-//! any number of threads. Scoped threads only: nothing outlives a call and nothing spins between
-//! builds (the sweeps that follow run on the same cores).
+//! any number of threads. Scoped threads only: nothing outlives a call, and a thread with nothing
+//! to claim yields until a stage is ready or the call ends (nothing spins between builds).
 
 use std::sync::atomic::{AtomicBool, AtomicIsize, AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
@@ -31,7 +31,7 @@ impl<X> Slots<X> {
 struct Countdown(AtomicIsize);
 
 impl Countdown {
-    fn from(len: usize) -> Self {
+    fn starting_at(len: usize) -> Self {
         Countdown(AtomicIsize::new(
             isize::try_from(len).expect("a model's stage count fits isize"),
         ))
@@ -90,8 +90,8 @@ pub(super) fn pipelined_backward<T: Send, A: Send, B: Send, U: Send + Sync, E>(
     let firsts: Slots<A> = Slots::empty(len);
     let linked: Slots<B> = Slots::empty(len);
     let results: Vec<OnceLock<U>> = (0..len).map(|_| OnceLock::new()).collect();
-    let first_claims = Countdown::from(len);
-    let second_claims = Countdown::from(len);
+    let first_claims = Countdown::starting_at(len);
+    let second_claims = Countdown::starting_at(len);
     // The lowest linked stage: second-order stages from there up can be claimed.
     let linked_from = AtomicIsize::new(isize::try_from(len).expect("fits, as above"));
     let halt = AtomicBool::new(false);
