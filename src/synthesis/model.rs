@@ -639,26 +639,18 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         }
         (StageModel { kind, yy, lyy, ly }, nodes, reused)
     };
-    let (results, failure) = match sweep {
-        Some(sweep) => pipelined_backward(
-            threads,
-            cached,
-            first,
-            link,
-            second,
-            |i, stage| sweep(i, &stage.0),
-            stop,
-        ),
-        None => pipelined_backward(
-            threads,
-            cached,
-            first,
-            link,
-            second,
-            |_, _| Ok::<(), CertificateFailure>(()),
-            false,
-        ),
-    };
+    // Without a sweep behind the build, a step that never fails (and so never stops it).
+    let mut no_sweep = |_: usize, _: &StageModel| Ok(());
+    let sweep: &mut StageSink<'_> = sweep.unwrap_or(&mut no_sweep);
+    let (results, failure) = pipelined_backward(
+        threads,
+        cached,
+        first,
+        link,
+        second,
+        |i, stage| sweep(i, &stage.0),
+        stop,
+    );
     let Some(results) = results else {
         return Pieces {
             model: None,
