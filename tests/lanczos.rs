@@ -3,7 +3,7 @@
 //! (`synthesis::lanczos::lambda_max`) and in `faultpid evaluate`'s output and `evaluation.json`.
 
 use assert_cmd::Command;
-use faultpid::synthesis::lanczos::lambda_max;
+use faultpid::synthesis::lanczos::{lambda_max, lambda_max_on};
 use nalgebra::DVector;
 
 /// `diag(d)·v`.
@@ -131,6 +131,36 @@ fn a_well_separated_top_eigenvalue_converges_to_the_precision_its_residual_impli
         "{line}"
     );
     assert!(line.contains("Lanczos converged"), "{line}");
+}
+
+/// The reorthogonalisation is split over threads (dot products by basis vector, the update by
+/// entry range), each sum still taken by one thread in the serial order: the whole run — Ritz
+/// value, residual, iteration count and Ritz vector — is the same to the bit on 1, 2, 3 and 8
+/// threads. The operator is big enough for the split to happen (4000 unknowns, up to 150 basis
+/// vectors), its top spectrum clustered enough to need many steps (eigenvalues 1 − 1e-3·i), and
+/// the run must still give a lower bound of λ_max = 1 whose reported residual is its Ritz
+/// vector's.
+#[test]
+fn the_reorthogonalisation_gives_the_same_run_on_any_thread_count() {
+    let d: Vec<f64> = (0..4000).map(|i| 1.0 - 1e-3 * (i as f64).sqrt()).collect();
+    let (cap, tol) = (150, 1e-10);
+    let runs: Vec<_> = [1, 2, 3, 8]
+        .iter()
+        .map(|&t| lambda_max_on(d.len(), diagonal(&d), cap, tol, t))
+        .collect();
+    let r = &runs[0];
+    let (res_here, _) = residual_and_rayleigh(&d, &r.vector, r.lambda_max);
+    println!(
+        "θ = {:.15}, {} iterations, residual {:.3e} (recomputed {res_here:.3e}), converged {}",
+        r.lambda_max, r.iterations, r.residual, r.converged
+    );
+    for (t, other) in [2, 3, 8].iter().zip(&runs[1..]) {
+        assert_eq!(other, r, "{t} threads differ from one");
+    }
+    assert!(r.iterations > 44, "the basis outgrew the serial threshold");
+    assert!(r.lambda_max <= 1.0 + 4.0 * f64::EPSILON);
+    assert!(r.lambda_max > d[10]);
+    assert!((res_here - r.residual).abs() <= 1e-10 * (1.0 + r.residual));
 }
 
 /// The engineering case on 300 steps of 1 ms, with `synthesis.lanczos_iterations = cap` and

@@ -1,11 +1,19 @@
 //! The largest eigenvalue of a symmetric operator by Lanczos with full reorthogonalisation,
 //! matrix-free: used for μ*(k) = λ_max(H₀)/(2τ) (SPEC §5).
 //!
+//! Each step subtracts the three-term recurrence `α q_k + β q_{k−1}` and then projects the
+//! residual off the whole basis by classical Gram–Schmidt, repeated once when the projection
+//! removed more than `1 − 1/√2` of its norm (the Daniel–Gragg–Kaufman–Stewart criterion;
+//! "twice is enough"). A classical pass reads the basis twice, once for all the dot products and
+//! once for the update, and both are split over threads: each dot product and each entry's update
+//! is summed in the same order by one thread, so the result is the same for any thread count.
+//!
 //! The largest Ritz value is the Rayleigh quotient of a unit vector, so it never exceeds λ_max:
 //! it is a **lower bound** always, and an estimate to the tolerance's precision only when the
 //! run [`converged`](LanczosResult::converged). With a clustered top spectrum the iteration cap
 //! can stop it first; every output therefore carries the [`LanczosState`] and says "≥" then.
 
+use super::model::default_threads;
 use super::tridiagonal::{largest_eigenvalue, last_component_squared};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
@@ -31,12 +39,24 @@ pub struct LanczosResult {
 }
 
 /// λ_max of the symmetric operator `apply` on `R^dim`, to relative residual `tol`; deterministic
-/// start vector (ChaCha8 seeded).
+/// start vector (ChaCha8 seeded). The reorthogonalisation runs on [`default_threads`].
 pub fn lambda_max(
+    dim: usize,
+    apply: impl FnMut(&DVector<f64>) -> DVector<f64>,
+    max_iter: usize,
+    tol: f64,
+) -> LanczosResult {
+    lambda_max_on(dim, apply, max_iter, tol, default_threads())
+}
+
+/// [`lambda_max`] with the reorthogonalisation on `threads` threads (the same result for any
+/// number).
+pub fn lambda_max_on(
     dim: usize,
     mut apply: impl FnMut(&DVector<f64>) -> DVector<f64>,
     max_iter: usize,
     tol: f64,
+    threads: usize,
 ) -> LanczosResult {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut q = DVector::from_fn(dim, |_, _| rng.random_range(-1.0..1.0));
@@ -57,14 +77,22 @@ pub fn lambda_max(
         let mut w = apply(&basis[it]);
         let a = w.dot(&basis[it]);
         alpha.push(a);
-        // Full reorthogonalisation (twice is enough).
-        for _ in 0..2 {
-            for b in &basis {
-                let c = w.dot(b);
-                w.axpy(-c, b, 1.0);
-            }
+        // The three-term recurrence, then full reorthogonalisation (a second pass only where
+        // the first cancelled much of the vector).
+        w.axpy(-a, &basis[it], 1.0);
+        if let Some(&b) = beta.last() {
+            w.axpy(-b, &basis[it - 1], 1.0);
         }
-        let bnorm = w.norm();
+        let mut before = w.norm();
+        let mut bnorm = before;
+        for _ in 0..2 {
+            project_out(&basis, &mut w, threads);
+            bnorm = w.norm();
+            if bnorm >= REPEAT_BELOW * before {
+                break;
+            }
+            before = bnorm;
+        }
         // The largest Ritz value and the last entry of its eigenvector of the tridiagonal matrix,
         // in O(k) (super::tridiagonal); the dense solver only if the twisted factorisation
         // overflows.
@@ -100,6 +128,71 @@ pub fn lambda_max(
     }
     best.vector = y;
     best
+}
+
+/// A second Gram–Schmidt pass follows when the first leaves less than this fraction of the
+/// vector's norm (1/√2, the DGKS criterion).
+const REPEAT_BELOW: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// Below this many multiply-adds a pass (basis size × dimension) stays on the calling thread:
+/// starting threads would cost more than they save.
+const PARALLEL_FROM: usize = 1 << 17;
+
+/// One classical Gram–Schmidt pass, `w ← w − B(Bᵀw)` for the orthonormal basis `B`: all dot
+/// products with the incoming `w` (split by basis vector over `threads`), then the update (split
+/// by entry range; each entry subtracts `cᵢ·bᵢ` in basis order).
+fn project_out(basis: &[DVector<f64>], w: &mut DVector<f64>, threads: usize) {
+    let k = basis.len();
+    let dim = w.len();
+    let threads = if k * dim < PARALLEL_FROM {
+        1
+    } else {
+        threads.clamp(1, k)
+    };
+    let mut c = vec![0.0; k];
+    {
+        let w = &*w;
+        let per = k.div_ceil(threads);
+        std::thread::scope(|scope| {
+            let mut parts = c.chunks_mut(per).zip(basis.chunks(per));
+            let first = parts.next();
+            for (cs, bs) in parts {
+                scope.spawn(move || dots(cs, bs, w));
+            }
+            if let Some((cs, bs)) = first {
+                dots(cs, bs, w);
+            }
+        });
+    }
+    let per = dim.div_ceil(threads);
+    let c = &c;
+    std::thread::scope(|scope| {
+        let mut parts = w.as_mut_slice().chunks_mut(per).enumerate();
+        let first = parts.next();
+        for (part, entries) in parts {
+            scope.spawn(move || subtract(entries, part * per, c, basis));
+        }
+        if let Some((part, entries)) = first {
+            subtract(entries, part * per, c, basis);
+        }
+    });
+}
+
+/// `cs[i] = bs[i]·w`.
+fn dots(cs: &mut [f64], bs: &[DVector<f64>], w: &DVector<f64>) {
+    for (c, b) in cs.iter_mut().zip(bs) {
+        *c = b.dot(w);
+    }
+}
+
+/// `entries −= Σᵢ cᵢ·bᵢ[from..]`, in basis order.
+fn subtract(entries: &mut [f64], from: usize, c: &[f64], basis: &[DVector<f64>]) {
+    for (ci, b) in c.iter().zip(basis) {
+        let b = &b.as_slice()[from..from + entries.len()];
+        for (x, y) in entries.iter_mut().zip(b) {
+            *x -= ci * y;
+        }
+    }
 }
 
 /// The unit eigenvector of the largest eigenvalue of the symmetric tridiagonal matrix with
