@@ -910,6 +910,27 @@ fn the_outer_build_cut_to_the_inner_layout_equals_the_inner_build() {
     }
 }
 
+/// Two inner solutions equal to the bit: iterations, residuals, V_μ, φ*, model and certificate.
+fn assert_same_solution(
+    a: &faultpid::synthesis::inner::InnerSolution<3>,
+    b: &faultpid::synthesis::inner::InnerSolution<3>,
+    what: &str,
+) {
+    assert_eq!(a.iterations, b.iterations, "{what}");
+    assert_eq!(bits(&a.residuals), bits(&b.residuals), "{what}");
+    assert_eq!(a.value().to_bits(), b.value().to_bits(), "{what}: V_μ");
+    for (x, y) in a.phi.iter().zip(&b.phi) {
+        assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: φ*");
+    }
+    let as_built = |s: &faultpid::synthesis::inner::InnerSolution<3>| Built {
+        model: s.model.clone(),
+        riccati: Ok(s.riccati.clone()),
+        nodes: None,
+        reused: Default::default(),
+    };
+    assert_same_build(&as_built(a), &as_built(b), what);
+}
+
 #[test]
 fn an_inner_solve_ending_on_an_outer_build_gives_the_same_solution() {
     // With `Ahead` (an outer step expected to follow), the inner solve makes the build it expects
@@ -935,30 +956,10 @@ fn an_inner_solve_ending_on_an_outer_build_gives_the_same_solution() {
                 rate: &mut rate,
             };
             let mut sol = s
-                .solve_inner_ahead(&k, None, Some(ahead))
+                .solve_inner_ahead(&k, None, None, Some(ahead))
                 .expect("certified");
             let what = format!("{what}, outer step accepts: {accepted}");
-            assert_eq!(sol.iterations, plain.iterations, "{what}");
-            assert_eq!(bits(&sol.residuals), bits(&plain.residuals), "{what}");
-            assert_eq!(
-                sol.value().to_bits(),
-                plain.value().to_bits(),
-                "{what}: V_μ"
-            );
-            for (a, b) in sol.phi.iter().zip(&plain.phi) {
-                assert_eq!(bits(a.iter()), bits(b.iter()), "{what}: φ*");
-            }
-            let as_built = |model: &faultpid::synthesis::model::Model, ric| Built {
-                model: model.clone(),
-                riccati: Ok(ric),
-                nodes: None,
-                reused: Default::default(),
-            };
-            assert_same_build(
-                &as_built(&sol.model, sol.riccati.clone()),
-                &as_built(&plain.model, plain.riccati.clone()),
-                &what,
-            );
+            assert_same_solution(&sol, &plain, &what);
             let outer = sol.outer_build.take();
             assert_eq!(outer.is_some(), accepted, "{what}: an outer build");
             if let Some(outer) = outer {
@@ -981,5 +982,120 @@ fn an_inner_solve_ending_on_an_outer_build_gives_the_same_solution() {
                 assert_same_build(&handed, &fresh, &format!("{what}: outer build"));
             }
         }
+    }
+}
+
+#[test]
+fn a_model_moved_to_another_mu_equals_a_build_there() {
+    // μ enters a build only as −2τμ on L_yy's φφ diagonal, −2τμφ in ∇ℓ and through ∇ℓ in ∂J/∂φ,
+    // each the entry's last operation: a model built at μ₁ and moved to μ₂ (`MuTerms::apply`)
+    // must equal a build at μ₂ at the same point, and so must its backward pass (concave at
+    // 3·μ*(K0), not at a tiny μ: the same failing stage), for every stage kind, both robot
+    // engines, both layouts, and the cut of the outer layout's model. The moved model records the
+    // point it was built at: the same gains and faults, not a one-ulp change of either.
+    for (urdf, method, c) in games_on_both_engines(&EVERY_METHOD) {
+        let mut rng = ChaCha8Rng::seed_from_u64(41);
+        let k = c.gains::<3>();
+        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        let built_at = solver(&c, 10.0 * mu_star);
+        let phi = random_faults(&built_at.game, &mut rng, 0.01);
+        let roll = built_at.game.rollout(&k, &phi).unwrap();
+        let at = |s: &Solver<Robot<3>, 3>, outer: bool| {
+            let engine = if outer {
+                &s.outer_engine
+            } else {
+                &s.inner_engine
+            };
+            BuildPoint {
+                game: &s.game,
+                engine,
+                k: &k,
+                phi: &phi,
+                states: &roll.states,
+            }
+            .with_backward(2, None, false)
+        };
+        let (inner1, outer1) = (at(&built_at, false), at(&built_at, true));
+        for mu in [3.0 * mu_star, 1e-9] {
+            let s = solver(&c, mu);
+            let what = format!("{method}, URDF {urdf}, μ = {mu:.3e}");
+            let moved = |model: &faultpid::synthesis::model::Model| {
+                let m = model.mu_terms.apply(model, mu);
+                Built {
+                    riccati: backward(&m, 0.0),
+                    model: m,
+                    nodes: None,
+                    reused: Default::default(),
+                }
+            };
+            let inner2 = at(&s, false);
+            assert_same_build(&moved(&inner1.model), &inner2, &format!("{what}, inner"));
+            assert_same_build(
+                &moved(&outer1.model),
+                &at(&s, true),
+                &format!("{what}, outer"),
+            );
+            let cut = outer1.model.without_gains(s.inner_engine.layout());
+            assert_same_build(&moved(&cut), &inner2, &format!("{what}, cut"));
+            assert_eq!(inner2.riccati.is_ok(), mu > 1.0, "{what}: both outcomes");
+        }
+        let terms = &inner1.model.mu_terms;
+        assert!(terms.built_at(&k, &phi));
+        let mut other = phi.clone();
+        other[7][(1, 2)] = f64::from_bits(other[7][(1, 2)].to_bits() + 1);
+        assert!(!terms.built_at(&k, &other), "one ulp of one fault");
+        let mut gains = k;
+        gains.kd[1] *= 1.0 + f64::EPSILON;
+        assert!(!terms.built_at(&gains, &phi), "one ulp of one gain");
+    }
+}
+
+#[test]
+fn an_inner_solve_from_a_model_at_another_mu_gives_the_same_solution() {
+    // The bisection's next test starts where the last feasible one ended, whose solution holds
+    // the model at that point: the inner solve at the new μ takes it (moved to the new μ) instead
+    // of its first build. Its solution must be the plain warm-started solve's to the bit, the
+    // ledger must count the model as reused and one build fewer; a model of another point is
+    // ignored (built afresh, the same solution).
+    for (urdf, method, c) in
+        games_on_both_engines(&[Method::Sampled, Method::SampledDelay, Method::Ab4])
+    {
+        let k = c.gains::<3>();
+        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        let before = solver(&c, 2.0 * mu_star)
+            .solve_inner(&k, None)
+            .expect("certified");
+        let s = solver(&c, 1.5 * mu_star);
+        let plain = s.solve_inner(&k, Some(&before.phi)).expect("certified");
+        let plain_builds = s.builds.count();
+        let elsewhere = solver(&c, 2.0 * mu_star);
+        let zero = elsewhere.game.zero_faults();
+        let roll = elsewhere.game.rollout(&k, &zero).unwrap();
+        let other_point = build(
+            &elsewhere.game,
+            &elsewhere.inner_engine,
+            &k,
+            &zero,
+            &roll.states,
+        );
+        for (start, taken) in [(&before.model, true), (&other_point, false)] {
+            let s = solver(&c, 1.5 * mu_star);
+            let what = format!("{method}, URDF {urdf}, model taken: {taken}");
+            let sol = s
+                .solve_inner_ahead(&k, Some(&before.phi), Some(start), None)
+                .expect("certified");
+            assert_same_solution(&sol, &plain, &what);
+            let builds = s.builds.count();
+            assert_eq!(builds.reused, usize::from(taken), "{what}");
+            assert_eq!(
+                builds.inner + usize::from(taken),
+                plain_builds.inner,
+                "{what}: one build fewer"
+            );
+        }
+        assert!(
+            plain.iterations >= 1,
+            "{method}: the solve moved from its start"
+        );
     }
 }

@@ -376,11 +376,11 @@ fn print_tests(steps: &[faultpid::synthesis::bisection::BisectionStep]) {
     let builds = faultpid::synthesis::bisection::model_builds(steps);
     let seconds: f64 = steps.iter().map(|s| s.seconds).sum();
     println!(
-        "Newton iterations: {inner} inner, {outer} outer; models built: {} over (x, φ) in {:.2} s, {} over (x, k, φ) in {:.2} s ({} of them an inner solve's last, for the outer step), of {seconds:.2} s in the tests",
-        builds.inner, builds.inner_seconds, builds.outer, builds.outer_seconds, builds.ahead
+        "Newton iterations: {inner} inner, {outer} outer; built {}, of {seconds:.2} s in the tests",
+        builds.describe()
     );
     println!(
-        "per test: phase, μ, s, Newton iterations (inner, outer), models built (inner, outer), their s"
+        "per test: phase, μ, s, Newton iterations (inner, outer), models built (inner, outer) and moved to its μ, their s"
     );
     for s in steps {
         let placed = s.placed_at_mu_star.map_or(String::new(), |m| {
@@ -388,7 +388,7 @@ fn print_tests(steps: &[faultpid::synthesis::bisection::BisectionStep]) {
         });
         let b = &s.model_builds;
         println!(
-            "  {:>9} {:>14.6e} {:>8.2} {:>5} {:>5} {:>6} {:>5} {:>8.2}{placed}",
+            "  {:>9} {:>14.6e} {:>8.2} {:>5} {:>5} {:>6} {:>5} {:>5} {:>8.2}{placed}",
             s.phase,
             s.mu,
             s.seconds,
@@ -396,7 +396,8 @@ fn print_tests(steps: &[faultpid::synthesis::bisection::BisectionStep]) {
             s.outer_iterations,
             b.inner,
             b.outer,
-            b.inner_seconds + b.outer_seconds
+            b.reused,
+            b.inner_seconds + b.outer_seconds + b.reused_seconds
         );
     }
 }

@@ -79,7 +79,7 @@ fn run_with<const N: usize>(args: &EvaluateArgs, config: &Config, case_name: Str
     let bar = progress_bar();
     bar.set_message(format!("inner maximisation and μ*(k) at μ = {mu}"));
     let s = solver::<N>(&config, mu);
-    let ev = evaluate(&config, &s, &k, "given", None);
+    let ev = evaluate(&config, &s, &k, "given", None, None);
     bar.finish_and_clear();
 
     let dir = &args.out;

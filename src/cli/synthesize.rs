@@ -256,7 +256,7 @@ fn run_with<const N: usize>(
     }
     let bar = progress_bar();
     bar.set_message("μ*(K0) by Lanczos");
-    let Some((mu_star0, _)) = base.mu_star(&k0) else {
+    let Some(mu_star_k0) = base.mu_star(&k0) else {
         bail!("the nominal loop of the initial gains diverges");
     };
     let t_setup = t_start.elapsed().as_secs_f64();
@@ -332,7 +332,7 @@ fn run_with<const N: usize>(
             }
         }
         None => {
-            let mu_start = config.synthesis.start_factor * mu_star0.max(1e-12);
+            let mu_start = config.synthesis.start_factor * mu_star_k0.0.max(1e-12);
             let b = base.bisect(&k0, mu_start, on_progress);
             match b.outcome {
                 BisectionOutcome::Attained {
@@ -416,11 +416,12 @@ fn run_with<const N: usize>(
     let t_eval = Instant::now();
     let s = base.at_mu(mu);
     let k_star = solution.gains;
-    let ev_k0 = evaluate(&config, &s, &k0, "K0", None);
+    // μ*(K0) does not depend on μ: the set-up's, not computed again.
+    let ev_k0 = evaluate(&config, &s, &k0, "K0", None, Some(mu_star_k0));
     // The paper's published gains belong to the paper's robot only.
     let paper = paper_gains_for::<N>(&config);
-    let ev_paper = paper.map(|k| evaluate(&config, &s, &k, "paper", None));
-    let ev_star = evaluate(&config, &s, &k_star, "k*", Some(&solution.inner));
+    let ev_paper = paper.map(|k| evaluate(&config, &s, &k, "paper", None, None));
+    let ev_star = evaluate(&config, &s, &k_star, "k*", Some(&solution.inner), None);
     let t_eval = t_eval.elapsed().as_secs_f64();
     bar.finish_and_clear();
 
@@ -610,17 +611,13 @@ fn run_with<const N: usize>(
     }
     let builds = faultpid::synthesis::bisection::model_builds(&result.bisection);
     println!(
-        "{} feasibility tests, {:.2} s (set-up {:.2} s, solve {:.2} s, evaluation {:.2} s); the tests built {} models over (x, φ) in {:.2} s and {} over (x, k, φ) in {:.2} s ({} of them an inner solve's last, for the outer step)",
+        "{} feasibility tests, {:.2} s (set-up {:.2} s, solve {:.2} s, evaluation {:.2} s); the tests built {}",
         result.bisection.len(),
         result.timings.total,
         t_setup,
         t_solve,
         t_eval,
-        builds.inner,
-        builds.inner_seconds,
-        builds.outer,
-        builds.outer_seconds,
-        builds.ahead
+        builds.describe()
     );
     println!("\n{table}");
     println!(

@@ -29,6 +29,7 @@
 
 use super::Solver;
 use super::ledger::BuildCount;
+use super::model::Model;
 use super::outer::{OuterFailure, OuterSolution, Stop};
 use crate::controller::Gains;
 use crate::faults::FaultVector;
@@ -36,11 +37,13 @@ use crate::robot::Manipulator;
 use serde::Serialize;
 use std::time::Instant;
 
-/// A warm start: gains, faults (None: cold) and the μ they were feasible at (None: initial gains).
+/// A warm start: gains, faults (None: cold), the μ they were feasible at (None: initial gains),
+/// and the model of that solution at that point (taken at the new μ instead of a first build).
 type WarmStart<'a, const N: usize> = (
     &'a Gains<f64, N>,
     Option<&'a [FaultVector<f64, N>]>,
     Option<f64>,
+    Option<&'a Model>,
 );
 
 /// One feasibility test, for the report.
@@ -218,9 +221,12 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             let start = Instant::now();
             let step = steps.len();
             let mut builds = BuildCount::default();
-            let mut solve = |mu_t: f64, k: &Gains<f64, N>, phi: Option<&[FaultVector<f64, N>]>| {
+            let mut solve = |mu_t: f64,
+                             k: &Gains<f64, N>,
+                             phi: Option<&[FaultVector<f64, N>]>,
+                             start_model: Option<&Model>| {
                 let solver = self.at_mu(mu_t);
-                let solution = solver.solve_outer(k, phi, |it, v, r| {
+                let solution = solver.solve_outer_from(k, phi, start_model, |it, v, r| {
                     progress(&Progress {
                         step,
                         mu: mu_t,
@@ -235,7 +241,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             };
             let mut corner_solves = 0;
             let mut from_corner = false;
-            let mut result = solve(mu, warm.0, warm.1);
+            let mut result = solve(mu, warm.0, warm.1, warm.3);
             // Only an interior saddle counts (SPEC §7: the outer solve converges).
             let interior = |r: &Result<OuterSolution<N>, OuterFailure>| matches!(r, Ok(sol) if sol.stopped_on == Stop::ProjectedGradient);
             if !interior(&result) && phase != "bracket" && (warm.2.is_some() || warm.1.is_some()) {
@@ -243,7 +249,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 let corner = Gains::from_flat(&s.k_min);
                 if corner.to_flat() != warm.0.to_flat() {
                     corner_solves += 1;
-                    let r = solve(mu, &corner, None);
+                    let r = solve(mu, &corner, None, None);
                     if interior(&r) {
                         result = r;
                         from_corner = true;
@@ -310,7 +316,14 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     steps,
                 };
             }
-            match test(mu, "bracket", (k0, None, None), lower, None, &mut steps) {
+            match test(
+                mu,
+                "bracket",
+                (k0, None, None, None),
+                lower,
+                None,
+                &mut steps,
+            ) {
                 Some(sol) => {
                     upper = Some((mu, Box::new(sol)));
                     break;
@@ -354,7 +367,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 let outcome = test(
                     mu,
                     "bracket",
-                    (&warm.0, Some(&warm.1), Some(warm.2)),
+                    (&warm.0, Some(&warm.1), Some(warm.2), Some(&sol.inner.model)),
                     None,
                     up,
                     &mut steps,
@@ -389,7 +402,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                             if let Some(sol) = test(
                                 floor,
                                 "floor",
-                                (&warm.0, Some(&warm.1), None),
+                                (&warm.0, Some(&warm.1), None, Some(&sol.inner.model)),
                                 Some(mu),
                                 Some(*mu_u),
                                 &mut steps,
@@ -451,7 +464,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             match test(
                 mu,
                 "bisect",
-                (&warm.0, Some(&warm.1), Some(warm.2)),
+                (&warm.0, Some(&warm.1), Some(warm.2), Some(&sol.inner.model)),
                 lower,
                 up,
                 &mut steps,

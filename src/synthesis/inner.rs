@@ -177,16 +177,20 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         k: &Gains<f64, N>,
         start: Option<&[FaultVector<f64, N>]>,
     ) -> InnerOutcome<N> {
-        self.solve_inner_ahead(k, start, None)
+        self.solve_inner_ahead(k, start, None, None)
     }
 
     /// [`solve_inner`](Self::solve_inner) for the outer Newton method: with `ahead`, the build
     /// expected to certify φ* is made over `(x, k, φ)` for the outer step that follows
-    /// ([`Ahead`]). The iterates, the residuals and the solution are the same to the bit.
+    /// ([`Ahead`]); with `start_model`, a model over `(x, φ)` at `(k, start)` built at any μ by
+    /// this solver's engines (the last feasible test's solution, [`super::mu_terms`]) replaces
+    /// the first build (it is taken only if its point is `(k, start)` to the bit). The iterates,
+    /// the residuals and the solution are the same to the bit.
     pub fn solve_inner_ahead(
         &self,
         k: &Gains<f64, N>,
         start: Option<&[FaultVector<f64, N>]>,
+        start_model: Option<&Model>,
         mut ahead: Option<Ahead<'_, N>>,
     ) -> InnerOutcome<N> {
         let game = &self.game;
@@ -226,9 +230,22 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 (Some(a), Some(r)) => a.rate.converges_from(r, s.eps_newton) && (a.accepts)(&roll),
                 _ => false,
             };
+            // The warm start's model, made at another μ: the same model at this μ, no build.
+            let reused = start_model
+                .filter(|m| {
+                    at_start
+                        && !cold
+                        && m.layout == *self.inner_engine.layout()
+                        && m.mu_terms.built_at(k, &phi)
+                })
+                .map(|m| m.mu_terms.apply(m, game.mu()));
             // `model` is `None` only when the build stopped at a failed certificate, which
             // ends the solve or restarts it below.
-            let (model, certificate, nodes, outer_build) = if for_outer {
+            let (model, certificate, nodes, outer_build) = if let Some(model) = reused {
+                let certificate = backward(&model, 0.0);
+                self.builds.record_reused(started.elapsed());
+                (Some(model), certificate, None, None)
+            } else if for_outer {
                 let both = BuildPoint {
                     engine: &self.outer_engine,
                     ..at

@@ -22,8 +22,10 @@ pub struct BuildLedger {
     inner: AtomicUsize,
     outer: AtomicUsize,
     ahead: AtomicUsize,
+    reused: AtomicUsize,
     inner_nanos: AtomicU64,
     outer_nanos: AtomicU64,
+    reused_nanos: AtomicU64,
 }
 
 /// A snapshot of a [`BuildLedger`], as the report writes it (`model_builds` of a bisection step).
@@ -39,10 +41,15 @@ pub struct BuildCount {
     /// certificate). A correct guess is one build fewer over `(x, φ)`; a wrong one an extra
     /// build over `(x, k, φ)`.
     pub ahead: usize,
+    /// Models over `(x, φ)` not built: a test's first, taken from the last feasible test's
+    /// solution at the same point and moved to this μ ([`super::mu_terms`]; not in `inner`).
+    pub reused: usize,
     /// Wall seconds of the inner builds (model and Riccati sweep).
     pub inner_seconds: f64,
     /// Wall seconds of the outer builds.
     pub outer_seconds: f64,
+    /// Wall seconds of the reused models (the copy at this μ and its Riccati sweep).
+    pub reused_seconds: f64,
 }
 
 impl BuildLedger {
@@ -65,14 +72,23 @@ impl BuildLedger {
         self.ahead.fetch_add(1, Ordering::Relaxed);
     }
 
+    /// Record one model taken at another μ instead of built ([`BuildCount::reused`]).
+    pub fn record_reused(&self, elapsed: Duration) {
+        let nanos = u64::try_from(elapsed.as_nanos()).unwrap_or(u64::MAX);
+        self.reused.fetch_add(1, Ordering::Relaxed);
+        self.reused_nanos.fetch_add(nanos, Ordering::Relaxed);
+    }
+
     /// The builds recorded so far.
     pub fn count(&self) -> BuildCount {
         BuildCount {
             inner: self.inner.load(Ordering::Relaxed),
             outer: self.outer.load(Ordering::Relaxed),
             ahead: self.ahead.load(Ordering::Relaxed),
+            reused: self.reused.load(Ordering::Relaxed),
             inner_seconds: self.inner_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
             outer_seconds: self.outer_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
+            reused_seconds: self.reused_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
         }
     }
 }
@@ -86,9 +102,29 @@ impl Clone for BuildLedger {
             inner: copy(&self.inner),
             outer: copy(&self.outer),
             ahead: copy(&self.ahead),
+            reused: copy(&self.reused),
             inner_nanos: copy_nanos(&self.inner_nanos),
             outer_nanos: copy_nanos(&self.outer_nanos),
+            reused_nanos: copy_nanos(&self.reused_nanos),
         }
+    }
+}
+
+impl BuildCount {
+    /// The counts in words, as `synthesize` and `bench synth` print them: `119 models over
+    /// (x, φ) in 3.54 s and 60 over (x, k, φ) in 2.70 s (42 of them an inner solve's last, for
+    /// the outer step); 15 moved from the last feasible test's solution to the new μ in 0.17 s`.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} models over (x, φ) in {:.2} s and {} over (x, k, φ) in {:.2} s ({} of them an inner solve's last, for the outer step); {} moved from the last feasible test's solution to the new μ in {:.2} s",
+            self.inner,
+            self.inner_seconds,
+            self.outer,
+            self.outer_seconds,
+            self.ahead,
+            self.reused,
+            self.reused_seconds
+        )
     }
 }
 
@@ -98,7 +134,9 @@ impl std::ops::AddAssign for BuildCount {
         self.inner += other.inner;
         self.outer += other.outer;
         self.ahead += other.ahead;
+        self.reused += other.reused;
         self.inner_seconds += other.inner_seconds;
         self.outer_seconds += other.outer_seconds;
+        self.reused_seconds += other.reused_seconds;
     }
 }

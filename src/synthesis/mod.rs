@@ -27,6 +27,7 @@ pub mod lanczos;
 pub mod ledger;
 pub mod linalg;
 pub mod model;
+pub mod mu_terms;
 pub mod outer;
 mod parallel;
 pub mod proposition;

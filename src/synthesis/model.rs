@@ -19,6 +19,7 @@
 //! [`super::hessian`] both work from this model.
 
 use super::game::{Game, StageKind};
+use super::mu_terms::{Block, MuTerms, StageMuTerms, block_mut, flat_faults, stage_terms};
 use super::parallel::pipelined_backward;
 use super::riccati::{BackwardSweep, CertificateFailure, Riccati};
 use super::rk4_chain::Rk4Nodes;
@@ -82,6 +83,9 @@ pub struct Model {
     pub lambda0: DVector<f64>,
     /// `∂J/∂φᵢ` per stage (m each).
     pub grad_phi: Vec<DVector<f64>>,
+    /// The μ-dependent entries without μ, and the point of the build: the same model at another
+    /// μ is [`MuTerms::apply`].
+    pub mu_terms: MuTerms,
 }
 
 impl Model {
@@ -122,6 +126,7 @@ impl Model {
             terminal_grad: self.terminal_grad.clone(),
             lambda0: self.lambda0.rows(0, inner.nzeta()).into_owned(),
             grad_phi: self.grad_phi.clone(),
+            mu_terms: self.mu_terms.clone(),
         }
     }
 }
@@ -570,13 +575,21 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
                 }
             }
         }
+        let mut terms = stage_terms(layout.faults.len());
+        block_mut(&mut terms, Block::Gradient).copy_from_slice(&ly.as_slice()[phi_start..]);
         for (slot, &j) in layout.faults.iter().enumerate() {
+            block_mut(&mut terms, Block::Faults)[slot] = p.phi.as_slice()[j];
             ly[phi_start + slot] -= 2.0 * tau * mu * p.phi.as_slice()[j];
         }
         let mut yy = DMatrix::zeros(2 * n, ny);
         yy.rows_mut(0, n).copy_from(&d.jg);
         yy.rows_mut(n, n).copy_from(&d.jf);
-        StageLocal { omega, yy, ly }
+        StageLocal {
+            omega,
+            yy,
+            ly,
+            terms,
+        }
     };
     // (1) Values and Jacobians of every stage, then (2) the adjoint sweep: contraction weights
     // and ∂J/∂φ per stage, in reverse order (the only sequential part but the Riccati sweep),
@@ -595,7 +608,16 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
     let mut et = DVector::zeros(2 * n);
     let mut t = DVector::zeros(ny);
     let mut next = DVector::zeros(nzeta);
-    let link = |i: usize, (d, StageLocal { omega, yy, ly }): (StageDerivatives<N>, StageLocal)| {
+    let link = |i: usize,
+                (
+        d,
+        StageLocal {
+            omega,
+            yy,
+            ly,
+            mut terms,
+        },
+    ): (StageDerivatives<N>, StageLocal)| {
         evaluations += usize::from(d.reused().0);
         let kind = game.kind(i);
         let contraction = Contraction {
@@ -606,6 +628,7 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         // Adjoint step.
         e_transpose(kind, &layout, &lambda, &mut et);
         t.gemv_tr(1.0, &yy, &et, 0.0);
+        block_mut(&mut terms, Block::Adjoint).copy_from_slice(&t.as_slice()[phi_start..]);
         t += &ly;
         pi_transpose(kind, &layout, &lambda, &mut next);
         for a in 0..phi_start {
@@ -613,10 +636,10 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         }
         grad_phi[i].copy_from(&t.rows(phi_start, layout.m()));
         std::mem::swap(&mut lambda, &mut next);
-        let part: AdjointPart = (contraction, yy, ly);
+        let part: AdjointPart = (contraction, yy, ly, terms);
         (d, part)
     };
-    let second = |i: usize, (mut d, (c, yy, ly)): (StageDerivatives<N>, AdjointPart)| {
+    let second = |i: usize, (mut d, (c, yy, ly, mut terms)): (StageDerivatives<N>, AdjointPart)| {
         let kind = game.kind(i);
         engine.second_order(kind, &point(i), &c, &mut d);
         let reused = d.reused().1;
@@ -635,9 +658,11 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
             }
         }
         for slot in 0..layout.faults.len() {
-            lyy[(phi_start + slot, phi_start + slot)] -= 2.0 * tau * mu;
+            let at = phi_start + slot;
+            block_mut(&mut terms, Block::Diagonal)[slot] = lyy[(at, at)];
+            lyy[(at, at)] -= 2.0 * tau * mu;
         }
-        (StageModel { kind, yy, lyy, ly }, nodes, reused)
+        (StageModel { kind, yy, lyy, ly }, nodes, reused, terms)
     };
     // Without a sweep behind the build, a step that never fails (and so never stops it).
     let mut no_sweep = |_: usize, _: &StageModel| Ok(());
@@ -662,8 +687,10 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
     let mut stages = Vec::with_capacity(steps);
     let mut kept = Vec::with_capacity(if keep { steps } else { 0 });
     let mut second_derivatives = 0;
-    for (stage, nodes, reused) in results {
+    let mut terms = Vec::with_capacity(steps);
+    for (stage, nodes, reused, stage_terms) in results {
         stages.push(stage);
+        terms.push(stage_terms);
         if keep {
             kept.push(nodes);
         }
@@ -676,6 +703,12 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         terminal_grad,
         lambda0: lambda,
         grad_phi,
+        mu_terms: MuTerms {
+            tau,
+            stages: terms,
+            gains: k.to_flat(),
+            faults: flat_faults(phi),
+        },
     };
     Pieces {
         model: Some(model),
@@ -694,7 +727,10 @@ struct StageLocal {
     omega: DVector<f64>,
     yy: DMatrix<f64>,
     ly: DVector<f64>,
+    /// μ's entries without μ, as far as known here ([`Block::Gradient`], [`Block::Faults`]).
+    terms: StageMuTerms,
 }
 
-/// What the adjoint sweep gives each stage: contraction weights, `Y_y`, `∇ℓ`.
-type AdjointPart = (Contraction, DMatrix<f64>, DVector<f64>);
+/// What the adjoint sweep gives each stage: contraction weights, `Y_y`, `∇ℓ`, and μ's entries
+/// without μ so far.
+type AdjointPart = (Contraction, DMatrix<f64>, DVector<f64>, StageMuTerms);

@@ -12,7 +12,7 @@
 use super::Solver;
 use super::game::Rollout;
 use super::inner::{Ahead, InnerSolution, NewtonRate, NotCertified};
-use super::model::{BuildPoint, default_threads};
+use super::model::{BuildPoint, Model, default_threads};
 use super::riccati::forward;
 use crate::controller::Gains;
 use crate::faults::FaultVector;
@@ -196,6 +196,20 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         &self,
         k0: &Gains<f64, N>,
         phi0: Option<&[FaultVector<f64, N>]>,
+        progress: impl FnMut(usize, f64, f64),
+    ) -> Result<OuterSolution<N>, OuterFailure> {
+        self.solve_outer_from(k0, phi0, None, progress)
+    }
+
+    /// [`solve_outer`](Self::solve_outer) with the model of the warm start: a model over
+    /// `(x, φ)` at `(k0, phi0)` made at another μ (a feasible test's solution,
+    /// [`InnerSolution::model`]), which the first inner solve takes instead of building it. The
+    /// same solution to the bit.
+    pub fn solve_outer_from(
+        &self,
+        k0: &Gains<f64, N>,
+        phi0: Option<&[FaultVector<f64, N>]>,
+        start_model: Option<&Model>,
         mut progress: impl FnMut(usize, f64, f64),
     ) -> Result<OuterSolution<N>, OuterFailure> {
         let s = &self.settings;
@@ -210,7 +224,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
             rate: &mut rate,
         };
         let mut inner = self
-            .solve_inner_ahead(&gains, phi0, Some(ahead))
+            .solve_inner_ahead(&gains, phi0, start_model, Some(ahead))
             .map_err(OuterFailure::StartNotCertified)?;
         if !self.guard_ok(&gains, &inner.rollout) {
             return Err(OuterFailure::StartGuard(
@@ -353,7 +367,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                     accepts: &accepts,
                     rate: &mut rate,
                 };
-                match self.solve_inner_ahead(&tg, Some(&warm), Some(ahead)) {
+                match self.solve_inner_ahead(&tg, Some(&warm), None, Some(ahead)) {
                     Ok(ti) if !self.guard_ok(&tg, &ti.rollout) => boundary += 1,
                     Ok(ti) if accepts(&ti.rollout) => {
                         break Some((trial, tg, ti));

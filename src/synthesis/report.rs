@@ -5,7 +5,7 @@
 
 use super::game::{FaultPath, Rollout};
 use super::inner::InnerSolution;
-use super::lanczos::LanczosState;
+use super::lanczos::{LanczosResult, LanczosState};
 use super::proposition::{self, PropositionInputs, PropositionReport};
 use super::{Game, Settings, Solver};
 use crate::config::{Config, DOF};
@@ -209,13 +209,16 @@ pub fn case_with<const N: usize>(config: &Config, k: &Gains<f64, N>) -> Case<Rob
     case
 }
 
-/// Evaluate gains `k` at μ; `inner` may pass an already certified inner solution at (k, μ).
+/// Evaluate gains `k` at μ; `inner` may pass an already certified inner solution at (k, μ), and
+/// `mu_star` μ*(k) already computed by [`Solver::mu_star`] (which does not depend on μ: the
+/// synthesis' set-up computes μ*(K0) to place its first test).
 pub fn evaluate<const N: usize>(
     config: &Config,
     solver: &Solver<Robot<N>, N>,
     k: &Gains<f64, N>,
     label: &str,
     inner: Option<&InnerSolution<N>>,
+    mu_star: Option<(f64, LanczosResult)>,
 ) -> Evaluation<N> {
     let game = &solver.game;
     let mu = game.mu();
@@ -243,7 +246,7 @@ pub fn evaluate<const N: usize>(
             solved.as_ref().map_err(|e| e.clone())
         }
     };
-    let mu_star = solver.mu_star(k);
+    let mu_star = mu_star.or_else(|| solver.mu_star(k));
     let (worst, value, not_certified, residuals, worst_cost) = match inner_result {
         Ok(s) => {
             let t = trajectory(game, &s.rollout, &s.phi);
