@@ -576,7 +576,8 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
             }
         }
         let mut terms = stage_terms(layout.faults.len());
-        block_mut(&mut terms, Block::Gradient).copy_from_slice(&ly.as_slice()[phi_start..]);
+        let faults = phi_start..phi_start + layout.m();
+        block_mut(&mut terms, Block::Gradient).copy_from_slice(&ly.as_slice()[faults]);
         for (slot, &j) in layout.faults.iter().enumerate() {
             block_mut(&mut terms, Block::Faults)[slot] = p.phi.as_slice()[j];
             ly[phi_start + slot] -= 2.0 * tau * mu * p.phi.as_slice()[j];
@@ -628,7 +629,8 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         // Adjoint step.
         e_transpose(kind, &layout, &lambda, &mut et);
         t.gemv_tr(1.0, &yy, &et, 0.0);
-        block_mut(&mut terms, Block::Adjoint).copy_from_slice(&t.as_slice()[phi_start..]);
+        block_mut(&mut terms, Block::Adjoint)
+            .copy_from_slice(&t.as_slice()[phi_start..phi_start + layout.m()]);
         t += &ly;
         pi_transpose(kind, &layout, &lambda, &mut next);
         for a in 0..phi_start {

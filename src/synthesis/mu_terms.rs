@@ -19,24 +19,24 @@ use nalgebra::DVector;
 
 /// The μ-free values of one stage's μ-dependent entries, over the active fault slots:
 /// `[L_yy diagonal; ∇ℓ; (Y_yᵀEᵀλ); φ]`, each `m` long.
-pub type StageMuTerms = DVector<f64>;
+pub(crate) type StageMuTerms = DVector<f64>;
 
 /// The μ-free values of a model's μ-dependent entries, and the point the model was built at.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MuTerms {
     /// τ of the build.
-    pub tau: f64,
+    pub(crate) tau: f64,
     /// Per stage ([`StageMuTerms`]).
-    pub stages: Vec<StageMuTerms>,
+    pub(crate) stages: Vec<StageMuTerms>,
     /// The gains of the point, flat.
-    pub gains: Vec<f64>,
+    pub(crate) gains: Vec<f64>,
     /// The faults of the point, all entries of every stage.
-    pub faults: Vec<f64>,
+    pub(crate) faults: Vec<f64>,
 }
 
 /// The blocks of a [`StageMuTerms`].
 #[derive(Debug, Clone, Copy)]
-pub enum Block {
+pub(crate) enum Block {
     /// `L_yy`'s φφ diagonal before `− 2τμ`.
     Diagonal = 0,
     /// `∇ℓ`'s φ entries before `− 2τμ·φ`.
@@ -48,12 +48,12 @@ pub enum Block {
 }
 
 /// An empty [`StageMuTerms`] for `m` active fault slots.
-pub fn stage_terms(m: usize) -> StageMuTerms {
+pub(crate) fn stage_terms(m: usize) -> StageMuTerms {
     DVector::zeros(4 * m)
 }
 
 /// The block `block` of a stage's terms (`m` entries).
-pub fn block_mut(terms: &mut StageMuTerms, block: Block) -> &mut [f64] {
+pub(crate) fn block_mut(terms: &mut StageMuTerms, block: Block) -> &mut [f64] {
     let m = terms.len() / 4;
     let at = block as usize * m;
     &mut terms.as_mut_slice()[at..at + m]
@@ -67,7 +67,7 @@ fn block(terms: &StageMuTerms, block: Block) -> &[f64] {
 }
 
 /// Flat faults of a path, for [`MuTerms::faults`].
-pub fn flat_faults<const N: usize>(phi: &[FaultVector<f64, N>]) -> Vec<f64> {
+pub(crate) fn flat_faults<const N: usize>(phi: &[FaultVector<f64, N>]) -> Vec<f64> {
     phi.iter().flat_map(|p| p.iter().copied()).collect()
 }
 
