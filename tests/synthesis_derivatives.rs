@@ -988,7 +988,7 @@ fn an_inner_solve_ending_on_an_outer_build_gives_the_same_solution() {
 #[test]
 fn a_model_moved_to_another_mu_equals_a_build_there() {
     // μ enters a build only as −2τμ on L_yy's φφ diagonal, −2τμφ in ∇ℓ and through ∇ℓ in ∂J/∂φ,
-    // each the entry's last operation: a model built at μ₁ and moved to μ₂ (`MuTerms::apply`)
+    // each the entry's last operation: a model built at μ₁ and moved to μ₂ (`Model::at_mu`)
     // must equal a build at μ₂ at the same point, and so must its backward pass (concave at
     // 3·μ*(K0), not at a tiny μ: the same failing stage), for every stage kind, both robot
     // engines, both layouts, and the cut of the outer layout's model. The moved model records the
@@ -1020,7 +1020,7 @@ fn a_model_moved_to_another_mu_equals_a_build_there() {
             let s = solver(&c, mu);
             let what = format!("{method}, URDF {urdf}, μ = {mu:.3e}");
             let moved = |model: &faultpid::synthesis::model::Model| {
-                let m = model.mu_terms.apply(model, mu);
+                let m = model.at_mu(mu);
                 Built {
                     riccati: backward(&m, 0.0),
                     model: m,

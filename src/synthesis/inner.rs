@@ -238,7 +238,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                         && m.layout == *self.inner_engine.layout()
                         && m.mu_terms.built_at(k, &phi)
                 })
-                .map(|m| m.mu_terms.apply(m, game.mu()));
+                .map(|m| m.at_mu(game.mu()));
             // `model` is `None` only when the build stopped at a failed certificate, which
             // ends the solve or restarts it below.
             let (model, certificate, nodes, outer_build) = if let Some(model) = reused {

@@ -14,6 +14,7 @@
 //! can stop it first; every output therefore carries the [`LanczosState`] and says "≥" then.
 
 use super::model::default_threads;
+use super::parallel::each_on_a_thread;
 use super::tridiagonal::{largest_eigenvalue, last_component_squared};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
@@ -150,32 +151,17 @@ fn project_out(basis: &[DVector<f64>], w: &mut DVector<f64>, threads: usize) {
         threads.clamp(1, k)
     };
     let mut c = vec![0.0; k];
-    {
-        let w = &*w;
-        let per = k.div_ceil(threads);
-        std::thread::scope(|scope| {
-            let mut parts = c.chunks_mut(per).zip(basis.chunks(per));
-            let first = parts.next();
-            for (cs, bs) in parts {
-                scope.spawn(move || dots(cs, bs, w));
-            }
-            if let Some((cs, bs)) = first {
-                dots(cs, bs, w);
-            }
-        });
-    }
+    let per = k.div_ceil(threads);
+    let incoming = &*w;
+    each_on_a_thread(c.chunks_mut(per).zip(basis.chunks(per)), |(cs, bs)| {
+        dots(cs, bs, incoming)
+    });
     let per = dim.div_ceil(threads);
     let c = &c;
-    std::thread::scope(|scope| {
-        let mut parts = w.as_mut_slice().chunks_mut(per).enumerate();
-        let first = parts.next();
-        for (part, entries) in parts {
-            scope.spawn(move || subtract(entries, part * per, c, basis));
-        }
-        if let Some((part, entries)) = first {
-            subtract(entries, part * per, c, basis);
-        }
-    });
+    each_on_a_thread(
+        w.as_mut_slice().chunks_mut(per).enumerate(),
+        |(part, entries)| subtract(entries, part * per, c, basis),
+    );
 }
 
 /// `cs[i] = bs[i]·w`.

@@ -84,7 +84,7 @@ pub struct Model {
     /// `∂J/∂φᵢ` per stage (m each).
     pub grad_phi: Vec<DVector<f64>>,
     /// The μ-dependent entries without μ, and the point of the build: the same model at another
-    /// μ is [`MuTerms::apply`].
+    /// μ is [`Model::at_mu`].
     pub mu_terms: MuTerms,
 }
 

@@ -6,7 +6,7 @@
 //! derivative, so a build differs from one at another μ in three places, each the last operation
 //! of its entry: `L_yy`'s φφ diagonal (`− 2τμ`), `∇ℓ`'s φ entries (`− 2τμ·φ`) and `∂J/∂φ`
 //! (`(Y_yᵀEᵀλ)_φ + ∇ℓ_φ`). A build records those entries before μ's terms, and the point it was
-//! made at; [`MuTerms::apply`] redoes the three operations for another μ on a copy of the model,
+//! made at; [`Model::at_mu`] redoes the three operations for another μ on a copy of the model,
 //! so the copy equals a build at that μ at the same point. Each feasibility test of the bisection
 //! starts its inner solve where the last feasible one ended, at a point and in a layout of which
 //! that test's solution holds a model: the new test takes it instead of building it
@@ -86,24 +86,28 @@ impl MuTerms {
                 .zip(&self.faults)
                 .all(|(a, b)| same(a, b))
     }
+}
 
-    /// `model` (built with these terms) at `mu`: a copy with the three μ-dependent entries
-    /// recomputed from the μ-free values in the build's own order of operations.
-    pub fn apply(&self, model: &Model, mu: f64) -> Model {
-        let mut out = model.clone();
+impl Model {
+    /// This model at `mu`: a copy with the three μ-dependent entries recomputed from its
+    /// [`MuTerms`] in the build's own order of operations (the build at `mu` at the same point,
+    /// to the bit).
+    pub fn at_mu(&self, mu: f64) -> Model {
+        let terms = &self.mu_terms;
+        let mut out = self.clone();
         let phi_start = out.layout.phi_start();
-        let c = 2.0 * self.tau * mu;
-        for ((stage, grad), terms) in out
+        let c = 2.0 * terms.tau * mu;
+        for ((stage, grad), stage_terms) in out
             .stages
             .iter_mut()
             .zip(out.grad_phi.iter_mut())
-            .zip(&self.stages)
+            .zip(&terms.stages)
         {
             let (diagonal, gradient, adjoint, faults) = (
-                block(terms, Block::Diagonal),
-                block(terms, Block::Gradient),
-                block(terms, Block::Adjoint),
-                block(terms, Block::Faults),
+                block(stage_terms, Block::Diagonal),
+                block(stage_terms, Block::Gradient),
+                block(stage_terms, Block::Adjoint),
+                block(stage_terms, Block::Faults),
             );
             for slot in 0..diagonal.len() {
                 let at = phi_start + slot;

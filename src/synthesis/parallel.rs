@@ -2,9 +2,27 @@
 //! inputs, so who computes it never changes a number: the results are the same, bit for bit, for
 //! any number of threads. Scoped threads only: nothing outlives a call, and a thread with nothing
 //! to claim yields until a stage is ready or the call ends (nothing spins between builds).
+//! [`each_on_a_thread`] is the plain case, independent parts one thread each (Lanczos'
+//! reorthogonalisation).
 
 use std::sync::atomic::{AtomicBool, AtomicIsize, AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
+
+/// `work` on every part, each on a thread of its own, the first on the calling thread; returns
+/// when all are done. The parts are independent, so the results do not depend on the split.
+pub(super) fn each_on_a_thread<T: Send>(parts: impl Iterator<Item = T>, work: impl Fn(T) + Sync) {
+    let mut parts = parts;
+    let Some(first) = parts.next() else {
+        return;
+    };
+    let work = &work;
+    std::thread::scope(|scope| {
+        for part in parts {
+            scope.spawn(move || work(part));
+        }
+        work(first);
+    });
+}
 
 /// One value per stage, each put once and taken once, by any thread.
 struct Slots<X>(Vec<Mutex<Option<X>>>);
