@@ -255,14 +255,28 @@ impl<R: Manipulator<N>, const N: usize> ClosedLoop<R, N> {
         effort: &SVector<D, N>,
         phi: &FaultVector<D, N>,
     ) -> LoopState<D, N> {
+        let command = effort + self.channels.actuator_fault(phi);
+        self.rhs_sampled_command(x, error_measured, &command)
+    }
+
+    /// [`rhs_sampled`](Self::rhs_sampled) from the held error and the command the plant applies,
+    /// `u = v + Fa·φa`: the faults reach the sampled step's right-hand side only through `u`, so
+    /// the synthesis differentiates the step over `(x, q̄ − q_d, u)` and maps `u` back to the
+    /// stage's inputs once ([`crate::synthesis::rk4_chain`]).
+    #[inline(always)]
+    pub fn rhs_sampled_command<D: Real>(
+        &self,
+        x: &LoopState<D, N>,
+        error_measured: &SVector<D, N>,
+        command: &SVector<D, N>,
+    ) -> LoopState<D, N> {
         let q_ref = self.q_ref.map(D::from);
         let q: SVector<D, N> = x.column(0) + q_ref;
         let qdot: SVector<D, N> = x.column(1).into_owned();
         let q_measured = error_measured + q_ref;
-        let command = effort + self.channels.actuator_fault(phi);
         let qddot = self
             .robot
-            .forward_dynamics_compensated(&q, &qdot, &q_measured, &command);
+            .forward_dynamics_compensated(&q, &qdot, &q_measured, command);
         LoopState::<D, N>::from_columns(&[qdot, qddot, *error_measured])
     }
 }

@@ -97,7 +97,8 @@ fn gap(a: &DMatrix<f64>, b: &DMatrix<f64>) -> (f64, f64) {
 }
 
 /// Jacobians `∂(G, f, v)/∂y` and the contracted Hessian of the plain and the sampled RK4 stage,
-/// outer layout (x, k, φ: 27 inputs), at 5 random points with random weights, chain rule vs the
+/// inner and outer layout ((x, φ) and (x, k, φ): 18 and 27 inputs), at 5 random points with random
+/// weights, chain rule vs the
 /// composite differentiated directly. Tolerance: `|Δ| ≤ 100·ε·scale` (scale = the matrix's
 /// largest entry, or 1 for G's Jacobian, whose composite `Φ(x) − x` cancels the identity).
 ///
@@ -127,26 +128,29 @@ fn check_against_composite(mut config: Config, robot: &str) {
         config.integrator.method = method;
         let game = Game::from_case(&config.case::<3>(), 1e3, true);
         let s = Solver::new(game, Settings::with_gains(9));
-        let engine = &s.outer_engine;
-        assert_eq!(
-            engine.uses_robot_derivatives(),
-            robot == "URDF",
-            "the URDF robot's sampled step uses its own derivatives"
-        );
-        let layout = engine.layout().clone();
-        let tau = s.game.tau();
-        let cl = &s.game.closed_loop;
-        // The delay game's first step (u = 0) is a different map from its others: check both.
-        let kinds = if method == Method::SampledDelay {
-            vec![s.game.kind(0), s.game.kind(1)]
-        } else {
-            vec![s.game.kind(0)]
-        };
-        for kind in kinds {
-            let StageKind::Rk4 { hold } = kind else {
-                panic!("{method:?} has RK4 stages")
+        // Both layouts: the sampled step's chain runs over (x, q̄ − q_d, u) and is mapped back
+        // to each layout's inputs.
+        for engine in [&s.inner_engine, &s.outer_engine] {
+            assert_eq!(
+                engine.uses_robot_derivatives(),
+                robot == "URDF",
+                "the URDF robot's sampled step uses its own derivatives"
+            );
+            let layout = engine.layout().clone();
+            let tau = s.game.tau();
+            let cl = &s.game.closed_loop;
+            // The delay game's first step (u = 0) is a different map from its others: check both.
+            let kinds = if method == Method::SampledDelay {
+                vec![s.game.kind(0), s.game.kind(1)]
+            } else {
+                vec![s.game.kind(0)]
             };
-            check_stage(engine, &layout, cl, hold, tau, &mut rng, robot, method);
+            for kind in kinds {
+                let StageKind::Rk4 { hold } = kind else {
+                    panic!("{method:?} has RK4 stages")
+                };
+                check_stage(engine, &layout, cl, hold, tau, &mut rng, robot, method);
+            }
         }
     }
 }

@@ -4,19 +4,26 @@
 //! (`c = ½, ½, 1`), is differentiated node by node instead of as one composite:
 //!
 //! - `r` is what the four evaluations share: `(k, φ)` for the plain RK4 step (`F` = the loop's
-//!   right-hand side), the held signals and the faults `(q̄ − q_d, v, φ)` for the sampled-data
-//!   step (`F` = [`ClosedLoop::rhs_sampled`]), or the held rate and command `(q̄ᵢ − q_d, u, φ)` for
-//!   the one-sample-delay step (`F` = [`ClosedLoop::rhs_commanded`]); `R = ∂r/∂y`.
+//!   right-hand side), the held error and applied command `(q̄ − q_d, u = v + Fa·φa)` for the
+//!   sampled-data step (`F` = [`ClosedLoop::rhs_sampled_command`]), or the held rate, command and
+//!   faults `(q̄ᵢ − q_d, u, φ)` for the one-sample-delay step (`F` = [`ClosedLoop::rhs_commanded`]).
+//! - The chain runs over inputs `p` with `R = ∂r/∂p`: `p = y` for the plain and the
+//!   one-sample-delay steps; for the sampled step `p = (x, q̄ − q_d, u)` (5N), because the gains
+//!   and the faults reach its evaluations only through `r`. Its results are mapped back once by
+//!   `P = ∂p/∂y`: `∂G/∂y = ∂G/∂p·P` and `∇²_yy = Pᵀ∇²_pp P + ∇²(ā_hᵀh)` (the second term below),
+//!   so the four evaluations' products are 5N wide instead of `|y|` (18 or 27 at 3 joints, 36 or
+//!   54 at 6), and the congruence with the sparse `P` costs about `nnz(P)·(5N + |y|)`.
 //! - The one-sample-delay step's state block is `[x; z]`: its `G` has the rows `z⁺ − z`, where
 //!   `z⁺ = (q̄ᵢ − q_d, q̄'ᵢ)` are signals `h` of `y` like the held ones.
-//! - First order (forward): `Aⱼ = ∂F/∂(s, r)` at `(sⱼ, r)`, `∂kⱼ/∂y = A_sⱼ Dⱼ + A_rⱼ R` with
-//!   `Dⱼ = ∂sⱼ/∂y` (`D₁ = [I 0]`, `Dⱼ₊₁ = [I 0] + cⱼτ ∂kⱼ/∂y`).
+//! - First order (forward): `Aⱼ = ∂F/∂(s, r)` at `(sⱼ, r)`, `∂kⱼ/∂p = A_sⱼ Dⱼ + A_rⱼ R` with
+//!   `Dⱼ = ∂sⱼ/∂p` (`D₁ = [I 0]`, `Dⱼ₊₁ = [I 0] + cⱼτ ∂kⱼ/∂p`).
 //! - Second order (reverse, then a sum): the contraction `c_Gᵀ G + c_fᵀ f + ωᵀ v` (`f = k₁`, `v`
 //!   the effort) gives each evaluation its adjoint `āⱼ` through the RK4 tableau
 //!   (`ā₄ = τ/6·c_G`, `ā₃ = τ/3·c_G + τ·A_s₄ᵀā₄`, `ā₂ = τ/3·c_G + τ/2·A_s₃ᵀā₃`,
 //!   `ā₁ = τ/6·c_G + c_f + τ/2·A_s₂ᵀā₂`), and the exact Hessian is
-//!   `Σⱼ Jⱼᵀ ∇²(āⱼᵀF)(sⱼ, r) Jⱼ + ∇²(ā_hᵀ h)(y)`, `Jⱼ = [Dⱼ; R]`, where `h(y) = (q̄ − q_d, v)` are the
-//!   signals with their own adjoint `ā_h` (the effort's includes ω).
+//!   `Σⱼ Jⱼᵀ ∇²(āⱼᵀF)(sⱼ, r) Jⱼ + ∇²(ā_hᵀ h)(y)`, `Jⱼ = [Dⱼ; R]` (the first term over `p`, mapped
+//!   by `P` for the sampled step), where `h(y) = (q̄ − q_d, v)` are the signals with their own
+//!   adjoint `ā_h` (the effort's includes ω; `u` is `v` plus a term linear in φ).
 //!
 //! Only the structurally non-zero pairs of `∇²F` and `∇²h` are evaluated (one hyper-dual pass
 //! each, found once per engine, [`super::stage_maps::StagePatterns`]), so the cost is
@@ -31,6 +38,7 @@ use super::robot_node::RobotNode;
 use super::stage::{Contraction, Layout, Point, SecondOrderPasses};
 use super::stage_maps::{LoopMap, Map, StagePatterns, flatten};
 use crate::closed_loop::ClosedLoop;
+use crate::faults::ChannelGroup;
 use crate::robot::{DynamicsJacobians, Manipulator};
 use nalgebra::DMatrix;
 
@@ -101,6 +109,42 @@ fn readings_rows(joints: usize) -> impl Iterator<Item = usize> {
     (0..joints).chain(3 * joints..4 * joints)
 }
 
+/// The sampled step's held inputs `r = (e, u)` — the measured error and the applied command
+/// `u = v + Fa·φa` — and `P = ∂p/∂y` of the chain's inputs `p = (x, e, u)` (5N × ny), from the
+/// held signals `h = (e, v)` and their Jacobian. The faults reach the step's right-hand side only
+/// through `e` and `u`, so the chain runs over `p` (5N columns) instead of `y` (up to 9N + m),
+/// and `P` maps its results back.
+fn held_inputs<R: Manipulator<N>, const N: usize>(
+    closed_loop: &ClosedLoop<R, N>,
+    layout: &Layout,
+    p: &Point<N>,
+    h: &[f64],
+    jh: &DMatrix<f64>,
+) -> (Vec<f64>, DMatrix<f64>) {
+    let (nl, ny) = (layout.loop_n(), layout.ny());
+    debug_assert_eq!(layout.n(), nl, "the sampled step has no previous readings");
+    let effort = nalgebra::SVector::<f64, N>::from_column_slice(&h[N..2 * N]);
+    // The same sum as ClosedLoop::rhs_sampled's.
+    let u = effort + closed_loop.channels.actuator_fault(&p.phi);
+    let mut r = h[..N].to_vec();
+    r.extend_from_slice(u.as_slice());
+    let mut inputs = DMatrix::zeros(nl + 2 * N, ny);
+    for a in 0..nl {
+        inputs[(a, a)] = 1.0;
+    }
+    inputs.rows_mut(nl, 2 * N).copy_from(&jh.rows(0, 2 * N));
+    let fa = closed_loop.channels.matrix(ChannelGroup::Actuator);
+    for (slot, &flat) in layout.faults.iter().enumerate() {
+        // Column-major N×3 faults: the third column is φa.
+        if flat / N == 2 {
+            for l in 0..N {
+                inputs[(nl + N + l, layout.phi_start() + slot)] += fa[(l, flat % N)];
+            }
+        }
+    }
+    (r, inputs)
+}
+
 /// `out += A[:, from..from + B.rows] · B` for the small matrices of one stage (plain column
 /// loops over the column-major storage: a blocked kernel's packing costs more than the product at
 /// these sizes; `B`'s zeros — most of `Dⱼ` and `R` — are skipped).
@@ -152,6 +196,39 @@ fn sym_tr_mul_add(out: &mut DMatrix<f64>, at: &DMatrix<f64>, bt: &DMatrix<f64>, 
     }
 }
 
+/// `out += Pᵀ H P` for a symmetric `H` (|p| × |p|) and a sparse `P` (|p| × ny), `out` symmetric
+/// (ny × ny): `T = H P` column by column over `P`'s non-zeros, then the upper triangle of `Pᵀ T`
+/// column by column over them again, mirrored. About `nnz(P)·(|p| + ny)` products where the
+/// dense congruence takes `|p|·ny²`.
+fn congruence_add(out: &mut DMatrix<f64>, p: &DMatrix<f64>, h: &DMatrix<f64>) {
+    let (np, ny) = p.shape();
+    let mut t = DMatrix::zeros(np, ny);
+    mul_add(&mut t, h, 0, p);
+    // Tᵀ, so that a row of T is a contiguous column.
+    let tt = t.transpose();
+    let (pv, tv) = (p.as_slice(), tt.as_slice());
+    let o = out.as_mut_slice();
+    let mut acc = vec![0.0; ny];
+    for c in 0..ny {
+        let acc = &mut acc[..=c];
+        acc.fill(-0.0);
+        for (i, &pic) in pv[c * np..(c + 1) * np].iter().enumerate() {
+            if pic == 0.0 {
+                continue;
+            }
+            for (x, t) in acc.iter_mut().zip(&tv[i * ny..i * ny + c + 1]) {
+                *x += t * pic;
+            }
+        }
+        for (r, &sum) in acc.iter().enumerate() {
+            o[c * ny + r] += sum;
+            if r != c {
+                o[r * ny + c] += sum;
+            }
+        }
+    }
+}
+
 /// The four right-hand-side evaluations of one RK4 stage: their points, values and Jacobians
 /// (and the robot's dynamics Jacobians), and, once the second order ran, each evaluation's
 /// contracted second derivatives with the adjoint they were contracted with.
@@ -189,10 +266,13 @@ pub struct Rk4Chain<const N: usize> {
     y: Vec<f64>,
     /// The four evaluations of `F`.
     nodes: Rk4Nodes<N>,
-    /// `Dⱼ = ∂sⱼ/∂y` (n × ny).
+    /// `Dⱼ = ∂sⱼ/∂p` (n × |p|).
     chain: Vec<DMatrix<f64>>,
-    /// `R = ∂r/∂y` (|r| × ny).
+    /// `R = ∂r/∂p` (|r| × |p|).
     shared: DMatrix<f64>,
+    /// The sampled step's `P = ∂p/∂y` (5N × ny) of the chain's inputs `p = (x, e, u)`; `None`
+    /// where the chain runs over `y` itself (`p = y`).
+    inputs: Option<DMatrix<f64>>,
     /// `f = k₁` (3N) and the effort `v` (N) at the stage's point.
     pub(super) values: (Vec<f64>, Vec<f64>),
     /// Whether the four evaluations, and their second derivatives, came from a reused
@@ -232,26 +312,40 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     let effort_at = effort_row(hold, joints);
     let jv = jh.rows(effort_at, joints).into_owned();
     let effort = h[effort_at..effort_at + joints].to_vec();
-    // r and R = ∂r/∂y.
-    let (r, shared) = if hold == Hold::Continuous {
-        let mut shared = DMatrix::zeros(ny - n, ny);
-        for a in 0..ny - n {
-            shared[(a, n + a)] = 1.0;
+    // r, and the chain's inputs: y itself, or (sampled step) `p = (x, e, u)` with `P = ∂p/∂y`.
+    let (r, shared, inputs) = match hold {
+        Hold::Continuous => {
+            let mut shared = DMatrix::zeros(ny - n, ny);
+            for a in 0..ny - n {
+                shared[(a, n + a)] = 1.0;
+            }
+            (y[n..].to_vec(), shared, None)
         }
-        (y[n..].to_vec(), shared)
-    } else {
-        let m = layout.m();
-        let mut r = h[..2 * joints].to_vec();
-        r.extend_from_slice(&y[layout.phi_start()..]);
-        let mut shared = DMatrix::zeros(2 * joints + m, ny);
-        shared
-            .rows_mut(0, 2 * joints)
-            .copy_from(&jh.rows(0, 2 * joints));
-        for slot in 0..m {
-            shared[(2 * joints + slot, layout.phi_start() + slot)] = 1.0;
+        Hold::Sampled => {
+            let (r, inputs) = held_inputs(closed_loop, layout, p, &h, &jh);
+            let np = inputs.nrows();
+            let mut shared = DMatrix::zeros(2 * joints, np);
+            for a in 0..2 * joints {
+                shared[(a, nl + a)] = 1.0;
+            }
+            (r, shared, Some(inputs))
         }
-        (r, shared)
+        Hold::Delayed { .. } => {
+            let m = layout.m();
+            let mut r = h[..2 * joints].to_vec();
+            r.extend_from_slice(&y[layout.phi_start()..]);
+            let mut shared = DMatrix::zeros(2 * joints + m, ny);
+            shared
+                .rows_mut(0, 2 * joints)
+                .copy_from(&jh.rows(0, 2 * joints));
+            for slot in 0..m {
+                shared[(2 * joints + slot, layout.phi_start() + slot)] = 1.0;
+            }
+            (r, shared, None)
+        }
     };
+    // Columns of the chain: |y|, or |p| = 5N for the sampled step.
+    let np = inputs.as_ref().map_or(ny, |p| p.nrows());
     let node = LoopMap::new(closed_loop, layout, p, map);
     let mut cached =
         reuse.filter(|c| c.base == *p && c.dynamics.len() == robot_node.map_or(0, |_| 4));
@@ -264,14 +358,14 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         second: Vec::new(),
     };
     let mut chain = Vec::with_capacity(4);
-    let mut d1 = DMatrix::zeros(nl, ny);
+    let mut d1 = DMatrix::zeros(nl, np);
     for a in 0..nl {
         d1[(a, a)] = 1.0;
     }
     chain.push(d1);
-    let mut jg = DMatrix::zeros(n, ny);
-    let mut jf = DMatrix::zeros(n, ny);
-    let mut dk = DMatrix::zeros(nl, ny);
+    let mut jg = DMatrix::zeros(n, np);
+    let mut jf = DMatrix::zeros(n, np);
+    let mut dk = DMatrix::zeros(nl, np);
     let mut s = y[..nl].to_vec();
     let mut k1 = Vec::new();
     let weights = [1.0, 2.0, 2.0, 1.0];
@@ -305,7 +399,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         mul_add(&mut dk, &a, 0, &chain[j]);
         mul_add(&mut dk, &a, nl, &shared);
         let wj = weights[j] * tau / 6.0;
-        for c in 0..ny {
+        for c in 0..np {
             for row in 0..nl {
                 jg[(row, c)] += wj * dk[(row, c)];
             }
@@ -333,6 +427,14 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     if let Some(c) = cached {
         nodes.second = c.second;
     }
+    // Back from p to y: `∂G/∂y = ∂G/∂p · P` (P's zeros skipped).
+    if let Some(pm) = &inputs {
+        for m in [&mut jg, &mut jf] {
+            let mut to_y = DMatrix::zeros(n, ny);
+            mul_add(&mut to_y, m, 0, pm);
+            *m = to_y;
+        }
+    }
     if matches!(hold, Hold::Delayed { .. }) {
         // z⁺ − z: the readings of the stage less the previous ones.
         for (slot, row) in readings_rows(joints).enumerate() {
@@ -346,6 +448,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         nodes,
         chain,
         shared,
+        inputs,
         values: (k1, effort),
         reused: (reused, false),
     };
@@ -367,7 +470,9 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     w: &Contraction,
     hess: &mut DMatrix<f64>,
 ) {
-    let (n, ny, joints) = (layout.loop_n(), layout.ny(), layout.joints);
+    let (n, joints) = (layout.loop_n(), layout.joints);
+    // The chain's inputs: y, or the sampled step's p (its Hessian mapped to y at the end).
+    let np = kept.chain[0].ncols();
     // Adjoints of k₄ … k₁ through the tableau (over the loop state: F's outputs).
     let a_s = |j: usize, v: &[f64]| -> Vec<f64> {
         let a = &kept.nodes.jacobians[j];
@@ -389,6 +494,7 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
         .collect();
 
     hess.fill(0.0);
+    let mut over_p = kept.inputs.as_ref().map(|_| DMatrix::zeros(np, np));
     let ((map, pattern), (signal_map, signal_pattern)) = maps(patterns, kept.hold);
     let node = LoopMap::new(closed_loop, layout, p, map);
     let act = &pattern.active;
@@ -425,11 +531,11 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     });
     let mut fresh = Vec::with_capacity(adj.len());
     if !act.is_empty() {
-        // Jⱼ[act, :] and ∇²(āⱼᵀF)[act, act] · Jⱼ[act, :], both stored transposed (ny × |act|):
+        // Jⱼ[act, :] and ∇²(āⱼᵀF)[act, act] · Jⱼ[act, :], both stored transposed (|p| × |act|):
         // a row of either is then a contiguous column.
-        let mut jt = DMatrix::zeros(ny, act.len());
-        let mut pt = DMatrix::zeros(ny, act.len());
-        let mut acc = vec![0.0; ny];
+        let mut jt = DMatrix::zeros(np, act.len());
+        let mut pt = DMatrix::zeros(np, act.len());
+        let mut acc = vec![0.0; np];
         for (j, adj_j) in adj.iter().enumerate() {
             // Rows of Jⱼ = [Dⱼ; R] at the active inputs.
             for (s, &a) in act.iter().enumerate() {
@@ -462,24 +568,27 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
             let (jv, pv) = (jt.as_slice(), pt.as_mut_slice());
             for (&(a, b), &h) in pattern.pairs.iter().zip(&values) {
                 let (sa, sb) = (pattern.slot[a], pattern.slot[b]);
-                for (p, x) in pv[sa * ny..(sa + 1) * ny]
+                for (p, x) in pv[sa * np..(sa + 1) * np]
                     .iter_mut()
-                    .zip(&jv[sb * ny..(sb + 1) * ny])
+                    .zip(&jv[sb * np..(sb + 1) * np])
                 {
                     *p += h * x;
                 }
                 if a != b {
-                    for (p, x) in pv[sb * ny..(sb + 1) * ny]
+                    for (p, x) in pv[sb * np..(sb + 1) * np]
                         .iter_mut()
-                        .zip(&jv[sa * ny..(sa + 1) * ny])
+                        .zip(&jv[sa * np..(sa + 1) * np])
                     {
                         *p += h * x;
                     }
                 }
             }
-            sym_tr_mul_add(hess, &jt, &pt, &mut acc);
+            sym_tr_mul_add(over_p.as_mut().unwrap_or(hess), &jt, &pt, &mut acc);
             fresh.push((adj_j.clone(), values));
         }
+    }
+    if let (Some(hp), Some(pm)) = (&over_p, &kept.inputs) {
+        congruence_add(hess, pm, hp);
     }
     kept.nodes.second = fresh;
     kept.reused.1 = reuse;

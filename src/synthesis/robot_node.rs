@@ -3,18 +3,18 @@
 //! right-hand side.
 //!
 //! The right-hand side one RK4 evaluation of the sampled step sees,
-//! `F(s, e, v, φ) = [q'; q''(q̂ + q_d, q', e + q_d, v + Fa·φa); e]` over the inputs
-//! `w = (s = [q̂; q'; υ], e = q̄ − q_d, v, φ_active)` ([`super::stage_maps::Map::Sampled`]), is linear
-//! except through `q''`. So its Jacobian is the forward dynamics' four Jacobians placed in the
-//! `q''` rows (plus the identities of `q'` and `e`), and the Hessian of `λᵀF` is the curvature of
-//! `λ_{q''}ᵀ q''` with each input of `w` mapped to the argument it feeds (with the weights of
-//! `Fa` for an actuator fault). Robots without their own derivatives keep the dual-number path.
+//! `F(s, e, u) = [q'; q''(q̂ + q_d, q', e + q_d, u); e]` over the inputs
+//! `w = (s = [q̂; q'; υ], e = q̄ − q_d, u = v + Fa·φa)` ([`super::stage_maps::Map::Sampled`]), is
+//! linear except through `q''`. So its Jacobian is the forward dynamics' four Jacobians placed in
+//! the `q''` rows (plus the identities of `q'` and `e`), and the Hessian of `λᵀF` is the curvature
+//! of `λ_{q''}ᵀ q''` with each input of `w` mapped to the argument it feeds. Robots without their
+//! own derivatives keep the dual-number path.
 //!
 //! The one-sample-delay step's right-hand side ([`super::stage_maps::Map::Commanded`],
 //! `w = (s, rate, u, φ_active)`) is the plain forward dynamics under the held command,
 //! `q''(q, q', u + Fa·φa)`: the compensated dynamics at a constant compensation point `c`
 //! (here `q_d`) with `u + Fa·φa − g(c)`, so the same derivatives serve it with the rate feeding no
-//! argument of `q''` and `u` feeding `U`.
+//! argument of `q''`, `u` feeding `U`, and an actuator fault `U` with the weights of `Fa`.
 
 use super::stage::{Layout, Point};
 use super::stage_maps::faults_from;
@@ -46,7 +46,12 @@ impl RobotNode {
     ) -> Option<Self> {
         closed_loop.robot.dynamics_derivatives()?;
         let fa = closed_loop.channels.matrix(ChannelGroup::Actuator);
-        let mut feeds: Vec<Vec<Feed>> = Vec::with_capacity(5 * N + layout.m());
+        let faults = if commanded {
+            layout.faults.as_slice()
+        } else {
+            &[]
+        };
+        let mut feeds: Vec<Vec<Feed>> = Vec::with_capacity(5 * N + faults.len());
         for arg in [DynamicsArg::Q, DynamicsArg::Qdot] {
             feeds.extend((0..N).map(|j| vec![(arg, j, 1.0)]));
         }
@@ -57,7 +62,7 @@ impl RobotNode {
             feeds.extend((0..N).map(|j| vec![(DynamicsArg::Qc, j, 1.0)]));
         }
         feeds.extend((0..N).map(|j| vec![(DynamicsArg::U, j, 1.0)]));
-        for &flat in &layout.faults {
+        for &flat in faults {
             // Column-major N×3 faults: the third column is φa, entering as u += Fa·φa.
             let feed = if flat / N == 2 {
                 let c = flat % N;
@@ -74,7 +79,8 @@ impl RobotNode {
     }
 
     /// `F(w)` and `∂F/∂w` (3N × |w|), and the forward dynamics' Jacobians for
-    /// [`second`](Self::second). `base` provides the faults the layout does not vary.
+    /// [`second`](Self::second). `base` provides the faults the layout does not vary (the
+    /// one-sample-delay step's; the sampled step's `w` holds the applied command instead).
     /// `compensation` holds `(q_c, ∂g/∂q_c)` from an earlier evaluation of the same step (its
     /// four evaluations share the held `q_c`), computed here where it does not match.
     pub fn first_order<R: Manipulator<N>, const N: usize>(
@@ -97,16 +103,13 @@ impl RobotNode {
         let qdot: SVector<f64, N> = x.column(1).into_owned();
         let e = SVector::<f64, N>::from_column_slice(&w[n..n + N]);
         let held = SVector::<f64, N>::from_column_slice(&w[n + N..n + 2 * N]);
-        let phi = faults_from(layout, base, &w[n + 2 * N..]);
         let (q_c, u) = if self.commanded {
             let c = closed_loop.q_ref;
+            let phi = faults_from(layout, base, &w[n + 2 * N..]);
             let applied = held + closed_loop.channels.actuator_fault(&phi);
             (c, applied - closed_loop.robot.gravity(&c))
         } else {
-            (
-                e + closed_loop.q_ref,
-                held + closed_loop.channels.actuator_fault(&phi),
-            )
+            (e + closed_loop.q_ref, held)
         };
         // The one-sample-delay step compensates at the fixed q_d: no q_c derivatives.
         let g_qc = if self.commanded {

@@ -61,9 +61,14 @@ pub(super) fn faults_from<D: Real, const N: usize>(
     phi
 }
 
-/// Inputs of the sampled (and of the commanded) step's right-hand side:
-/// `(s, q̄ − q_d, v, φ_active)` (`(s, q̄ᵢ − q_d, u, φ_active)`).
+/// Inputs of the sampled step's right-hand side: `(s, q̄ − q_d, u)`, with the applied command
+/// `u = v + Fa·φa` (the faults reach it only through `u`).
 pub fn sampled_inputs(layout: &Layout) -> usize {
+    layout.loop_n() + 2 * layout.joints
+}
+
+/// Inputs of the one-sample-delay step's right-hand side: `(s, q̄ᵢ − q_d, u, φ_active)`.
+pub fn commanded_inputs(layout: &Layout) -> usize {
     layout.loop_n() + 2 * layout.joints + layout.m()
 }
 
@@ -74,7 +79,8 @@ pub enum Map {
     Loop,
     /// `(s, k, φ) ↦ F`: the right-hand side at an RK4 evaluation point `s`.
     Plain,
-    /// `(s, q̄ − q_d, v, φ) ↦ F`: the sampled step's right-hand side with held signals.
+    /// `(s, q̄ − q_d, u) ↦ F`: the sampled step's right-hand side under the held error and the
+    /// held applied command `u = v + Fa·φa` ([`ClosedLoop::rhs_sampled_command`]).
     Sampled,
     /// `y ↦ (q̄ − q_d, v)`: the signals a sampled step holds (and the effort the cost weighs).
     Signals,
@@ -135,10 +141,10 @@ impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
             Map::Sampled | Map::Commanded => {
                 let e = SVector::<D, N>::from_column_slice(&w[nl..nl + N]);
                 let held = SVector::<D, N>::from_column_slice(&w[nl + N..nl + 2 * N]);
-                let phi = faults_from(layout, base, &w[nl + 2 * N..]);
                 let f = if self.map == Map::Sampled {
-                    cl.rhs_sampled(&x, &e, &held, &phi)
+                    cl.rhs_sampled_command(&x, &e, &held)
                 } else {
+                    let phi = faults_from(layout, base, &w[nl + 2 * N..]);
                     cl.rhs_commanded(&x, &e, &held, &phi)
                 };
                 out.extend_from_slice(f.as_slice());
@@ -210,14 +216,16 @@ impl StagePatterns {
                     ))),
                     phi: FaultVector::from_column_slice(&draw(3 * N, -1.0, 1.0)),
                 };
-                (base, draw(sampled_inputs(layout), -1.0, 1.0))
+                (base, draw(commanded_inputs(layout), -1.0, 1.0))
             })
             .collect();
         let structure = |map: Map| {
             let maps: Vec<_> = bases
                 .iter()
                 .map(|(base, w)| {
-                    let point = if matches!(map, Map::Sampled | Map::Commanded) {
+                    let point = if map == Map::Sampled {
+                        w[..sampled_inputs(layout)].to_vec()
+                    } else if map == Map::Commanded {
                         w.clone()
                     } else {
                         flatten(layout, base)
