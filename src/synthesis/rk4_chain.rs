@@ -196,6 +196,55 @@ fn sym_tr_mul_add(out: &mut DMatrix<f64>, at: &DMatrix<f64>, bt: &DMatrix<f64>, 
     }
 }
 
+/// `∂kⱼ/∂p = A_s Dⱼ + A_r R` (into `dk`, overwritten) for a step whose right-hand side holds the
+/// integrator's rate: `F = [q'; q''; rate]` over `w = (s, r)` with the rate in `r`, the sampled
+/// and the one-sample-delay steps. Its `q̂` rows of `A` are `[0 I 0 | 0]` and its `υ` rows
+/// `[0 | I 0]`, so `∂kⱼ/∂p`'s `q̂` rows are `Dⱼ`'s `q'` rows and its `υ` rows `R`'s rate rows:
+/// only the `q''` rows take products (the same sums, in the same order, as the full product's).
+fn held_step_product(
+    dk: &mut DMatrix<f64>,
+    a: &DMatrix<f64>,
+    chain: &DMatrix<f64>,
+    shared: &DMatrix<f64>,
+    joints: usize,
+) {
+    let nl = dk.nrows();
+    let depth = shared.nrows();
+    let (av, dv, sv) = (a.as_slice(), chain.as_slice(), shared.as_slice());
+    // F's q'' rows; Dⱼ's q' rows, which are the same range of the state [q̂; q'; υ].
+    let (qdd, qdot, rate) = (
+        joints..2 * joints,
+        joints..2 * joints,
+        2 * joints..3 * joints,
+    );
+    for (c, oc) in dk.as_mut_slice().chunks_exact_mut(nl).enumerate() {
+        let (dc, sc) = (&dv[c * nl..(c + 1) * nl], &sv[c * depth..(c + 1) * depth]);
+        oc[..joints].copy_from_slice(&dc[qdot.clone()]);
+        oc[joints..].fill(0.0);
+        let rows = |t: usize, range: std::ops::Range<usize>| {
+            let at = t * nl;
+            &av[at + range.start..at + range.end]
+        };
+        for (t, &b) in dc.iter().enumerate() {
+            if b != 0.0 {
+                for (o, x) in oc[qdd.clone()].iter_mut().zip(rows(t, qdd.clone())) {
+                    *o += x * b;
+                }
+            }
+        }
+        for (t, &b) in sc.iter().enumerate() {
+            if b != 0.0 {
+                for (o, x) in oc[qdd.clone()].iter_mut().zip(rows(nl + t, qdd.clone())) {
+                    *o += x * b;
+                }
+                for (o, x) in oc[rate.clone()].iter_mut().zip(rows(nl + t, rate.clone())) {
+                    *o += x * b;
+                }
+            }
+        }
+    }
+}
+
 /// `out += Pᵀ H P` for a symmetric `H` (|p| × |p|) and a sparse `P` (|p| × ny), `out` symmetric
 /// (ny × ny): `T = H P` column by column over `P`'s non-zeros, then the upper triangle of `Pᵀ T`
 /// column by column over them again, mirrored. About `nnz(P)·(|p| + ny)` products where the
@@ -394,14 +443,22 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
                 values_and_jacobian(&node, &w, Some(&structure.live))
             }
         };
-        // ∂kⱼ/∂y = A_s Dⱼ + A_r R.
-        dk.fill(0.0);
-        mul_add(&mut dk, &a, 0, &chain[j]);
-        mul_add(&mut dk, &a, nl, &shared);
+        // ∂kⱼ/∂p = A_s Dⱼ + A_r R.
+        if hold == Hold::Continuous {
+            dk.fill(0.0);
+            mul_add(&mut dk, &a, 0, &chain[j]);
+            mul_add(&mut dk, &a, nl, &shared);
+        } else {
+            held_step_product(&mut dk, &a, &chain[j], &shared, joints);
+        }
         let wj = weights[j] * tau / 6.0;
-        for c in 0..np {
-            for row in 0..nl {
-                jg[(row, c)] += wj * dk[(row, c)];
+        for (g, d) in jg
+            .as_mut_slice()
+            .chunks_exact_mut(n)
+            .zip(dk.as_slice().chunks_exact(nl))
+        {
+            for (g, d) in g[..nl].iter_mut().zip(d) {
+                *g += wj * d;
             }
         }
         if j == 0 {

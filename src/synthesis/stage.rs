@@ -395,9 +395,9 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                     out.f.rows_mut(0, nl).copy_from_slice(f.as_slice());
                     out.v.copy_from_slice(v.as_slice());
                 }
-                out.jg.copy_from(&jg);
-                out.jf.copy_from(&jf);
-                out.jv.copy_from(&jv);
+                out.jg = jg;
+                out.jf = jf;
+                out.jv = jv;
                 out.rk4 = Some(kept);
             }
         }
