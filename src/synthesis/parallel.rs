@@ -5,6 +5,7 @@
 //! [`each_on_a_thread`] is the plain case, independent parts one thread each (Lanczos'
 //! reorthogonalisation).
 
+use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, AtomicIsize, AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
 
@@ -89,10 +90,11 @@ impl Countdown {
 ///   step is taken).
 ///
 /// The calling thread takes the next step or link as soon as its stage is ready and computes a
-/// stage otherwise; the other threads prefer second-order stages (they feed the sweep) to
-/// first-order ones. So the sequential sweeps and the stages share the cores, and the passes
-/// overlap instead of each waiting for the one before to finish. The results, in stage order,
-/// and the first failure.
+/// stage otherwise. A stage's second order is computed by the thread that computed its first
+/// order, whose caches still hold most of what the first left for it; each thread prefers its
+/// linked second-order stages (they feed the sweep) to claiming first-order ones. So the
+/// sequential sweeps and the stages share the cores, and the passes overlap instead of each
+/// waiting for the one before to finish. The results, in stage order, and the first failure.
 #[allow(clippy::too_many_arguments)] // the four passes, their input, the threads, the stop rule
 pub(super) fn pipelined_backward<T: Send, A: Send, B: Send, U: Send + Sync, E>(
     threads: usize,
@@ -109,21 +111,26 @@ pub(super) fn pipelined_backward<T: Send, A: Send, B: Send, U: Send + Sync, E>(
     let linked: Slots<B> = Slots::empty(len);
     let results: Vec<OnceLock<U>> = (0..len).map(|_| OnceLock::new()).collect();
     let first_claims = Countdown::starting_at(len);
-    let second_claims = Countdown::starting_at(len);
-    // The lowest linked stage: second-order stages from there up can be claimed.
+    // The lowest linked stage: second-order stages from there up can be computed.
     let linked_from = AtomicIsize::new(isize::try_from(len).expect("fits, as above"));
     let halt = AtomicBool::new(false);
     let workers = AtomicUsize::new(threads.max(1) - 1);
-    // Compute one claimable stage, second order first; false when none is claimable now.
-    let work = || {
-        if let Some(i) = second_claims.claim_from(linked_from.load(Ordering::Acquire)) {
-            let b = linked.take(i).expect("a linked stage is claimed once");
+    // Compute one stage of this thread's: the second order of the highest stage whose first order
+    // it computed, once linked, else a newly claimed first order; false when neither can be had
+    // now. `own` holds those stages, claimed in descending order and taken from the front.
+    let work = |own: &mut VecDeque<usize>| {
+        if let Some(&i) = own.front()
+            && isize::try_from(i).expect("fits, as above") >= linked_from.load(Ordering::Acquire)
+        {
+            own.pop_front();
+            let b = linked.take(i).expect("a linked stage is taken once");
             let _ = results[i].set(second(i, b));
             return true;
         }
         if let Some(i) = first_claims.claim_from(0) {
             let t = items.take(i).expect("a stage is claimed once");
             firsts.put(i, first(i, t));
+            own.push_back(i);
             return true;
         }
         false
@@ -141,8 +148,11 @@ pub(super) fn pipelined_backward<T: Send, A: Send, B: Send, U: Send + Sync, E>(
                     }
                 }
                 let _leaving = Leaving(&workers);
-                while !halt.load(Ordering::Relaxed) && !second_claims.exhausted() {
-                    if !work() {
+                let mut own = VecDeque::new();
+                // Until halted, or every stage is claimed and this thread's are done.
+                let finished = |own: &VecDeque<usize>| first_claims.exhausted() && own.is_empty();
+                while !halt.load(Ordering::Relaxed) && !finished(&own) {
+                    if !work(&mut own) {
                         std::thread::yield_now();
                     }
                 }
@@ -158,6 +168,7 @@ pub(super) fn pipelined_backward<T: Send, A: Send, B: Send, U: Send + Sync, E>(
         }
         let _halt = Halt(&halt);
         let (mut to_step, mut to_link) = (len, len);
+        let mut own = VecDeque::new();
         let mut idle_alone = false;
         while to_step > 0 {
             let i = to_step - 1;
@@ -182,7 +193,7 @@ pub(super) fn pipelined_backward<T: Send, A: Send, B: Send, U: Send + Sync, E>(
                 to_link -= 1;
                 continue;
             }
-            if work() {
+            if work(&mut own) {
                 continue;
             }
             // Nothing to do here: the stage waited for is in another thread's hands, unless every
@@ -263,6 +274,52 @@ mod tests {
             assert_eq!(
                 stepped, steps,
                 "{threads} threads: steps in descending order"
+            );
+        }
+    }
+
+    #[test]
+    fn a_stage_s_second_order_runs_on_the_thread_of_its_first() {
+        use std::collections::HashMap;
+        use std::sync::Mutex;
+        for threads in [2, 3] {
+            let ran_first: Mutex<HashMap<usize, std::thread::ThreadId>> = Mutex::default();
+            let moved = AtomicUsize::new(0);
+            let threads_seen: Mutex<Vec<std::thread::ThreadId>> = Mutex::default();
+            let (out, _) = pipelined_backward(
+                threads,
+                (0..LEN as u64).collect(),
+                |i, x| {
+                    let me = std::thread::current().id();
+                    ran_first.lock().unwrap().insert(i, me);
+                    let mut seen = threads_seen.lock().unwrap();
+                    if !seen.contains(&me) {
+                        seen.push(me);
+                    }
+                    drop(seen);
+                    // Slow enough that every thread takes some stages.
+                    std::thread::sleep(std::time::Duration::from_micros(50));
+                    mix(i, x)
+                },
+                mix,
+                |i, b| {
+                    if ran_first.lock().unwrap()[&i] != std::thread::current().id() {
+                        moved.fetch_add(1, Ordering::Relaxed);
+                    }
+                    mix(i, b)
+                },
+                |_, _: &u64| Ok::<(), ()>(()),
+                false,
+            );
+            assert!(out.is_some());
+            assert!(
+                threads_seen.lock().unwrap().len() > 1,
+                "{threads} threads: the stages were shared"
+            );
+            assert_eq!(
+                moved.load(Ordering::Relaxed),
+                0,
+                "{threads} threads: second orders away from their first order's thread"
             );
         }
     }
