@@ -72,18 +72,27 @@ fn right_pi(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatri
     let c = kind.history_weights();
     let fill = kind.fills();
     let rows = m.nrows();
+    let (mv, ov) = (m.as_slice(), out.as_mut_slice());
+    let col = |j: usize| j * rows..(j + 1) * rows;
     for j in 0..n {
-        for r in 0..rows {
-            let mx = m[(r, j)];
-            out[(r, j)] = mx;
-            out[(r, n + j)] = c[0] * mx + if fill { 0.0 } else { m[(r, 2 * n + j)] };
-            out[(r, 2 * n + j)] = c[1] * mx + if fill { 0.0 } else { m[(r, 3 * n + j)] };
-            out[(r, 3 * n + j)] = c[2] * mx;
+        let mx = &mv[col(j)];
+        ov[col(j)].copy_from_slice(mx);
+        for (slot, (weight, next)) in [(c[0], 2 * n + j), (c[1], 3 * n + j)]
+            .into_iter()
+            .enumerate()
+        {
+            let dst = &mut ov[col((slot + 1) * n + j)];
+            for (r, d) in dst.iter_mut().enumerate() {
+                *d = weight * mx[r] + if fill { 0.0 } else { mv[next * rows + r] };
+            }
+        }
+        for (d, x) in ov[col(3 * n + j)].iter_mut().zip(mx) {
+            *d = c[2] * x;
         }
     }
     let nz = layout.nz();
     for j in nz..nz + layout.nk() {
-        out.column_mut(j).copy_from(&m.column(j));
+        ov[col(j)].copy_from_slice(&mv[col(j)]);
     }
 }
 
@@ -97,9 +106,12 @@ fn left_pi_t(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatr
     let c = kind.history_weights();
     let fill = kind.fills();
     let nz = layout.nz();
-    for col in 0..m.ncols() {
-        let src = m.column(col);
-        let mut dst = out.column_mut(col);
+    let rows = m.nrows();
+    for (src, dst) in m
+        .as_slice()
+        .chunks_exact(rows)
+        .zip(out.as_mut_slice().chunks_exact_mut(rows))
+    {
         for r in 0..n {
             let mx = src[r];
             dst[r] = mx;
@@ -107,9 +119,7 @@ fn left_pi_t(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatr
             dst[2 * n + r] = c[1] * mx + if fill { 0.0 } else { src[3 * n + r] };
             dst[3 * n + r] = c[2] * mx;
         }
-        for r in nz..nz + layout.nk() {
-            dst[r] = src[r];
-        }
+        dst[nz..nz + layout.nk()].copy_from_slice(&src[nz..nz + layout.nk()]);
     }
 }
 
@@ -371,7 +381,7 @@ impl BackwardSweep {
         );
         self.next = i;
         let layout = &self.layout;
-        let (n, m, nzeta) = (layout.n(), layout.m(), layout.nzeta());
+        let (n, m, nzeta, ny) = (layout.n(), layout.m(), layout.nzeta(), layout.ny());
         let phi_start = layout.phi_start();
         let (p, pv, qmap, nu) = (&mut self.p, &mut self.pv, &self.qmap, self.nu);
         let kind = st.kind;
@@ -426,14 +436,18 @@ impl BackwardSweep {
         // P = ΠᵀP'Π + S C + Cᵀ Sᵀ + S YWY Sᵀ + XᵀX with X = L⁻¹ Q_φζ.
         right_pi(kind, layout, p, &mut wk.t1);
         left_pi_t(kind, layout, &wk.t1, &mut wk.pn);
-        for (b, &qb) in qmap.iter().enumerate() {
-            let cb = wk.c.column(b);
-            for r in 0..nzeta {
-                wk.pn[(r, qb)] += cb[r];
-                wk.pn[(qb, r)] += cb[r];
-            }
-            for (a, &qa) in qmap.iter().enumerate() {
-                wk.pn[(qa, qb)] += wk.ywy[(a, b)];
+        {
+            let (cv, yv) = (wk.c.as_slice(), wk.ywy.as_slice());
+            let pn = wk.pn.as_mut_slice();
+            for (b, &qb) in qmap.iter().enumerate() {
+                let cb = &cv[b * nzeta..(b + 1) * nzeta];
+                for r in 0..nzeta {
+                    pn[qb * nzeta + r] += cb[r];
+                    pn[r * nzeta + qb] += cb[r];
+                }
+                for (a, &qa) in qmap.iter().enumerate() {
+                    pn[qb * nzeta + qa] += yv[b * ny + a];
+                }
             }
         }
         let mut x = wk.qpz.clone();
@@ -444,11 +458,12 @@ impl BackwardSweep {
         pv.copy_from(&wk.pit);
         pv.gemv_tr(1.0, &x, &s.column(0), 1.0);
         // Symmetrise against rounding drift.
+        let pn = wk.pn.as_mut_slice();
         for a in 0..nzeta {
             for b in 0..a {
-                let avg = 0.5 * (wk.pn[(a, b)] + wk.pn[(b, a)]);
-                wk.pn[(a, b)] = avg;
-                wk.pn[(b, a)] = avg;
+                let avg = 0.5 * (pn[b * nzeta + a] + pn[a * nzeta + b]);
+                pn[b * nzeta + a] = avg;
+                pn[a * nzeta + b] = avg;
             }
         }
         std::mem::swap(p, &mut wk.pn);
