@@ -29,7 +29,9 @@ pub fn flatten<const N: usize>(layout: &Layout, p: &Point<N>) -> Vec<f64> {
 }
 
 /// `(k, φ)` over `D` from the inputs after the state block (`[k; φ_active]` or `[φ_active]` per
-/// the layout), the others from `base`.
+/// the layout), the others from `base`. Inlined into every map: each derivative pass calls it,
+/// and as a call it moved its (hyper-)dual result through memory.
+#[inline(always)]
 fn gains_and_faults<D: Real, const N: usize>(
     layout: &Layout,
     base: &Point<N>,
@@ -46,6 +48,7 @@ fn gains_and_faults<D: Real, const N: usize>(
 
 /// `φ` over `D`: the active entries from `active`, the others from `base` (none when every
 /// entry is active, in order: then `active` is `φ`).
+#[inline(always)]
 pub(super) fn faults_from<D: Real, const N: usize>(
     layout: &Layout,
     base: &Point<N>,
