@@ -201,47 +201,42 @@ fn sym_tr_mul_add(out: &mut DMatrix<f64>, at: &DMatrix<f64>, bt: &DMatrix<f64>, 
 /// and the one-sample-delay steps. Its `q̂` rows of `A` are `[0 I 0 | 0]` and its `υ` rows
 /// `[0 | I 0]`, so `∂kⱼ/∂p`'s `q̂` rows are `Dⱼ`'s `q'` rows and its `υ` rows `R`'s rate rows:
 /// only the `q''` rows take products (the same sums, in the same order, as the full product's).
-fn held_step_product(
+fn held_step_product<const N: usize>(
     dk: &mut DMatrix<f64>,
     a: &DMatrix<f64>,
     chain: &DMatrix<f64>,
     shared: &DMatrix<f64>,
-    joints: usize,
 ) {
-    let nl = dk.nrows();
+    let nl = 3 * N;
+    debug_assert_eq!(dk.nrows(), nl, "the loop state is [q̂; q'; υ]");
     let depth = shared.nrows();
     let (av, dv, sv) = (a.as_slice(), chain.as_slice(), shared.as_slice());
-    // F's q'' rows; Dⱼ's q' rows, which are the same range of the state [q̂; q'; υ].
-    let (qdd, qdot, rate) = (
-        joints..2 * joints,
-        joints..2 * joints,
-        2 * joints..3 * joints,
-    );
+    // Column t of A at F's rows `from..from + N` (q'' from N, the rate from 2N).
+    let rows = |t: usize, from: usize| -> &[f64] { &av[t * nl + from..t * nl + from + N] };
     for (c, oc) in dk.as_mut_slice().chunks_exact_mut(nl).enumerate() {
         let (dc, sc) = (&dv[c * nl..(c + 1) * nl], &sv[c * depth..(c + 1) * depth]);
-        oc[..joints].copy_from_slice(&dc[qdot.clone()]);
-        oc[joints..].fill(0.0);
-        let rows = |t: usize, range: std::ops::Range<usize>| {
-            let at = t * nl;
-            &av[at + range.start..at + range.end]
-        };
+        let (mut qdd, mut rate) = ([0.0; N], [0.0; N]);
         for (t, &b) in dc.iter().enumerate() {
             if b != 0.0 {
-                for (o, x) in oc[qdd.clone()].iter_mut().zip(rows(t, qdd.clone())) {
+                for (o, x) in qdd.iter_mut().zip(rows(t, N)) {
                     *o += x * b;
                 }
             }
         }
         for (t, &b) in sc.iter().enumerate() {
             if b != 0.0 {
-                for (o, x) in oc[qdd.clone()].iter_mut().zip(rows(nl + t, qdd.clone())) {
+                for (o, x) in qdd.iter_mut().zip(rows(nl + t, N)) {
                     *o += x * b;
                 }
-                for (o, x) in oc[rate.clone()].iter_mut().zip(rows(nl + t, rate.clone())) {
+                for (o, x) in rate.iter_mut().zip(rows(nl + t, 2 * N)) {
                     *o += x * b;
                 }
             }
         }
+        // The q̂ rows: Dⱼ's q' rows (the same range N..2N of the state [q̂; q'; υ]).
+        oc[..N].copy_from_slice(&dc[N..2 * N]);
+        oc[N..2 * N].copy_from_slice(&qdd);
+        oc[2 * N..].copy_from_slice(&rate);
     }
 }
 
@@ -449,7 +444,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
             mul_add(&mut dk, &a, 0, &chain[j]);
             mul_add(&mut dk, &a, nl, &shared);
         } else {
-            held_step_product(&mut dk, &a, &chain[j], &shared, joints);
+            held_step_product::<N>(&mut dk, &a, &chain[j], &shared);
         }
         let wj = weights[j] * tau / 6.0;
         for (g, d) in jg
