@@ -192,6 +192,13 @@ const ROUNDING_ULPS: f64 = 100.0;
 /// max|f|, max|v|; for G also max|x| (RK4's G = Φ(x) − x cancels x); for the gradient
 /// `g = Jᵀc` the largest `Σᵢ |Jᵢⱼ cᵢ|`. The worst entry is printed with the largest `|Δ|/atol`
 /// and the largest relative error above the floor.
+/// The config's gains K0 and μ*(K0): most tests place their μ relative to it.
+fn gains_and_mu_star(c: &Config) -> (Gains<f64, 3>, f64) {
+    let k = c.gains::<3>();
+    let (mu_star, _) = solver(c, 0.0).mu_star(&k).unwrap();
+    (k, mu_star)
+}
+
 #[test]
 fn stage_jacobians_and_contracted_hessians_match_central_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
@@ -531,8 +538,7 @@ fn riccati_newton_step_and_certificate_agree_with_the_dense_hessian() {
 #[test]
 fn reduced_hessian_matches_differences_of_the_danskin_gradient() {
     let c = config(Startup::Rk4, 200, 0.2);
-    let k = c.gains::<3>();
-    let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+    let (k, mu_star) = gains_and_mu_star(&c);
     let mut s = solver(&c, 1.5 * mu_star);
     s.settings.eps_newton = 1e-9;
     let inner = s.solve_inner(&k, None).expect("certified at μ = 1.5 μ*");
@@ -631,8 +637,7 @@ fn the_sweep_behind_the_build_equals_build_then_backward() {
         let mut rng = ChaCha8Rng::seed_from_u64(29);
         let mut c = config(Startup::Rk4, 301, 0.301);
         c.integrator.method = method;
-        let k = c.gains::<3>();
-        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        let (k, mu_star) = gains_and_mu_star(&c);
         for mu in [10.0 * mu_star, 1e-9] {
             let s = solver(&c, mu);
             let phi = random_faults(&s.game, &mut rng, 0.01);
@@ -728,8 +733,7 @@ fn the_outer_build_reusing_the_inner_builds_evaluations_equals_a_fresh_one() {
     // the same robot from examples/cylindrical.urdf (the robot's own dynamics derivatives).
     for (urdf, method, c) in games_on_both_engines(&EVERY_METHOD) {
         let mut rng = ChaCha8Rng::seed_from_u64(31);
-        let k = c.gains::<3>();
-        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        let (k, mu_star) = gains_and_mu_star(&c);
         let s = solver(&c, 10.0 * mu_star);
         let phi = random_faults(&s.game, &mut rng, 0.01);
         let other = random_faults(&s.game, &mut rng, 0.01);
@@ -838,8 +842,7 @@ fn the_outer_build_cut_to_the_inner_layout_equals_the_inner_build() {
     // at the same stage).
     for (urdf, method, c) in games_on_both_engines(&EVERY_METHOD) {
         let mut rng = ChaCha8Rng::seed_from_u64(37);
-        let k = c.gains::<3>();
-        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        let (k, mu_star) = gains_and_mu_star(&c);
         for mu in [10.0 * mu_star, 1e-9] {
             let s = solver(&c, mu);
             let phi = random_faults(&s.game, &mut rng, 0.01);
@@ -943,8 +946,7 @@ fn an_inner_solve_ending_on_an_outer_build_gives_the_same_solution() {
     for (urdf, method, c) in
         games_on_both_engines(&[Method::Sampled, Method::SampledDelay, Method::Ab4])
     {
-        let k = c.gains::<3>();
-        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        let (k, mu_star) = gains_and_mu_star(&c);
         let s = solver(&c, 1.5 * mu_star);
         let what = format!("{method}, URDF {urdf}");
         let plain = s.solve_inner(&k, None).expect("certified");
@@ -995,8 +997,7 @@ fn a_model_moved_to_another_mu_equals_a_build_there() {
     // point it was built at: the same gains and faults, not a one-ulp change of either.
     for (urdf, method, c) in games_on_both_engines(&EVERY_METHOD) {
         let mut rng = ChaCha8Rng::seed_from_u64(41);
-        let k = c.gains::<3>();
-        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        let (k, mu_star) = gains_and_mu_star(&c);
         let built_at = solver(&c, 10.0 * mu_star);
         let phi = random_faults(&built_at.game, &mut rng, 0.01);
         let roll = built_at.game.rollout(&k, &phi).unwrap();
@@ -1060,8 +1061,7 @@ fn an_inner_solve_from_a_model_at_another_mu_gives_the_same_solution() {
     for (urdf, method, c) in
         games_on_both_engines(&[Method::Sampled, Method::SampledDelay, Method::Ab4])
     {
-        let k = c.gains::<3>();
-        let (mu_star, _) = solver(&c, 0.0).mu_star(&k).unwrap();
+        let (k, mu_star) = gains_and_mu_star(&c);
         let before = solver(&c, 2.0 * mu_star)
             .solve_inner(&k, None)
             .expect("certified");

@@ -109,6 +109,14 @@ fn readings_rows(joints: usize) -> impl Iterator<Item = usize> {
     (0..joints).chain(3 * joints..4 * joints)
 }
 
+/// Set the `count × count` block of `m` at `(row, col)` to the identity (the selections `R`,
+/// `D₁` and `P`'s state rows are made of such blocks).
+fn place_identity(m: &mut DMatrix<f64>, (row, col): (usize, usize), count: usize) {
+    for a in 0..count {
+        m[(row + a, col + a)] = 1.0;
+    }
+}
+
 /// The sampled step's held inputs `r = (e, u)` — the measured error and the applied command
 /// `u = v + Fa·φa` — and `P = ∂p/∂y` of the chain's inputs `p = (x, e, u)` (5N × ny), from the
 /// held signals `h = (e, v)` and their Jacobian. The faults reach the step's right-hand side only
@@ -129,9 +137,7 @@ fn held_inputs<R: Manipulator<N>, const N: usize>(
     let mut r = h[..N].to_vec();
     r.extend_from_slice(u.as_slice());
     let mut inputs = DMatrix::zeros(nl + 2 * N, ny);
-    for a in 0..nl {
-        inputs[(a, a)] = 1.0;
-    }
+    place_identity(&mut inputs, (0, 0), nl);
     inputs.rows_mut(nl, 2 * N).copy_from(&jh.rows(0, 2 * N));
     let fa = closed_loop.channels.matrix(ChannelGroup::Actuator);
     for (slot, &flat) in layout.faults.iter().enumerate() {
@@ -360,18 +366,14 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     let (r, shared, inputs) = match hold {
         Hold::Continuous => {
             let mut shared = DMatrix::zeros(ny - n, ny);
-            for a in 0..ny - n {
-                shared[(a, n + a)] = 1.0;
-            }
+            place_identity(&mut shared, (0, n), ny - n);
             (y[n..].to_vec(), shared, None)
         }
         Hold::Sampled => {
             let (r, inputs) = held_inputs(closed_loop, layout, p, &h, &jh);
             let np = inputs.nrows();
             let mut shared = DMatrix::zeros(2 * joints, np);
-            for a in 0..2 * joints {
-                shared[(a, nl + a)] = 1.0;
-            }
+            place_identity(&mut shared, (0, nl), 2 * joints);
             (r, shared, Some(inputs))
         }
         Hold::Delayed { .. } => {
@@ -382,9 +384,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
             shared
                 .rows_mut(0, 2 * joints)
                 .copy_from(&jh.rows(0, 2 * joints));
-            for slot in 0..m {
-                shared[(2 * joints + slot, layout.phi_start() + slot)] = 1.0;
-            }
+            place_identity(&mut shared, (2 * joints, layout.phi_start()), m);
             (r, shared, None)
         }
     };
@@ -403,9 +403,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     };
     let mut chain = Vec::with_capacity(4);
     let mut d1 = DMatrix::zeros(nl, np);
-    for a in 0..nl {
-        d1[(a, a)] = 1.0;
-    }
+    place_identity(&mut d1, (0, 0), nl);
     chain.push(d1);
     let mut jg = DMatrix::zeros(n, np);
     let mut jf = DMatrix::zeros(n, np);
