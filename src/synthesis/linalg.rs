@@ -17,7 +17,11 @@ pub enum Op {
 /// costs more than the product (the Riccati sweep's matrices are 9 … 40 wide).
 const SMALL: usize = 12 * 12 * 12;
 
-/// `c ← alpha·op(a)·op(b) + beta·c` by dot products (small sizes).
+/// `c ← alpha·op(a)·op(b) + beta·c` for small sizes, over the column-major slices. Every element
+/// is `alpha·(Σₚ op(a)[i, p]·op(b)[p, j]) + beta·c[i, j]` with its sum taken in ascending `p` from
+/// zero (and `beta·c` left out when β = 0), the textbook triple loop's operations in its order:
+/// with `op(a) = a` a column of `c` is summed as a whole by axpys down `a`'s columns; with
+/// `op(a) = aᵀ` each element is a dot product of two columns, four side by side.
 #[allow(clippy::too_many_arguments)]
 fn small_gemm(
     alpha: f64,
@@ -29,25 +33,77 @@ fn small_gemm(
     c: &mut DMatrix<f64>,
     k: usize,
 ) {
-    let a_at = |i: usize, p: usize| match op_a {
-        Op::N => a[(i, p)],
-        Op::T => a[(p, i)],
-    };
+    let m = c.nrows();
+    let (av, bv) = (a.as_slice(), b.as_slice());
+    let (lda, ldb) = (a.nrows(), b.nrows());
+    // op(b)[p, j]
     let b_at = |p: usize, j: usize| match op_b {
-        Op::N => b[(p, j)],
-        Op::T => b[(j, p)],
+        Op::N => bv[j * ldb + p],
+        Op::T => bv[p * ldb + j],
     };
-    for j in 0..c.ncols() {
-        for i in 0..c.nrows() {
-            let mut sum = 0.0;
-            for p in 0..k {
-                sum += a_at(i, p) * b_at(p, j);
+    let finish = |sum: f64, old: f64| {
+        let old = if beta == 0.0 { 0.0 } else { beta * old };
+        alpha * sum + old
+    };
+    match op_a {
+        Op::N => {
+            let mut sums = [0.0; SUMS];
+            let mut heap = Vec::new();
+            let sums: &mut [f64] = if m <= SUMS {
+                &mut sums[..m]
+            } else {
+                heap.resize(m, 0.0);
+                &mut heap
+            };
+            for (j, cj) in c.as_mut_slice().chunks_exact_mut(m).enumerate() {
+                sums.fill(0.0);
+                for (p, ap) in av.chunks_exact(lda).take(k).enumerate() {
+                    let bpj = b_at(p, j);
+                    for (s, &aip) in sums.iter_mut().zip(ap) {
+                        *s += aip * bpj;
+                    }
+                }
+                for (ci, &s) in cj.iter_mut().zip(sums.iter()) {
+                    *ci = finish(s, *ci);
+                }
             }
-            let old = if beta == 0.0 { 0.0 } else { beta * c[(i, j)] };
-            c[(i, j)] = alpha * sum + old;
+        }
+        Op::T => {
+            // op(a)[i, p] = a[p, i]: column i of a.
+            let column = |i: usize| &av[i * lda..i * lda + k];
+            for (j, cj) in c.as_mut_slice().chunks_exact_mut(m).enumerate() {
+                let mut quads = cj.chunks_exact_mut(4);
+                for (q, out) in (&mut quads).enumerate() {
+                    let i = 4 * q;
+                    let (a0, a1, a2, a3) = (column(i), column(i + 1), column(i + 2), column(i + 3));
+                    let mut s = [0.0; 4];
+                    for p in 0..k {
+                        let bpj = b_at(p, j);
+                        s[0] += a0[p] * bpj;
+                        s[1] += a1[p] * bpj;
+                        s[2] += a2[p] * bpj;
+                        s[3] += a3[p] * bpj;
+                    }
+                    for (d, &sd) in out.iter_mut().zip(&s) {
+                        *d = finish(sd, *d);
+                    }
+                }
+                let done = m - m % 4;
+                for (d, i) in quads.into_remainder().iter_mut().zip(done..m) {
+                    let ai = column(i);
+                    let mut s = 0.0;
+                    for (p, &aip) in ai.iter().enumerate() {
+                        s += aip * b_at(p, j);
+                    }
+                    *d = finish(s, *d);
+                }
+            }
         }
     }
 }
+
+/// Rows of `c` the small kernel sums on the stack (more take one heap buffer).
+const SUMS: usize = 64;
 
 /// `c ← alpha·op(a)·op(b) + beta·c` (column-major nalgebra matrices).
 pub fn gemm(
@@ -105,5 +161,91 @@ pub fn gemm(
             1,
             ldc,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic matrix with entries of both signs over several magnitudes.
+    fn sample(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
+        let mut state = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        DMatrix::from_fn(rows, cols, |_, _| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let unit = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            unit * 10f64.powi((state % 5) as i32 - 2)
+        })
+    }
+
+    /// Every operand form, on both sides of the small-size switch, against nalgebra's product.
+    #[test]
+    fn gemm_matches_nalgebra_for_every_operand_form_and_size() {
+        let shapes = [
+            (1, 1, 1),
+            (3, 5, 2),
+            (9, 18, 9),
+            (7, 4, 13),
+            (18, 27, 9),
+            (36, 36, 6),
+            (70, 3, 5),
+        ];
+        for (seed, &(m, n, k)) in shapes.iter().enumerate() {
+            let seed = seed as u64;
+            for op_a in [Op::N, Op::T] {
+                for op_b in [Op::N, Op::T] {
+                    let a = match op_a {
+                        Op::N => sample(m, k, seed),
+                        Op::T => sample(k, m, seed),
+                    };
+                    let b = match op_b {
+                        Op::N => sample(k, n, 100 + seed),
+                        Op::T => sample(n, k, 100 + seed),
+                    };
+                    let c0 = sample(m, n, 200 + seed);
+                    let oa = if op_a == Op::N {
+                        a.clone()
+                    } else {
+                        a.transpose()
+                    };
+                    let ob = if op_b == Op::N {
+                        b.clone()
+                    } else {
+                        b.transpose()
+                    };
+                    for (alpha, beta) in [(1.0, 0.0), (-0.5, 1.0), (2.0, -3.0)] {
+                        let mut c = c0.clone();
+                        gemm(alpha, &a, op_a, &b, op_b, beta, &mut c);
+                        let want = &oa * &ob * alpha + &c0 * beta;
+                        let scale =
+                            (oa.abs() * ob.abs()).max() * alpha.abs() + c0.abs().max() * beta.abs();
+                        let err = (&c - &want).abs().max();
+                        assert!(
+                            err <= 1e-14 * scale,
+                            "{m}×{n}×{k} {op_a:?}{op_b:?} α={alpha} β={beta}: error {err:e} of {scale:e}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// The small kernel sums in ascending p from zero, and β = 0 ignores what `c` held: in
+    /// ascending order `1 + 1e16` rounds the 1 away and the row sums to 0 (descending: to 1).
+    #[test]
+    fn small_gemm_sums_in_ascending_order_and_zero_beta_overwrites() {
+        let a = DMatrix::from_row_slice(2, 3, &[1.0, 1e16, -1e16, 2.0, 3.0, 4.0]);
+        let ones = DMatrix::from_element(3, 1, 1.0);
+        let mut c = DMatrix::from_element(2, 1, f64::NAN);
+        gemm(1.0, &a, Op::N, &ones, Op::N, 0.0, &mut c);
+        assert_eq!(c[(0, 0)], 0.0);
+        assert_eq!(c[(1, 0)], 9.0);
+        let mut ct = DMatrix::from_element(2, 1, f64::NAN);
+        gemm(1.0, &a.transpose(), Op::T, &ones, Op::N, 0.0, &mut ct);
+        assert_eq!(ct, c);
     }
 }

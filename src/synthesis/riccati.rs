@@ -13,8 +13,9 @@
 //! ```
 //!
 //! `Jᵀ P' J` is formed from its structure (Π is a sparse copy/weight map, `E` a selection), never as
-//! a dense product: `ΠᵀP'Π` by row/column axpys, then `(ΠᵀP'E)Y_y` and `Y_yᵀ(EᵀP'E)Y_y`. The cost per
-//! stage is O(nζ²·n); nothing of size N×N (or 6N×6N) is ever formed.
+//! a dense product: `ΠᵀP'Π` by row/column axpys, then `(ΠᵀP'E)Y_y` and `Y_yᵀ(EᵀP'E)Y_y` (without a
+//! history Π = I and `E` selects x, so `(EᵀP'E)Y_y` is the x rows of `(P'E)Y_y`, taken as they
+//! are). The cost per stage is O(nζ²·n); nothing of size N×N (or 6N×6N) is ever formed.
 //!
 //! Because the recursion is a block elimination of the reduced Hessian H in reverse stage order,
 //! every `−Q_φφ` is positive definite iff H ≺ 0: the certificate is exact, and the forward
@@ -153,7 +154,7 @@ fn cholesky_in_place(a: &mut DMatrix<f64>) -> Option<f64> {
 /// [`cholesky_in_place`]. Each column's recurrence is the textbook one (the same operations in
 /// the same order); four columns run side by side, so the loop is not bound by the latency of
 /// one running sum.
-fn triangular_solve(l: &DMatrix<f64>, b: &mut DMatrix<f64>, lower: bool) {
+fn triangular_solve(l: &DMatrix<f64>, b: &mut [f64], lower: bool) {
     let m = l.nrows();
     if m == 0 {
         return;
@@ -164,7 +165,7 @@ fn triangular_solve(l: &DMatrix<f64>, b: &mut DMatrix<f64>, lower: bool) {
     // Rows in the order the substitution needs them: down for L, up for Lᵀ.
     let row = |step: usize| if lower { step } else { m - 1 - step };
     let others = |i: usize| if lower { 0..i } else { i + 1..m };
-    let mut blocks = b.as_mut_slice().chunks_exact_mut(4 * m);
+    let mut blocks = b.chunks_exact_mut(4 * m);
     for block in &mut blocks {
         let (c0, rest) = block.split_at_mut(m);
         let (c1, rest) = rest.split_at_mut(m);
@@ -196,14 +197,41 @@ fn triangular_solve(l: &DMatrix<f64>, b: &mut DMatrix<f64>, lower: bool) {
     }
 }
 
-/// Solve `L X = B` in place (L lower triangular from [`cholesky_in_place`]).
-fn forward_subst(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+/// Solve `L X = B` in place (L lower triangular from [`cholesky_in_place`]; `B`'s columns one
+/// after another, as a column-major matrix or a vector stores them).
+fn forward_subst(l: &DMatrix<f64>, b: &mut [f64]) {
     triangular_solve(l, b, true);
 }
 
 /// Solve `Lᵀ X = B` in place.
-fn backward_subst(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+fn backward_subst(l: &DMatrix<f64>, b: &mut [f64]) {
     triangular_solve(l, b, false);
+}
+
+/// `dst = src[rows, ..]` for column-major matrices of the same number of columns: one slice copy
+/// a column (nalgebra's `copy_from` on a row view goes element by element).
+fn copy_rows(src: &DMatrix<f64>, rows: std::ops::Range<usize>, dst: &mut DMatrix<f64>) {
+    let (sr, dr) = (src.nrows(), dst.nrows());
+    debug_assert_eq!(rows.len(), dr);
+    for (s, d) in src
+        .as_slice()
+        .chunks_exact(sr)
+        .zip(dst.as_mut_slice().chunks_exact_mut(dr))
+    {
+        d.copy_from_slice(&s[rows.clone()]);
+    }
+}
+
+/// `dst = srcᵀ` (column-major slices).
+fn transpose_into(src: &DMatrix<f64>, dst: &mut DMatrix<f64>) {
+    let (rows, cols) = (src.nrows(), src.ncols());
+    debug_assert_eq!((dst.nrows(), dst.ncols()), (cols, rows));
+    let dv = dst.as_mut_slice();
+    for (j, col) in src.as_slice().chunks_exact(rows).enumerate() {
+        for (i, &x) in col.iter().enumerate() {
+            dv[i * cols + j] = x;
+        }
+    }
 }
 
 /// Reusable buffers of the backward pass.
@@ -336,7 +364,10 @@ impl BackwardSweep {
         let (n, ny, m, nzeta) = (layout.n(), layout.ny(), layout.m(), layout.nzeta());
         let phi_start = layout.phi_start();
         let mut p = DMatrix::zeros(nzeta, nzeta);
-        p.view_mut((0, 0), (n, n)).copy_from(terminal_hess);
+        // Symmetric to the bit, as every later P is (a weight within the configuration's 1e-12
+        // of symmetric is averaged with its transpose).
+        p.view_mut((0, 0), (n, n))
+            .copy_from(&((terminal_hess + terminal_hess.transpose()) * 0.5));
         let mut pv = DVector::zeros(nzeta);
         pv.rows_mut(0, n).copy_from(terminal_grad);
         let alloc = |no: usize| Work {
@@ -392,44 +423,67 @@ impl BackwardSweep {
         let no = outputs(kind, layout);
         // Y_y: f's Jacobian (Adams), [G; f]'s (RK4 with a history) or G's (RK4 without).
         match kind {
-            StageKind::Adams { .. } => wk.yy.copy_from(&st.yy.rows(n, n)),
-            StageKind::Rk4 { .. } => wk.yy.copy_from(&st.yy.rows(0, no)),
+            StageKind::Adams { .. } => copy_rows(&st.yy, n..2 * n, &mut wk.yy),
+            StageKind::Rk4 { .. } => copy_rows(&st.yy, 0..no, &mut wk.yy),
         }
-        // U = P'E', W = E'ᵀP'E', V1 = ΠᵀU.
+        // U = P'E', V1 = ΠᵀU; C = V1·Y_y.
         right_e(kind, layout, p, &mut wk.u);
-        wk.u.transpose_to(&mut wk.ut);
-        right_e(kind, layout, &wk.ut, &mut wk.w);
         left_pi_t(kind, layout, &wk.u, &mut wk.v1);
-        // C = V1·Y_y, YWY = Y_yᵀ W Y_y + L.
         gemm(1.0, &wk.v1, Op::N, &wk.yy, Op::N, 0.0, &mut wk.c);
-        gemm(1.0, &wk.w, Op::N, &wk.yy, Op::N, 0.0, &mut wk.z);
+        // Z = W·Y_y with W = E'ᵀP'E'.
+        if layout.history || matches!(kind, StageKind::Adams { .. }) {
+            transpose_into(&wk.u, &mut wk.ut);
+            right_e(kind, layout, &wk.ut, &mut wk.w);
+            gemm(1.0, &wk.w, Op::N, &wk.yy, Op::N, 0.0, &mut wk.z);
+        } else {
+            // Without a history Π = I and E' selects x: V1 = P'[:, x] and W = P'[x, x], so Z is
+            // C's x rows (P' is symmetric to the bit, and each entry is the same sum).
+            copy_rows(&wk.c, 0..no, &mut wk.z);
+        }
+        // YWY = Y_yᵀ W Y_y + L.
         gemm(1.0, &wk.yy, Op::T, &wk.z, Op::N, 0.0, &mut wk.ywy);
-        wk.ywy += &st.lyy;
+        for (y, l) in wk.ywy.as_mut_slice().iter_mut().zip(st.lyy.as_slice()) {
+            *y += l;
+        }
         // Linear terms: t = Y_yᵀE'ᵀp' + ∇ℓ, q_ζ = Πᵀp' + S_ζᵀt, q_φ = t_φ.
         e_t_vec(kind, layout, pv, &mut wk.et);
         wk.t.gemv_tr(1.0, &wk.yy, &wk.et, 0.0);
-        wk.t += &st.ly;
-        super::model::pi_transpose(kind, layout, pv, &mut wk.pit);
-        for a in 0..phi_start {
-            wk.pit[qmap[a]] += wk.t[a];
+        for (t, l) in wk.t.as_mut_slice().iter_mut().zip(st.ly.as_slice()) {
+            *t += l;
         }
-        wk.qphi.copy_from(&wk.t.rows(phi_start, m));
+        super::model::pi_transpose(kind, layout, pv, &mut wk.pit);
+        for (&qa, &ta) in qmap.iter().zip(&wk.t.as_slice()[..phi_start]) {
+            wk.pit[qa] += ta;
+        }
+        wk.qphi
+            .as_mut_slice()
+            .copy_from_slice(&wk.t.as_slice()[phi_start..phi_start + m]);
         // Q_φζ = C_φᵀ + YWY[φ, ζ-inputs]; Q_φφ = YWY[φ, φ].
-        for b in 0..m {
-            let cb = wk.c.column(phi_start + b);
-            for r in 0..nzeta {
-                wk.qpz[(b, r)] = cb[r];
-            }
-            for a in 0..phi_start {
-                wk.qpz[(b, qmap[a])] += wk.ywy[(phi_start + b, a)];
+        {
+            let (cv, yv) = (wk.c.as_slice(), wk.ywy.as_slice());
+            let qpz = wk.qpz.as_mut_slice();
+            for b in 0..m {
+                let cb = &cv[(phi_start + b) * nzeta..(phi_start + b + 1) * nzeta];
+                for (r, &c) in cb.iter().enumerate() {
+                    qpz[r * m + b] = c;
+                }
+                for (a, &qa) in qmap.iter().enumerate() {
+                    qpz[qa * m + b] += yv[a * ny + phi_start + b];
+                }
             }
         }
         // Certificate: Cholesky of −Q_φφ + νI.
-        for a in 0..m {
+        {
+            let yv = wk.ywy.as_slice();
+            let neg = wk.neg_qpp.as_mut_slice();
             for b in 0..m {
-                wk.neg_qpp[(a, b)] = -wk.ywy[(phi_start + a, phi_start + b)];
+                let yb =
+                    &yv[(phi_start + b) * ny + phi_start..(phi_start + b) * ny + phi_start + m];
+                for (d, &y) in neg[b * m..(b + 1) * m].iter_mut().zip(yb) {
+                    *d = -y;
+                }
+                neg[b * m + b] += nu;
             }
-            wk.neg_qpp[(a, a)] += nu;
         }
         let pivot = cholesky_in_place(&mut wk.neg_qpp).ok_or(CertificateFailure { stage: i })?;
         self.min_pivot = self.min_pivot.min(pivot);
@@ -441,9 +495,9 @@ impl BackwardSweep {
             let pn = wk.pn.as_mut_slice();
             for (b, &qb) in qmap.iter().enumerate() {
                 let cb = &cv[b * nzeta..(b + 1) * nzeta];
-                for r in 0..nzeta {
-                    pn[qb * nzeta + r] += cb[r];
-                    pn[r * nzeta + qb] += cb[r];
+                for (r, &c) in cb.iter().enumerate() {
+                    pn[qb * nzeta + r] += c;
+                    pn[r * nzeta + qb] += c;
                 }
                 for (a, &qa) in qmap.iter().enumerate() {
                     pn[qb * nzeta + qa] += yv[b * ny + a];
@@ -451,26 +505,29 @@ impl BackwardSweep {
             }
         }
         let mut x = wk.qpz.clone();
-        forward_subst(&wk.neg_qpp, &mut x);
-        let mut s = DMatrix::from_column_slice(m, 1, wk.qphi.as_slice());
-        forward_subst(&wk.neg_qpp, &mut s);
+        forward_subst(&wk.neg_qpp, x.as_mut_slice());
+        let mut s = wk.qphi.clone();
+        forward_subst(&wk.neg_qpp, s.as_mut_slice());
         gemm(1.0, &x, Op::T, &x, Op::N, 1.0, &mut wk.pn);
-        pv.copy_from(&wk.pit);
-        pv.gemv_tr(1.0, &x, &s.column(0), 1.0);
+        pv.as_mut_slice().copy_from_slice(wk.pit.as_slice());
+        pv.gemv_tr(1.0, &x, &s, 1.0);
         // Symmetrise against rounding drift.
         let pn = wk.pn.as_mut_slice();
         for a in 0..nzeta {
-            for b in 0..a {
-                let avg = 0.5 * (pn[b * nzeta + a] + pn[a * nzeta + b]);
-                pn[b * nzeta + a] = avg;
-                pn[a * nzeta + b] = avg;
+            let (before, from_a) = pn.split_at_mut(a * nzeta);
+            let column_a = &mut from_a[..a];
+            // Column a's rows b < a against row a of the columns b < a.
+            for (upper, column_b) in column_a.iter_mut().zip(before.chunks_exact_mut(nzeta)) {
+                let avg = 0.5 * (*upper + column_b[a]);
+                *upper = avg;
+                column_b[a] = avg;
             }
         }
         std::mem::swap(p, &mut wk.pn);
-        backward_subst(&wk.neg_qpp, &mut x);
-        backward_subst(&wk.neg_qpp, &mut s);
+        backward_subst(&wk.neg_qpp, x.as_mut_slice());
+        backward_subst(&wk.neg_qpp, s.as_mut_slice());
         self.feedback[i] = x;
-        self.feedforward[i] = s.column(0).into_owned();
+        self.feedforward[i] = s;
         Ok(())
     }
 
