@@ -7,7 +7,7 @@ use faultpid::config::Config;
 use faultpid::controller::Gains;
 use faultpid::faults::{Channel, FaultChannels, FaultProcess, FaultSpec, FaultTable, FaultVector};
 use faultpid::integrators::{Grid, Method, Startup};
-use faultpid::robot::{JointKind, Manipulator};
+use faultpid::robot::{JointKind, Manipulator, Robot};
 use faultpid::scalar::Real;
 use faultpid::synthesis::bisection::BisectionOutcome;
 use faultpid::synthesis::inner::NotCertified;
@@ -24,6 +24,16 @@ fn short_engineering(steps: usize, tf: f64) -> Config {
     c.horizon.steps = steps;
     c.horizon.tf = tf;
     c
+}
+
+/// The engineering case at N = 300 over 0.3 s with `method`: its solver at `factor`·μ*(K0), and K0.
+fn short_game_at(method: Method, factor: f64) -> (Solver<Robot<3>, 3>, Gains<f64, 3>) {
+    let mut c = short_engineering(300, 0.3);
+    c.integrator.method = method;
+    let base = solver::<3>(&c, 0.0);
+    let k = c.gains::<3>();
+    let (mu_star, _) = base.mu_star(&k).unwrap();
+    (base.at_mu(factor * mu_star), k)
 }
 
 /// The order estimate of each Newton step in the asymptotic range, against a fixed scale `scale`:
@@ -122,6 +132,56 @@ fn inner_newton_converges_quadratically() {
         assert!(
             (far.value() - cold.value()).abs() <= 1e-9 * cold.value().abs(),
             "{method}: both starts reach the same maximum"
+        );
+    }
+}
+
+/// The outer line search rejects a trial whose warm start already lies above the Armijo bound
+/// without solving its inner problem, on `V_μ(k) ≥ J_μ(k, φ)` for every φ. Its inner ascent
+/// bears that out: from warm starts near and far from φ* (φ* + σ·d, d a fixed random path), with
+/// the gains moved off the point φ* was solved at, every certified maximum is at least the start's
+/// J, to within the ascent's rounding slack (1e-13 relative a step; 1e-12 allowed here).
+#[test]
+fn an_inner_maximum_is_never_below_its_warm_start() {
+    for method in [Method::Ab4, Method::Sampled] {
+        let (s, k) = short_game_at(method, 2.0);
+        let cold = s.solve_inner(&k, None).expect("certified at 2 μ*(K0)");
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let d: Vec<f64> = (0..s.game.faults_per_stage() * s.game.steps())
+            .map(|_| rng.random_range(-1.0..1.0))
+            .collect();
+        let d = s.game.unflatten(&d);
+        let mut flat = k.to_flat();
+        for g in flat.iter_mut() {
+            *g *= 1.05;
+        }
+        let moved = Gains::from_flat(&flat);
+        let mut checked = 0;
+        for sigma in [0.01, 0.1, 1.0, 3.0] {
+            let start: Vec<FaultVector<f64, 3>> = cold
+                .phi
+                .iter()
+                .zip(&d)
+                .map(|(p, q)| p + q * sigma)
+                .collect();
+            let j_start = s.game.rollout(&moved, &start).expect("bounded").cost.total;
+            let Ok(from) = s.solve_inner(&moved, Some(&start)) else {
+                continue;
+            };
+            println!(
+                "{method}: σ = {sigma}: J(start) = {j_start:.9}, maximum {:.9}",
+                from.value()
+            );
+            assert!(
+                from.value() >= j_start - 1e-12 * j_start.abs(),
+                "{method}: σ = {sigma}: the maximum {} is below its start {j_start}",
+                from.value()
+            );
+            checked += 1;
+        }
+        assert!(
+            checked >= 3,
+            "{method}: only {checked} starts were certified"
         );
     }
 }

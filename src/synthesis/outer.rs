@@ -7,7 +7,8 @@
 //! not positive definite); trial points are projected onto the box and accepted by Armijo on `V_μ`.
 //! Convergence is judged on the projected gradient (SPEC §6).
 //! A trial whose inner problem has no certified maximum, or that trips the AB4 stability guard, is
-//! rejected like a failed line-search step.
+//! rejected like a failed line-search step; one whose warm start already lies above the Armijo
+//! bound (so V_μ does, too) is rejected as an Armijo failure without its inner solve.
 
 use super::Solver;
 use super::game::Rollout;
@@ -33,7 +34,8 @@ pub struct OuterIteration {
     pub alpha: f64,
     /// Inner Newton iterations of the accepted trial.
     pub inner_iterations: usize,
-    /// Trials rejected (Armijo, not certified, guard).
+    /// Trials rejected (Armijo, a warm start already above the Armijo bound among them; not
+    /// certified; guard).
     pub rejected_trials: usize,
     /// Trials rejected because the inner problem was not certified or the guard fired.
     pub boundary_rejections: usize,
@@ -123,6 +125,11 @@ const STALL: usize = 5;
 
 /// Smallest step length of the outer line search (2⁻¹²): every trial costs an inner solve.
 const MIN_STEP: f64 = 1.0 / 4096.0;
+
+/// How far (relative) a trial's warm start must lie above the Armijo bound to be rejected
+/// without its inner solve: far above the inner ascent's own rounding slack (`1e-13` relative per
+/// step), so the ascent from the warm start could not have ended below the bound by that slack.
+const WARM_ABOVE: f64 = 1e-9;
 
 fn project(k: &[f64], lo: &[f64], hi: &[f64]) -> Vec<f64> {
     k.iter()
@@ -360,20 +367,30 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
                 let warm = self.step_faults(&inner.phi, &pred, 1.0);
                 // The trial is taken when its maximum passes the guard and the Armijo test, both
                 // read off the rollout (so the inner solve can tell ahead of its last build).
-                let accepts = |roll: &Rollout<N>| {
-                    self.guard_ok(&tg, roll) && roll.cost.total <= v0 + s.armijo * decrease
-                };
-                let ahead = Ahead {
-                    accepts: &accepts,
-                    rate: &mut rate,
-                };
-                match self.solve_inner_ahead(&tg, Some(&warm), None, Some(ahead)) {
-                    Ok(ti) if !self.guard_ok(&tg, &ti.rollout) => boundary += 1,
-                    Ok(ti) if accepts(&ti.rollout) => {
-                        break Some((trial, tg, ti));
+                let bound = v0 + s.armijo * decrease;
+                let accepts =
+                    |roll: &Rollout<N>| self.guard_ok(&tg, roll) && roll.cost.total <= bound;
+                // V_μ(k) ≥ J_μ(k, φ) for every φ: a warm start already above the Armijo bound
+                // shows that V_μ fails the test, so the trial is rejected (an Armijo failure)
+                // without its inner solve. That solve could end below the bound only on a lower
+                // local maximum, after a restart from φ = 0, which does not make V_μ smaller.
+                let above = self
+                    .game
+                    .rollout(&tg, &warm)
+                    .is_ok_and(|r| r.cost.total > bound + WARM_ABOVE * bound.abs().max(1.0));
+                if !above {
+                    let ahead = Ahead {
+                        accepts: &accepts,
+                        rate: &mut rate,
+                    };
+                    match self.solve_inner_ahead(&tg, Some(&warm), None, Some(ahead)) {
+                        Ok(ti) if !self.guard_ok(&tg, &ti.rollout) => boundary += 1,
+                        Ok(ti) if accepts(&ti.rollout) => {
+                            break Some((trial, tg, ti));
+                        }
+                        Ok(_) => {}
+                        Err(_) => boundary += 1,
                     }
-                    Ok(_) => {}
-                    Err(_) => boundary += 1,
                 }
                 rejected += 1;
                 alpha *= 0.5;
