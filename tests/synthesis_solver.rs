@@ -26,14 +26,16 @@ fn short_engineering(steps: usize, tf: f64) -> Config {
     c
 }
 
-/// The engineering case at N = 300 over 0.3 s with `method`: its solver at `factor`·μ*(K0), and K0.
-fn short_game_at(method: Method, factor: f64) -> (Solver<Robot<3>, 3>, Gains<f64, 3>) {
+/// The engineering case at N = 300 over 0.3 s with `method`, its solver at `factor`·μ*(K0), K0
+/// and μ*(K0).
+fn short_game_at(method: Method, factor: f64) -> (Config, Solver<Robot<3>, 3>, Gains<f64, 3>, f64) {
     let mut c = short_engineering(300, 0.3);
     c.integrator.method = method;
     let base = solver::<3>(&c, 0.0);
     let k = c.gains::<3>();
     let (mu_star, _) = base.mu_star(&k).unwrap();
-    (base.at_mu(factor * mu_star), k)
+    let s = base.at_mu(factor * mu_star);
+    (c, s, k, mu_star)
 }
 
 /// The order estimate of each Newton step in the asymptotic range, against a fixed scale `scale`:
@@ -144,7 +146,7 @@ fn inner_newton_converges_quadratically() {
 #[test]
 fn an_inner_maximum_is_never_below_its_warm_start() {
     for method in [Method::Ab4, Method::Sampled] {
-        let (s, k) = short_game_at(method, 2.0);
+        let (_, s, k, _) = short_game_at(method, 2.0);
         let cold = s.solve_inner(&k, None).expect("certified at 2 μ*(K0)");
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let d: Vec<f64> = (0..s.game.faults_per_stage() * s.game.steps())
@@ -212,12 +214,7 @@ fn the_rk4_worst_case_is_felt_by_the_continuous_loop_and_the_ab4_one_is_partly_a
     let dir = tempfile::tempdir().unwrap();
     let mut mismatch = Vec::new();
     for method in [Method::Ab4, Method::Rk4] {
-        let mut c = short_engineering(300, 0.3);
-        c.integrator.method = method;
-        let base = solver::<3>(&c, 0.0);
-        let k = c.gains::<3>();
-        let (mu_star, _) = base.mu_star(&k).unwrap();
-        let s = base.at_mu(1.5 * mu_star);
+        let (c, s, k, mu_star) = short_game_at(method, 1.5);
         let sol = s.solve_inner(&k, None).expect("certified at 1.5 μ*");
         let zero = s.game.rollout(&k, &s.game.zero_faults()).unwrap();
         let discrete = sol.rollout.cost.total - zero.cost.total;

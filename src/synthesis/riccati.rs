@@ -222,18 +222,6 @@ fn copy_rows(src: &DMatrix<f64>, rows: std::ops::Range<usize>, dst: &mut DMatrix
     }
 }
 
-/// `dst = srcᵀ` (column-major slices).
-fn transpose_into(src: &DMatrix<f64>, dst: &mut DMatrix<f64>) {
-    let (rows, cols) = (src.nrows(), src.ncols());
-    debug_assert_eq!((dst.nrows(), dst.ncols()), (cols, rows));
-    let dv = dst.as_mut_slice();
-    for (j, col) in src.as_slice().chunks_exact(rows).enumerate() {
-        for (i, &x) in col.iter().enumerate() {
-            dv[i * cols + j] = x;
-        }
-    }
-}
-
 /// Reusable buffers of the backward pass.
 struct Work {
     t1: DMatrix<f64>,
@@ -431,8 +419,8 @@ impl BackwardSweep {
         left_pi_t(kind, layout, &wk.u, &mut wk.v1);
         gemm(1.0, &wk.v1, Op::N, &wk.yy, Op::N, 0.0, &mut wk.c);
         // Z = W·Y_y with W = E'ᵀP'E'.
-        if layout.history || matches!(kind, StageKind::Adams { .. }) {
-            transpose_into(&wk.u, &mut wk.ut);
+        if layout.history {
+            wk.u.transpose_to(&mut wk.ut);
             right_e(kind, layout, &wk.ut, &mut wk.w);
             gemm(1.0, &wk.w, Op::N, &wk.yy, Op::N, 0.0, &mut wk.z);
         } else {
