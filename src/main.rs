@@ -33,6 +33,23 @@ fn keep_freed_memory() {
     unsafe {
         libmimalloc_sys::mi_option_set(mimalloc_options::PURGE_DELAY, -1);
     }
+    ordinary_pages();
+}
+
+/// Take memory in ordinary pages, not transparent huge pages: the first touch of a fresh 2 MB
+/// page can stall in the kernel (zeroing, compaction, a hypervisor backing it), and on the
+/// 2-core VM the engineering synthesis spent 1.7–2.1 s of system time so against 0.2 s with
+/// 4 KiB pages, 6.4–6.9 s wall against 5.9 s (`docs/benchmarks.md`, "Ordinary pages").
+/// mimalloc has already asked for huge pages on its first arena before `main` (its `allow_thp`
+/// option is read at start-up), so this is the process-wide switch mimalloc itself uses for that
+/// option: it applies to the mappings that exist as well, and is inherited by child processes.
+fn ordinary_pages() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: prctl with PR_SET_THP_DISABLE takes one integer argument (1: disable) and the
+    // rest zero; it changes only how the kernel backs this process' anonymous memory.
+    unsafe {
+        libc::prctl(libc::PR_SET_THP_DISABLE, 1, 0, 0, 0);
+    }
 }
 
 /// Let a closed pipe end the process quietly (`faultpid simulate | head`), as Unix tools do.

@@ -6,50 +6,88 @@
 //! `ηᵢ = Πᵀηᵢ₊₁ + S_ζᵀ tᵢ`. Two sweeps, O(N).
 
 use super::model::{Model, e_add, e_transpose, pi_apply, pi_transpose};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, DVectorView};
 
 /// `H v` for a fault-direction `v` (one m-vector per stage). The model must be built without the
-/// gains in its layout (the inner problem).
+/// gains in its layout (the inner problem). [`HessianProducts`] is the same product over flat
+/// vectors, without allocating per call (Lanczos' operator).
 pub fn hessian_vector(model: &Model, v: &[DVector<f64>]) -> Vec<DVector<f64>> {
-    let layout = &model.layout;
-    assert!(!layout.with_k, "Hessian–vector products are over φ only");
-    let (n, ny, nzeta, m) = (layout.n(), layout.ny(), layout.nzeta(), layout.m());
-    let phi_start = layout.phi_start();
-    let steps = model.stages.len();
-    let mut dz = DVector::zeros(nzeta);
-    let mut next = DVector::zeros(nzeta);
-    let mut w = DVector::zeros(2 * n);
-    let mut dys = Vec::with_capacity(steps);
-    for (i, st) in model.stages.iter().enumerate() {
-        let mut dy = DVector::zeros(ny);
-        dy.rows_mut(0, n).copy_from(&dz.rows(0, n));
-        dy.rows_mut(phi_start, m).copy_from(&v[i]);
-        w.gemv(1.0, &st.yy, &dy, 0.0);
-        pi_apply(st.kind, layout, &dz, &mut next);
-        e_add(st.kind, layout, &w, &mut next);
-        std::mem::swap(&mut dz, &mut next);
-        dys.push(dy);
+    let m = model.layout.m();
+    if m == 0 {
+        return vec![DVector::zeros(0); model.stages.len()];
     }
-    let mut eta = DVector::zeros(nzeta);
-    let mut eta_x = DVector::zeros(n);
-    eta_x.gemv(1.0, &model.terminal_hess, &dz.rows(0, n), 0.0);
-    eta.rows_mut(0, n).copy_from(&eta_x);
-    let mut et = DVector::zeros(2 * n);
-    let mut t = DVector::zeros(ny);
-    let mut out = vec![DVector::zeros(m); steps];
-    for i in (0..steps).rev() {
-        let st = &model.stages[i];
-        e_transpose(st.kind, layout, &eta, &mut et);
-        t.gemv_tr(1.0, &st.yy, &et, 0.0);
-        t.gemv(1.0, &st.lyy, &dys[i], 1.0);
-        out[i].copy_from(&t.rows(phi_start, m));
-        pi_transpose(st.kind, layout, &eta, &mut next);
-        for a in 0..phi_start {
-            next[layout.q_index(a)] += t[a];
+    let flat: Vec<f64> = v.iter().flat_map(|vi| vi.iter().copied()).collect();
+    let mut out = vec![0.0; flat.len()];
+    HessianProducts::new(model).apply(&flat, &mut out);
+    out.chunks_exact(m)
+        .map(DVector::from_column_slice)
+        .collect()
+}
+
+/// Repeated products `H v` with one model (the Lanczos operator of μ*(k)): the tangents of every
+/// stage in one buffer kept between calls, and `v`, `H v` flat (stage after stage, m each). The
+/// arithmetic is [`hessian_vector`]'s, operation for operation (the same nalgebra products on
+/// views of the same numbers), so both give the same bits.
+#[derive(Debug)]
+pub struct HessianProducts<'a> {
+    model: &'a Model,
+    /// `δyᵢ` of every stage, ny each (the forward sweep's, read by the backward one).
+    tangents: Vec<f64>,
+}
+
+impl<'a> HessianProducts<'a> {
+    /// The products with `model` (built over `(x, φ)`).
+    pub fn new(model: &'a Model) -> Self {
+        let layout = &model.layout;
+        assert!(!layout.with_k, "Hessian–vector products are over φ only");
+        HessianProducts {
+            model,
+            tangents: vec![0.0; layout.ny() * model.stages.len()],
         }
-        std::mem::swap(&mut eta, &mut next);
     }
-    out
+
+    /// `out = H v` for the flat fault direction `v` (m·N entries, as `out`).
+    pub fn apply(&mut self, v: &[f64], out: &mut [f64]) {
+        let model = self.model;
+        let layout = &model.layout;
+        let (n, ny, nzeta, m) = (layout.n(), layout.ny(), layout.nzeta(), layout.m());
+        let phi_start = layout.phi_start();
+        let steps = model.stages.len();
+        assert_eq!(v.len(), m * steps, "one m-vector per stage");
+        assert_eq!(out.len(), m * steps, "one m-vector per stage");
+        let mut dz = DVector::zeros(nzeta);
+        let mut next = DVector::zeros(nzeta);
+        let mut w = DVector::zeros(2 * n);
+        for (i, st) in model.stages.iter().enumerate() {
+            let dy = &mut self.tangents[i * ny..(i + 1) * ny];
+            dy[..n].copy_from_slice(&dz.as_slice()[..n]);
+            dy[n..phi_start].fill(0.0);
+            dy[phi_start..].copy_from_slice(&v[i * m..(i + 1) * m]);
+            w.gemv(1.0, &st.yy, &DVectorView::from_slice(dy, ny), 0.0);
+            pi_apply(st.kind, layout, &dz, &mut next);
+            e_add(st.kind, layout, &w, &mut next);
+            std::mem::swap(&mut dz, &mut next);
+        }
+        let mut eta = DVector::zeros(nzeta);
+        let mut eta_x = DVector::zeros(n);
+        eta_x.gemv(1.0, &model.terminal_hess, &dz.rows(0, n), 0.0);
+        eta.rows_mut(0, n).copy_from(&eta_x);
+        let mut et = DVector::zeros(2 * n);
+        let mut t = DVector::zeros(ny);
+        for i in (0..steps).rev() {
+            let st = &model.stages[i];
+            let dy = DVectorView::from_slice(&self.tangents[i * ny..(i + 1) * ny], ny);
+            e_transpose(st.kind, layout, &eta, &mut et);
+            t.gemv_tr(1.0, &st.yy, &et, 0.0);
+            t.gemv(1.0, &st.lyy, &dy, 1.0);
+            out[i * m..(i + 1) * m].copy_from_slice(&t.as_slice()[phi_start..phi_start + m]);
+            pi_transpose(st.kind, layout, &eta, &mut next);
+            for a in 0..phi_start {
+                next[layout.q_index(a)] += t[a];
+            }
+            std::mem::swap(&mut eta, &mut next);
+        }
+    }
 }
 
 /// The dense Hessian `∇²_φ J` (mN × mN) from mN Hessian–vector products: for tests at small N.

@@ -4,7 +4,7 @@
 
 use super::Solver;
 use super::game::{FaultPath, Rollout};
-use super::hessian::hessian_vector;
+use super::hessian::HessianProducts;
 use super::lanczos::{LanczosResult, lambda_max};
 use super::model::{BuildPoint, Model, NodeCache, build, default_threads};
 use super::riccati::{CertificateFailure, Riccati, backward, forward};
@@ -417,15 +417,14 @@ impl<R: Manipulator<N> + Clone, const N: usize> Solver<R, N> {
         let started = Instant::now();
         let model = build(&game, &self.inner_engine, k, &phi, &roll.states);
         self.builds.record(false, started.elapsed());
-        let m = game.faults_per_stage();
-        let steps = game.steps();
+        let dim = game.faults_per_stage() * game.steps();
+        let mut products = HessianProducts::new(&model);
         let result = lambda_max(
-            m * steps,
+            dim,
             |v| {
-                let parts: Vec<DVector<f64>> =
-                    (0..steps).map(|i| v.rows(i * m, m).into_owned()).collect();
-                let hv = hessian_vector(&model, &parts);
-                DVector::from_iterator(m * steps, hv.iter().flat_map(|h| h.iter().copied()))
+                let mut hv = DVector::zeros(dim);
+                products.apply(v.as_slice(), hv.as_mut_slice());
+                hv
             },
             iterations,
             tolerance,
