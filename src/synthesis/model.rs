@@ -134,7 +134,7 @@ impl Model {
 /// `out = Π v` (forward map of the constant part).
 pub fn pi_apply(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut DVector<f64>) {
     let n = layout.n();
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     if layout.history {
         let c = kind.history_weights();
         let fill = kind.fills();

@@ -247,16 +247,28 @@ fn held_step_product<const N: usize>(
 }
 
 /// `out += Pᵀ H P` for a symmetric `H` (|p| × |p|) and a sparse `P` (|p| × ny), `out` symmetric
-/// (ny × ny): `T = H P` column by column over `P`'s non-zeros, then the upper triangle of `Pᵀ T`
-/// column by column over them again, mirrored. About `nnz(P)·(|p| + ny)` products where the
-/// dense congruence takes `|p|·ny²`.
+/// (ny × ny): `T = H P` over `P`'s non-zeros, then the
+/// upper triangle of `Pᵀ T` column by column over them again, mirrored. About
+/// `nnz(P)·(|p| + ny)` products where the dense congruence takes `|p|·ny²`.
 fn congruence_add(out: &mut DMatrix<f64>, p: &DMatrix<f64>, h: &DMatrix<f64>) {
     let (np, ny) = p.shape();
-    let mut t = DMatrix::zeros(np, ny);
-    mul_add(&mut t, h, 0, p);
-    // Tᵀ, so that a row of T is a contiguous column.
-    let tt = t.transpose();
-    let (pv, tv) = (p.as_slice(), tt.as_slice());
+    let (pv, hv) = (p.as_slice(), h.as_slice());
+    // T stored transposed (ny × |p|), so that a row of T is a contiguous column:
+    // `T[i, c] = Σₜ H[i, t] P[t, c]` over P's non-zeros in ascending t from zero, as a
+    // column-by-column product sums it.
+    let mut tt = DMatrix::<f64>::zeros(ny, np);
+    let tv = tt.as_mut_slice();
+    for c in 0..ny {
+        for (t, &ptc) in pv[c * np..(c + 1) * np].iter().enumerate() {
+            if ptc == 0.0 {
+                continue;
+            }
+            for (i, &hti) in hv[t * np..(t + 1) * np].iter().enumerate() {
+                tv[i * ny + c] += hti * ptc;
+            }
+        }
+    }
+    let tv = tt.as_slice();
     let o = out.as_mut_slice();
     let mut acc = vec![0.0; ny];
     for c in 0..ny {
@@ -438,7 +450,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         };
         // ∂kⱼ/∂p = A_s Dⱼ + A_r R.
         if hold == Hold::Continuous {
-            dk.fill(0.0);
+            dk.as_mut_slice().fill(0.0);
             mul_add(&mut dk, &a, 0, &chain[j]);
             mul_add(&mut dk, &a, nl, &shared);
         } else {
@@ -462,7 +474,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
             let c = OFFSETS[j] * tau;
             s = (0..nl).map(|i| y[i] + k[i] * c).collect();
             let mut next = dk.clone();
-            next *= c;
+            next.as_mut_slice().iter_mut().for_each(|d| *d *= c);
             for a in 0..nl {
                 next[(a, a)] += 1.0;
             }
@@ -543,7 +555,7 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
         .map(|r| tau / 6.0 * w.c_g[r] + w.c_f[r] + 0.5 * tau * s2[r])
         .collect();
 
-    hess.fill(0.0);
+    hess.as_mut_slice().fill(0.0);
     let mut over_p = kept.inputs.as_ref().map(|_| DMatrix::zeros(np, np));
     let ((map, pattern), (signal_map, signal_pattern)) = maps(patterns, kept.hold);
     let node = LoopMap::new(closed_loop, layout, p, map);
@@ -596,7 +608,7 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
                 };
                 jt.column_mut(s).tr_copy_from(&row);
             }
-            pt.fill(0.0);
+            pt.as_mut_slice().fill(0.0);
             let values: Vec<f64> = if reuse {
                 std::mem::take(&mut cached[j].1)
             } else {

@@ -205,15 +205,17 @@ pub struct StageDerivatives<const N: usize> {
 }
 
 impl<const N: usize> StageDerivatives<N> {
-    /// Zeroed buffers for a layout.
+    /// Buffers for a layout: the values and the Hessian zeroed; the Jacobians empty until
+    /// [`StageEngine::first_order`] sets them (an RK4 stage's chain builds its own, so zeroed
+    /// buffers here would only be thrown away).
     pub fn new(layout: &Layout) -> Self {
         let (n, ny, j) = (layout.n(), layout.ny(), layout.joints);
         StageDerivatives {
             f: DVector::zeros(n),
             v: DVector::zeros(j),
-            jg: DMatrix::zeros(n, ny),
-            jf: DMatrix::zeros(n, ny),
-            jv: DMatrix::zeros(j, ny),
+            jg: DMatrix::zeros(0, 0),
+            jf: DMatrix::zeros(0, 0),
+            jv: DMatrix::zeros(0, 0),
             hess: DMatrix::zeros(ny, ny),
             rk4: None,
         }
@@ -369,9 +371,9 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                 let y = flatten(&self.layout, p);
                 let (_, jac) = values_and_jacobian(&map, &y, Some(&self.patterns.adams.live));
                 let n = self.layout.n();
-                out.jf.copy_from(&jac.rows(0, n));
-                out.jv.copy_from(&jac.rows(n, N));
-                out.jg.copy_from(&(&out.jf * g));
+                out.jf = jac.rows(0, n).into_owned();
+                out.jv = jac.rows(n, N).into_owned();
+                out.jg = &out.jf * g;
             }
             StageKind::Rk4 { hold } => {
                 let (jg, jf, jv, kept) = rk4_chain::first_order(
@@ -387,7 +389,7 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                 if matches!(hold, Hold::Delayed { .. }) {
                     // The delay loop's own f = k₁ and effort (rhs_and_effort is the undelayed loop's).
                     let (f, v) = &kept.values;
-                    out.f.fill(0.0);
+                    out.f.as_mut_slice().fill(0.0);
                     out.f.rows_mut(0, nl).copy_from_slice(f);
                     out.v.copy_from_slice(v);
                 } else {
@@ -414,9 +416,9 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
         out: &mut StageDerivatives<N>,
     ) {
         let cl = &self.closed_loop;
-        out.hess.fill(0.0);
         match kind {
             StageKind::Adams { g, .. } => {
+                out.hess.as_mut_slice().fill(0.0);
                 let map = LoopMap::new(cl, &self.layout, p, Map::Loop);
                 let y = flatten(&self.layout, p);
                 let weight: Vec<f64> = (0..w.c_f.len())
