@@ -36,14 +36,20 @@ fn keep_freed_memory() {
     ordinary_pages();
 }
 
-/// Take memory in ordinary pages, not transparent huge pages: the first touch of a fresh 2 MB
-/// page can stall in the kernel (zeroing, compaction, a hypervisor backing it), and on the
-/// 2-core VM the engineering synthesis spent 1.7–2.1 s of system time so against 0.2 s with
-/// 4 KiB pages, 6.4–6.9 s wall against 5.9 s (`docs/benchmarks.md`, "Ordinary pages").
-/// mimalloc has already asked for huge pages on its first arena before `main` (its `allow_thp`
-/// option is read at start-up), so this is the process-wide switch mimalloc itself uses for that
-/// option: it applies to the mappings that exist as well, and is inherited by child processes.
+/// Take memory in ordinary pages, not transparent huge pages, unless `FAULTPID_HUGE_PAGES=1`.
+/// The first touch of a fresh 2 MB page can stall in the kernel (compaction, zeroing, a
+/// hypervisor backing it): on the project's 2-core VM the engineering synthesis spent 1.6–2.2 s of
+/// system time so against 0.2 s with 4 KiB pages, and ended 0.6–0.9 s sooner with them, although
+/// its builds run 5–10 % slower once their memory is resident (more TLB misses;
+/// `docs/benchmarks.md`, "Ordinary pages, and stage matrices without wasted zeroing"). Where fresh huge pages are cheap (a machine with
+/// free, unfragmented memory) `FAULTPID_HUGE_PAGES=1` keeps them. mimalloc has already asked for
+/// huge pages on its first arena before `main` (its `allow_thp` option is read at start-up), so
+/// this is the process-wide switch mimalloc itself uses for that option: it applies to the
+/// mappings that exist as well, and child processes inherit it.
 fn ordinary_pages() {
+    if std::env::var_os("FAULTPID_HUGE_PAGES").is_some_and(|v| v == "1") {
+        return;
+    }
     #[cfg(target_os = "linux")]
     // SAFETY: prctl with PR_SET_THP_DISABLE takes one integer argument (1: disable) and the
     // rest zero; it changes only how the kernel backs this process' anonymous memory.
