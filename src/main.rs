@@ -41,8 +41,9 @@ fn keep_freed_memory() {
 /// hypervisor backing it): on the project's 2-core VM the engineering synthesis spent 1.6–2.2 s of
 /// system time so against 0.2 s with 4 KiB pages, and ended 0.6–0.9 s sooner with them, although
 /// its builds run 5–10 % slower once their memory is resident (more TLB misses;
-/// `docs/benchmarks.md`, "Ordinary pages, and stage matrices without wasted zeroing"). Where fresh huge pages are cheap (a machine with
-/// free, unfragmented memory) `FAULTPID_HUGE_PAGES=1` keeps them. mimalloc has already asked for
+/// `docs/benchmarks.md`, "Ordinary pages, and stage matrices without wasted zeroing"). Where
+/// fresh huge pages are cheap (a machine with free, unfragmented memory) `FAULTPID_HUGE_PAGES=1`
+/// keeps them. mimalloc has already asked for
 /// huge pages on its first arena before `main` (its `allow_thp` option is read at start-up), so
 /// this is the process-wide switch mimalloc itself uses for that option: it applies to the
 /// mappings that exist as well, and child processes inherit it.
