@@ -1,5 +1,6 @@
-//! The `faultpid` command: outputs of `simulate`, the default config, and the rejection of bad
-//! input with a message naming the field, a non-zero exit and no output written.
+//! The `faultpid` command: outputs of `simulate`, the default config, the rejection of bad input
+//! with a message naming the field, a non-zero exit and no output written, and results that the
+//! binary's machine settings do not change.
 
 use assert_cmd::Command;
 use faultpid::config::Config;
@@ -334,4 +335,60 @@ fn a_closed_stdout_pipe_does_not_panic() {
     let output = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+/// `result.json` without what a run's clock gives: `timings` and every `seconds` or `*_seconds`
+/// entry.
+fn without_times(value: &mut serde_json::Value) {
+    match value {
+        serde_json::Value::Object(map) => {
+            map.retain(|key, _| key != "timings" && key != "seconds" && !key.ends_with("_seconds"));
+            map.values_mut().for_each(without_times);
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(without_times),
+        _ => {}
+    }
+}
+
+/// The binary's machine settings (`FAULTPID_HUGE_PAGES=1`: transparent huge pages kept;
+/// `FAULTPID_THREADS=1`: one thread) change no number of a synthesis (docs/guide.md): the game
+/// of the engineering case at μ = 900 gives the same `result.json`, every number to the bit
+/// (serde_json reads them back exactly), under the default and under each setting.
+#[test]
+fn machine_settings_change_no_result() {
+    let run = |setting: Option<(&str, &str)>| -> serde_json::Value {
+        let dir = tempfile::tempdir().unwrap();
+        let mut cmd = faultpid();
+        cmd.args([
+            "synthesize",
+            "--case",
+            "engineering",
+            "--mu",
+            "900",
+            "--no-plots",
+            "--out",
+        ])
+        .arg(dir.path())
+        .env_remove("FAULTPID_HUGE_PAGES")
+        .env_remove("FAULTPID_THREADS");
+        if let Some((name, value)) = setting {
+            cmd.env(name, value);
+        }
+        cmd.assert().success();
+        let text = std::fs::read_to_string(dir.path().join("result.json")).unwrap();
+        let mut result: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(result["status"], "game_at_mu", "{text}");
+        without_times(&mut result);
+        result
+    };
+    let default = run(None);
+    for setting in [("FAULTPID_HUGE_PAGES", "1"), ("FAULTPID_THREADS", "1")] {
+        assert_eq!(
+            run(Some(setting)),
+            default,
+            "under {}={}",
+            setting.0,
+            setting.1
+        );
+    }
 }
