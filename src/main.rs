@@ -43,10 +43,10 @@ fn keep_freed_memory() {
 /// its builds run 5–10 % slower once their memory is resident (more TLB misses;
 /// `docs/benchmarks.md`, "Ordinary pages, and stage matrices without wasted zeroing"). Where
 /// fresh huge pages are cheap (a machine with free, unfragmented memory) `FAULTPID_HUGE_PAGES=1`
-/// keeps them. mimalloc has already asked for
-/// huge pages on its first arena before `main` (its `allow_thp` option is read at start-up), so
-/// this is the process-wide switch mimalloc itself uses for that option: it applies to the
-/// mappings that exist as well, and child processes inherit it.
+/// keeps them. mimalloc has already asked for huge pages on its first arena before `main` (its
+/// `allow_thp` option is read at start-up), so this is the process-wide switch mimalloc itself
+/// uses for that option: it applies to the mappings that exist as well, and child processes
+/// inherit it.
 fn ordinary_pages() {
     if std::env::var_os("FAULTPID_HUGE_PAGES").is_some_and(|v| v == "1") {
         return;

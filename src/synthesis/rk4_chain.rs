@@ -247,9 +247,9 @@ fn held_step_product<const N: usize>(
 }
 
 /// `out += Pᵀ H P` for a symmetric `H` (|p| × |p|) and a sparse `P` (|p| × ny), `out` symmetric
-/// (ny × ny): `T = H P` over `P`'s non-zeros, then the
-/// upper triangle of `Pᵀ T` column by column over them again, mirrored. About
-/// `nnz(P)·(|p| + ny)` products where the dense congruence takes `|p|·ny²`.
+/// (ny × ny): `T = H P` over `P`'s non-zeros, then the upper triangle of `Pᵀ T` column by column
+/// over them again, mirrored. About `nnz(P)·(|p| + ny)` products where the dense congruence takes
+/// `|p|·ny²`.
 fn congruence_add(out: &mut DMatrix<f64>, p: &DMatrix<f64>, h: &DMatrix<f64>) {
     let (np, ny) = p.shape();
     let (pv, hv) = (p.as_slice(), h.as_slice());
