@@ -17,6 +17,7 @@ mod mimalloc_options {
 fn main() -> std::process::ExitCode {
     restore_default_sigpipe();
     keep_freed_memory();
+    ordinary_pages();
     cli::run()
 }
 
@@ -33,7 +34,6 @@ fn keep_freed_memory() {
     unsafe {
         libmimalloc_sys::mi_option_set(mimalloc_options::PURGE_DELAY, -1);
     }
-    ordinary_pages();
 }
 
 /// Take memory in ordinary pages, not transparent huge pages, unless `FAULTPID_HUGE_PAGES=1`.

@@ -13,14 +13,11 @@ use nalgebra::{DMatrix, DVector, DVectorView};
 /// vectors, without allocating per call (Lanczos' operator).
 pub fn hessian_vector(model: &Model, v: &[DVector<f64>]) -> Vec<DVector<f64>> {
     let m = model.layout.m();
-    if m == 0 {
-        return vec![DVector::zeros(0); model.stages.len()];
-    }
     let flat: Vec<f64> = v.iter().flat_map(|vi| vi.iter().copied()).collect();
     let mut out = vec![0.0; flat.len()];
     HessianProducts::new(model).apply(&flat, &mut out);
-    out.chunks_exact(m)
-        .map(DVector::from_column_slice)
+    (0..model.stages.len())
+        .map(|i| DVector::from_column_slice(&out[i * m..(i + 1) * m]))
         .collect()
 }
 
@@ -60,8 +57,8 @@ impl<'a> HessianProducts<'a> {
         let mut w = DVector::zeros(2 * n);
         for (i, st) in model.stages.iter().enumerate() {
             let dy = &mut self.tangents[i * ny..(i + 1) * ny];
+            // y = (x, φ): no gains between them in this layout (n = phi_start).
             dy[..n].copy_from_slice(&dz.as_slice()[..n]);
-            dy[n..phi_start].fill(0.0);
             dy[phi_start..].copy_from_slice(&v[i * m..(i + 1) * m]);
             w.gemv(1.0, &st.yy, &DVectorView::from_slice(dy, ny), 0.0);
             pi_apply(st.kind, layout, &dz, &mut next);
