@@ -29,8 +29,8 @@ fn residual_and_rayleigh(d: &[f64], y: &DVector<f64>, theta: f64) -> (f64, f64) 
 /// `converged = false` with a relative residual above the tolerance 1e-8, and its value must be
 /// a lower bound of λ_max = 1 (the largest Ritz value is a Rayleigh quotient; allowance 4 ulp for
 /// rounding). The residual it reports is recomputed here from its Ritz vector (agreement to 1e-10:
-/// full reorthogonalisation keeps the basis orthonormal to rounding), and the reported state reads
-/// "≥ … not converged".
+/// partial reorthogonalisation keeps the basis semi-orthogonal, `|q_jᵀq_k| ≤ √ε`), and the
+/// reported state reads "≥ … not converged".
 #[test]
 fn a_clustered_top_spectrum_under_a_small_cap_reports_not_converged_and_a_lower_bound() {
     let d: Vec<f64> = (0..300).map(|i| 1.0 - 1e-4 * i as f64).collect();
@@ -134,16 +134,17 @@ fn a_well_separated_top_eigenvalue_converges_to_the_precision_its_residual_impli
 }
 
 /// The reorthogonalisation is split over threads (dot products by basis vector, the update by
-/// entry range), each sum still taken by one thread in the serial order: the whole run — Ritz
-/// value, residual, iteration count and Ritz vector — is the same to the bit on 1, 2, 3 and 8
-/// threads. The operator is big enough for the split to happen (4000 unknowns, up to 150 basis
-/// vectors), its top spectrum clustered enough to need many steps (eigenvalues 1 − 1e-3·i), and
-/// the run must still give a lower bound of λ_max = 1 whose reported residual is its Ritz
-/// vector's.
+/// entry range), each sum still taken by one thread in the serial order, and where it projects
+/// depends on α and β only: the whole run — Ritz value, residual, iteration count, the steps that
+/// projected and Ritz vector — is the same to the bit on 1, 2, 3 and 8 threads. The operator is
+/// big enough for the split to happen (4000 unknowns, up to 150 basis vectors), its top spectrum
+/// clustered enough to need many steps (eigenvalues 1 − 1e-3·i), the tolerance (1e-14) tight
+/// enough for the basis to need projections, and the run must still give a lower bound of
+/// λ_max = 1 whose reported residual is its Ritz vector's.
 #[test]
 fn the_reorthogonalisation_gives_the_same_run_on_any_thread_count() {
     let d: Vec<f64> = (0..4000).map(|i| 1.0 - 1e-3 * (i as f64).sqrt()).collect();
-    let (cap, tol) = (150, 1e-10);
+    let (cap, tol) = (150, 1e-14);
     let runs: Vec<_> = [1, 2, 3, 8]
         .iter()
         .map(|&t| lambda_max_on(d.len(), diagonal(&d), cap, tol, t))
@@ -151,13 +152,18 @@ fn the_reorthogonalisation_gives_the_same_run_on_any_thread_count() {
     let r = &runs[0];
     let (res_here, _) = residual_and_rayleigh(&d, &r.vector, r.lambda_max);
     println!(
-        "θ = {:.15}, {} iterations, residual {:.3e} (recomputed {res_here:.3e}), converged {}",
-        r.lambda_max, r.iterations, r.residual, r.converged
+        "θ = {:.15}, {} iterations ({} projected the basis), residual {:.3e} (recomputed {res_here:.3e}), converged {}",
+        r.lambda_max, r.iterations, r.reorthogonalisations, r.residual, r.converged
     );
     for (t, other) in [2, 3, 8].iter().zip(&runs[1..]) {
         assert_eq!(other, r, "{t} threads differ from one");
     }
     assert!(r.iterations > 44, "the basis outgrew the serial threshold");
+    assert!(
+        r.reorthogonalisations > 2,
+        "{} steps projected the basis: the split passes ran",
+        r.reorthogonalisations
+    );
     assert!(r.lambda_max <= 1.0 + 4.0 * f64::EPSILON);
     assert!(r.lambda_max > d[10]);
     assert!((res_here - r.residual).abs() <= 1e-10 * (1.0 + r.residual));
