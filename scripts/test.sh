@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite: formatting, lints, the Rust tests, then the Python (fmpy) tests.
+# The whole test suite: formatting, lints, the API docs, the Rust tests, then the Python (fmpy)
+# tests.
 # Prepares everything it needs itself (the Python venv; the release binary and the two FMUs that
 # the Rust importer tests and the pytest tests load, built once into target/fmu-test).
 set -euo pipefail
@@ -15,6 +16,9 @@ cargo fmt --all -- --check
 
 step "cargo clippy (warnings are errors, whole workspace)"
 cargo clippy --locked --release --workspace --all-targets -- -D warnings
+
+step "cargo doc (warnings are errors, whole workspace)"
+RUSTDOCFLAGS="-D warnings" cargo doc --locked --release --no-deps --workspace
 
 step "build faultpid and package the FMUs (faultpid fmu build)"
 cargo build --locked --release

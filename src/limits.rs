@@ -35,7 +35,7 @@ pub struct LimitViolation {
     pub limit: f64,
     /// The worst value along the trajectory (signed for position, magnitude otherwise).
     pub worst: f64,
-    /// First time the limit is exceeded [s].
+    /// First time the limit is exceeded \[s\].
     pub first_time: f64,
 }
 

@@ -33,12 +33,12 @@ pub struct IntegratorInfo {
     pub method: String,
     /// AB4 start-up (`rk4`, `ramp`, `const`); recorded for every method for completeness.
     pub startup: String,
-    /// Step τ [s].
+    /// Step τ \[s\].
     pub tau: f64,
     /// Number of steps N.
     #[serde(rename = "N")]
     pub steps: usize,
-    /// Final time [s].
+    /// Final time \[s\].
     pub tf: f64,
 }
 

@@ -25,10 +25,10 @@ pub const K0_OMEGA: f64 = 2.0 * std::f64::consts::PI;
 /// `Qⱼⱼ·sⱼ²` of the default state weight.
 pub const Q_TIMES_STEP_SQUARED: f64 = 2000.0;
 
-/// Smallest step of a revolute joint in the `Q` rule [rad].
+/// Smallest step of a revolute joint in the `Q` rule \[rad\].
 pub const MIN_STEP_REVOLUTE: f64 = 0.1;
 
-/// Smallest step of a prismatic joint in the `Q` rule [m].
+/// Smallest step of a prismatic joint in the `Q` rule \[m\].
 pub const MIN_STEP_PRISMATIC: f64 = 0.02;
 
 /// Fill every empty per-joint entry of `config` with its robot's default (see the module doc).

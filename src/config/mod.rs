@@ -258,7 +258,7 @@ pub struct ChannelConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct HorizonConfig {
-    /// Final time [s].
+    /// Final time \[s\].
     pub tf: f64,
     /// Number of steps; `τ = tf/N`.
     #[serde(rename = "N")]

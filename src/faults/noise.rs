@@ -34,7 +34,7 @@ impl BandLimitedNoise {
         }
     }
 
-    /// The period after which the signal repeats, `M/f_c` [s].
+    /// The period after which the signal repeats, `M/f_c` \[s\].
     pub fn period(&self) -> f64 {
         2.0 * std::f64::consts::PI / self.angular_frequencies[0]
     }

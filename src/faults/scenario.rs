@@ -28,7 +28,7 @@ pub enum FaultSpec {
         channel: String,
         /// Bias in the channel's unit.
         value: f64,
-        /// Start time [s].
+        /// Start time \[s\].
         #[serde(default)]
         onset: f64,
     },
@@ -38,7 +38,7 @@ pub enum FaultSpec {
         channel: String,
         /// Slope per second.
         rate: f64,
-        /// Start time [s].
+        /// Start time \[s\].
         #[serde(default)]
         onset: f64,
     },
@@ -48,7 +48,7 @@ pub enum FaultSpec {
         channel: String,
         /// Fraction lost, in [0, 1] (1 = reading stuck at zero).
         rho: f64,
-        /// Start time [s].
+        /// Start time \[s\].
         #[serde(default)]
         onset: f64,
     },
@@ -60,11 +60,11 @@ pub enum FaultSpec {
         /// `freeze` or `zero`.
         #[serde(default)]
         mode: DropoutMode,
-        /// Start of the first window [s].
+        /// Start of the first window \[s\].
         start: f64,
-        /// Length of each window [s].
+        /// Length of each window \[s\].
         duration: f64,
-        /// Distance between window starts [s] (needed when `count > 1`).
+        /// Distance between window starts \[s\] (needed when `count > 1`).
         #[serde(default)]
         period: Option<f64>,
         /// Number of windows.
@@ -77,7 +77,7 @@ pub enum FaultSpec {
         channel: String,
         /// RMS value.
         sigma: f64,
-        /// Cut-off frequency [Hz].
+        /// Cut-off frequency \[Hz\].
         cutoff: f64,
         /// Seed of the phase generator.
         #[serde(default)]
@@ -85,7 +85,7 @@ pub enum FaultSpec {
         /// Number of sinusoids.
         #[serde(default = "default_components")]
         components: usize,
-        /// Start time [s].
+        /// Start time \[s\].
         #[serde(default)]
         onset: f64,
     },

@@ -5,8 +5,8 @@
 //! * [`rk4`]: classical Runge–Kutta, used for the AB4 start-up and as an alternative fixed-step method;
 //!   also the plant integrator of the `sampled` scheme (a digital controller: its command is
 //!   sampled at the grid point and held over the step, as in an FMU co-simulation).
-//! * [`reference`]: an adaptive high-accuracy integrator (Dormand–Prince 8(5,3) from `ode_solvers`)
-//!   used to validate the fixed-step ones.
+//! * [`mod@reference`]: an adaptive high-accuracy integrator (Dormand–Prince 8(5,3) from
+//!   `ode_solvers`) used to validate the fixed-step ones.
 //!
 //! Fixed-step methods see the exogenous input (the fault φ) only at grid points `tᵢ = i·τ` and hold
 //! it over the step, exactly as the discrete-time game of the synthesis does.
@@ -22,7 +22,7 @@ use std::fmt;
 /// The uniform time grid `tᵢ = i·τ`, `i = 0..=N`, `τ = tf/N`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grid {
-    /// Final time `tf` [s].
+    /// Final time `tf` \[s\].
     pub tf: f64,
     /// Number of steps `N`.
     pub steps: usize,

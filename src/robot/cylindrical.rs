@@ -1,7 +1,8 @@
 //! The paper's 3-DOF cylindrical manipulator (SPEC §1; paper eqs. 94–97, Tables 2–3).
 //!
-//! Joint 1 rotates about the vertical axis [rad], joint 2 slides vertically [m], joint 3 slides
-//! horizontally (the arm) [m]. L1, m1 and H1 of Table 2 do not enter the dynamics and are omitted.
+//! Joint 1 rotates about the vertical axis \[rad\], joint 2 slides vertically \[m\], joint 3
+//! slides horizontally (the arm) \[m\]. L1, m1 and H1 of Table 2 do not enter the dynamics and
+//! are omitted.
 
 use super::{JointKind, Manipulator};
 use crate::scalar::{Real, lift};
@@ -12,18 +13,18 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CylindricalParams {
-    /// Length of link 2 [m].
+    /// Length of link 2 \[m\].
     #[serde(rename = "L2")]
     pub l2: f64,
-    /// Length of link 3 [m].
+    /// Length of link 3 \[m\].
     #[serde(rename = "L3")]
     pub l3: f64,
-    /// Length of the vertical column carrying link 2 [m].
+    /// Length of the vertical column carrying link 2 \[m\].
     #[serde(rename = "LA")]
     pub la: f64,
-    /// Mass of link 2 [kg].
+    /// Mass of link 2 \[kg\].
     pub m2: f64,
-    /// Mass of link 3 [kg].
+    /// Mass of link 3 \[kg\].
     pub m3: f64,
     /// Moment of inertia of link 1 about the vertical axis [kg·m²].
     #[serde(rename = "I1")]

@@ -81,7 +81,7 @@ pub struct BisectionStep {
     /// μ*(k₁) of the first feasible gains when it re-based the descent at this test
     /// (`start_factor·μ*(k₁)`); `None` for every other test.
     pub placed_at_mu_star: Option<f64>,
-    /// Wall time of the test [s] (the Lanczos run that placed it included).
+    /// Wall time of the test \[s\] (the Lanczos run that placed it included).
     pub seconds: f64,
     /// The second-order models the test built, and their time: most of `seconds`
     /// ([`BuildCount`]; the iteration counts above leave out the certifying last build of every

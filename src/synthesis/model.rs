@@ -276,7 +276,7 @@ pub struct Built<const N: usize> {
 /// parallel; (2) the backward adjoint sweep, the only sequential part, which gives each stage its
 /// contraction weights from `λᵢ₊₁` and `∂J/∂φᵢ`; (3) every stage's contracted Hessian and
 /// Lagrangian Hessian, in parallel. The passes overlap, stage by stage in descending order
-/// ([`pipelined_backward`]). Stages are independent in (1) and (3), so the result does not
+/// (`parallel::pipelined_backward`). Stages are independent in (1) and (3), so the result does not
 /// depend on the number of threads ([`default_threads`]; [`build_on`] takes it explicitly).
 pub fn build<R: Manipulator<N> + Clone, const N: usize>(
     game: &Game<R, N>,
@@ -341,9 +341,9 @@ pub fn build_with_backward_on<R: Manipulator<N> + Clone, const N: usize>(
 impl<R: Manipulator<N> + Clone, const N: usize> BuildPoint<'_, R, N> {
     /// The model and the exact backward pass on it, the sweep running behind the build: the
     /// build's passes run in descending stage order and overlap, and the calling thread takes
-    /// each stage's Riccati step as soon as that stage is done ([`pipelined_backward`]). Stages
-    /// whose evaluations `reuse` holds at the same points take them from it (a cache from an
-    /// engine with another [`NodeKey`] is ignored); with `keep`, this build's own are returned.
+    /// each stage's Riccati step as soon as that stage is done (`parallel::pipelined_backward`).
+    /// Stages whose evaluations `reuse` holds at the same points take them from it (a cache from
+    /// an engine with another [`NodeKey`] is ignored); with `keep`, this build's own are returned.
     /// Model and sweep are the same to the bit as [`build_on`] then
     /// [`backward`](super::riccati::backward), on any number of threads, with or without the
     /// cache.

@@ -73,7 +73,7 @@ pub struct PropositionPair {
     pub k_star: Option<PropositionReport>,
 }
 
-/// Wall times [s].
+/// Wall times \[s\].
 #[derive(Debug, Clone, Serialize)]
 pub struct Timings {
     /// μ*(K0) and set-up.

@@ -11,7 +11,7 @@
 //!   `table` (1 = play, 0 = zeros: the nominal loop with one parameter);
 //! - **the core's signal scenarios** that need no sensor reading, one set of parameters per
 //!   channel — `*_bias` from `*_bias_onset`, `*_drift` (rate) from `*_drift_onset`, band-limited
-//!   `*_noise` (RMS) with `*_noise_cutoff` [Hz], `*_noise_seed` from `*_noise_onset` — built
+//!   `*_noise` (RMS) with `*_noise_cutoff` \[Hz\], `*_noise_seed` from `*_noise_onset` — built
 //!   as [`faultpid::faults::FaultSpec`]s and evaluated by [`faultpid::faults::FaultProcess`]:
 //!   no second implementation of any signal. The reading-defined scenarios (gain drop, dropout)
 //!   are not offered: they are functions of the true `q`, `q'`, which this FMU does not see.

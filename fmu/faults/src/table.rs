@@ -14,19 +14,19 @@ use fmi2_layer::{DefaultExperiment, ModelInfo, Variable, units};
 pub enum Block {
     /// Bias value.
     Bias,
-    /// Bias onset [s].
+    /// Bias onset \[s\].
     BiasOnset,
     /// Drift rate (per second).
     Drift,
-    /// Drift onset [s].
+    /// Drift onset \[s\].
     DriftOnset,
     /// Noise RMS.
     Noise,
-    /// Noise cut-off [Hz].
+    /// Noise cut-off \[Hz\].
     NoiseCutoff,
     /// Noise seed (Integer).
     NoiseSeed,
-    /// Noise onset [s].
+    /// Noise onset \[s\].
     NoiseOnset,
 }
 

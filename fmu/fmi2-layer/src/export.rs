@@ -1,5 +1,5 @@
-//! [`export_fmi2!`]: the 44 `extern "C"` symbols of FMI 2.0 (common, model exchange and
-//! co-simulation functions) for one model type, each bound to its standard signature.
+//! [`export_fmi2!`](crate::export_fmi2): the 44 `extern "C"` symbols of FMI 2.0 (common, model
+//! exchange and co-simulation functions) for one model type, each bound to its standard signature.
 
 /// Export every FMI 2.0 function for the model type `$model`.
 ///

@@ -176,7 +176,7 @@ impl Variable {
         )
     }
 
-    /// The independent variable `time` [s].
+    /// The independent variable `time` \[s\].
     pub fn time() -> Variable {
         Variable::real(
             "time",
@@ -243,11 +243,11 @@ pub const BASE_UNITS: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"]
 /// The `DefaultExperiment` of a model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DefaultExperiment {
-    /// Start time [s].
+    /// Start time \[s\].
     pub start: f64,
-    /// Stop time [s].
+    /// Stop time \[s\].
     pub stop: f64,
-    /// Step size [s] (fmpy's output interval).
+    /// Step size \[s\] (fmpy's output interval).
     pub step: f64,
 }
 

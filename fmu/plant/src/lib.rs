@@ -38,7 +38,7 @@ pub struct PlantCore<R, const N: usize> {
     pub robot: R,
     /// Fault channels Fp, Fv, Fa.
     pub channels: FaultChannels<N>,
-    /// Internal step of co-simulation [s].
+    /// Internal step of co-simulation \[s\].
     pub h: f64,
     /// Co-simulation integrator (parameter `integrator`).
     pub integrator: cosim::Integrator,

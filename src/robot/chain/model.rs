@@ -24,11 +24,11 @@ pub struct ChainJoint {
     /// Orientation of the joint frame (at zero joint motion) in the previous joint's frame (the
     /// base frame for the first joint), row-major; includes merged fixed/locked offsets.
     pub rotation: [[f64; 3]; 3],
-    /// Origin of the joint frame in the previous joint's frame [m].
+    /// Origin of the joint frame in the previous joint's frame \[m\].
     pub translation: [f64; 3],
-    /// Mass of the merged body [kg].
+    /// Mass of the merged body \[kg\].
     pub mass: f64,
-    /// Centre of mass of the merged body in the joint frame [m] (zero when massless).
+    /// Centre of mass of the merged body in the joint frame \[m\] (zero when massless).
     pub com: [f64; 3],
     /// Rotational inertia of the merged body about its centre of mass, in the joint frame
     /// [kg·m²], row-major.
@@ -104,7 +104,7 @@ pub struct BodyInfo {
     pub joint: String,
     /// The URDF links merged into it.
     pub links: Vec<String>,
-    /// Its total mass [kg].
+    /// Its total mass \[kg\].
     pub mass: f64,
 }
 
