@@ -53,8 +53,8 @@ pub struct Layout {
     /// dimension, up to 64× less work in the Riccati sweep.
     pub history: bool,
     /// Whether the stage state carries the previous sample's readings `z = [q̄ᵢ₋₁ − q_d; q̄'ᵢ₋₁]`
-    /// (the one-sample-delay game, [`Hold::Delayed`]): the state block
-    /// of `y` and `ζ` is `[x; z]` (5N), and `z⁺` the readings of the stage.
+    /// (the one-sample-delay game, [`Hold::Delayed`]): the state block of `y` and `ζ` is
+    /// `[x; z]` (5N), and `z⁺` the readings of the stage.
     pub previous_readings: bool,
     /// Active fault entries (flat indices into the `N×3` fault vector).
     pub faults: Vec<usize>,
