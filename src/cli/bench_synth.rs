@@ -4,14 +4,18 @@
 //! `--config F`: the Newton iteration of that robot's game at its own horizon, and the cost of one
 //! stage derivative (Jacobian, contracted Hessian, hyper-dual passes) of the inner and the outer
 //! problem. Both forms also time an outer Newton step's own work (model over `(x, k, φ)`,
-//! Riccati, prediction). With `--scaling --config F…`: µs per stage (model, Riccati) of each robot
-//! at N = 500 … 8000. A benchmark, not a test: it asserts nothing.
+//! Riccati, prediction), and the inner build's thread scaling: on one thread against all, alone and
+//! with the Riccati sweep streamed behind it, in the same runs. With `--scaling --config F…`: µs per
+//! stage (model, Riccati) of each robot at N = 500 … 8000. A benchmark, not a test: it asserts
+//! nothing.
 
 use anyhow::{Result, anyhow};
 use faultpid::config::Config;
+use faultpid::controller::Gains;
 use faultpid::robot::Robot;
 use faultpid::synthesis::Solver;
-use faultpid::synthesis::model::{BuildPoint, build, default_threads};
+use faultpid::synthesis::game::{FaultPath, Rollout};
+use faultpid::synthesis::model::{BuildPoint, build, build_on, default_threads};
 use faultpid::synthesis::report::{mu_star_line, solver};
 use faultpid::synthesis::riccati::{backward, forward};
 use faultpid::synthesis::stage::{Contraction, Point, StageDerivatives, StageEngine};
@@ -33,6 +37,41 @@ fn record_laps(parts: &mut [Vec<f64>], marks: &[Instant]) {
     parts[marks.len() - 1].push(ms(marks[0], marks[marks.len() - 1]));
 }
 
+/// The point every timing here builds at: the solver of `config` at fault penalty `mu`, its
+/// initial gains, φ = 0, and the rollout there.
+struct Start<const N: usize> {
+    solver: Solver<Robot<N>, N>,
+    k: Gains<f64, N>,
+    phi: FaultPath<N>,
+    roll: Rollout<N>,
+}
+
+impl<const N: usize> Start<N> {
+    fn new(config: &Config, mu: f64) -> Result<Self> {
+        let solver = solver::<N>(config, mu);
+        let k = config.gains::<N>();
+        let phi = solver.game.zero_faults();
+        let roll = solver.game.rollout(&k, &phi)?;
+        Ok(Start {
+            solver,
+            k,
+            phi,
+            roll,
+        })
+    }
+
+    /// The build point with `engine` (the inner or the outer layout).
+    fn at<'a>(&'a self, engine: &'a StageEngine<Robot<N>, N>) -> BuildPoint<'a, Robot<N>, N> {
+        BuildPoint {
+            game: &self.solver.game,
+            engine,
+            k: &self.k,
+            phi: &self.phi,
+            states: &self.roll.states,
+        }
+    }
+}
+
 /// Medians over `runs` runs of one exact Newton iteration's parts [ms]: model, Riccati, step,
 /// rollout, total — for `config` at fault penalty `mu`, φ = 0, the initial gains — and, with
 /// `as_solved`, the iteration as the inner solve runs it: the model with the Riccati sweep behind
@@ -43,30 +82,22 @@ fn newton_iteration<const N: usize>(
     runs: usize,
     as_solved: bool,
 ) -> Result<Vec<f64>> {
-    let s = solver::<N>(config, mu);
-    let k = config.gains::<N>();
-    let phi = s.game.zero_faults();
-    let roll = s.game.rollout(&k, &phi)?;
-    let at = BuildPoint {
-        game: &s.game,
-        engine: &s.inner_engine,
-        k: &k,
-        phi: &phi,
-        states: &roll.states,
-    };
+    let start = Start::<N>::new(config, mu)?;
+    let (s, k, phi, roll) = (&start.solver, &start.k, &start.phi, &start.roll);
+    let at = start.at(&s.inner_engine);
     let mut parts = vec![Vec::new(); 5];
     let mut solved = Vec::new();
     for _ in 0..runs {
         let t0 = Instant::now();
-        let model = build(&s.game, &s.inner_engine, &k, &phi, &roll.states);
+        let model = build(&s.game, &s.inner_engine, k, phi, &roll.states);
         let t1 = Instant::now();
         let ric =
             backward(&model, 0.0).map_err(|e| anyhow!("not certified at stage {}", e.stage))?;
         let t2 = Instant::now();
         let dir = forward(&model, &ric, None);
         let t3 = Instant::now();
-        let trial = s.step_faults(&phi, &dir, 1.0);
-        std::hint::black_box(s.game.rollout(&k, &trial)?);
+        let trial = s.step_faults(phi, &dir, 1.0);
+        std::hint::black_box(s.game.rollout(k, &trial)?);
         let t4 = Instant::now();
         record_laps(&mut parts, &[t0, t1, t2, t3, t4]);
         if !as_solved {
@@ -78,8 +109,8 @@ fn newton_iteration<const N: usize>(
             .riccati
             .map_err(|e| anyhow!("not certified at stage {}", e.stage))?;
         let dir = forward(&built.model, &ric, None);
-        let trial = s.step_faults(&phi, &dir, 1.0);
-        std::hint::black_box(s.game.rollout(&k, &trial)?);
+        let trial = s.step_faults(phi, &dir, 1.0);
+        std::hint::black_box(s.game.rollout(k, &trial)?);
         solved.push((Instant::now() - t5).as_secs_f64() * 1e3);
     }
     let mut medians: Vec<f64> = parts.into_iter().map(median).collect();
@@ -99,24 +130,16 @@ fn newton_iteration<const N: usize>(
 /// the solve guesses its last build right. The inner re-solve of the line search is not
 /// included: it is inner Newton iterations.
 fn outer_step<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<Vec<f64>> {
-    let s = solver::<N>(config, mu);
-    let k = config.gains::<N>();
-    let phi = s.game.zero_faults();
-    let roll = s.game.rollout(&k, &phi)?;
+    let start = Start::<N>::new(config, mu)?;
+    let (s, k, phi, roll) = (&start.solver, &start.k, &start.phi, &start.roll);
     let dk = DVector::from_element(3 * N, 1.0);
-    let at = |engine| BuildPoint {
-        game: &s.game,
-        engine,
-        k: &k,
-        phi: &phi,
-        states: &roll.states,
-    };
+    let at = |engine| start.at(engine);
     let mut parts = vec![Vec::new(); 4];
     let mut solver_runs = Vec::new();
     let mut ahead_runs = Vec::new();
     for _ in 0..runs {
         let t0 = Instant::now();
-        let model = build(&s.game, &s.outer_engine, &k, &phi, &roll.states);
+        let model = build(&s.game, &s.outer_engine, k, phi, &roll.states);
         let t1 = Instant::now();
         let ric =
             backward(&model, 0.0).map_err(|e| anyhow!("not certified at stage {}", e.stage))?;
@@ -159,6 +182,66 @@ fn print_outer(label: &str, m: &[f64]) {
     println!(
         "{label:>6} {:>12.2} {:>12.2} {:>12.2} {:>12.2}   {:>12.2} {:>12.2}",
         m[0], m[1], m[2], m[3], m[4], m[5]
+    );
+}
+
+/// Medians over `runs` runs [ms] of the inner problem's model build and of the build with the
+/// Riccati sweep streamed behind it, each on one thread and on `threads` threads, interleaved in
+/// the same runs so that the host's drift falls on both alike: `[build on 1, build on threads,
+/// streamed on 1, streamed on threads]`. Their ratios are the build's thread scaling.
+fn thread_scaling<const N: usize>(
+    config: &Config,
+    mu: f64,
+    runs: usize,
+    threads: usize,
+) -> Result<[f64; 4]> {
+    let start = Start::<N>::new(config, mu)?;
+    let (s, k, phi, roll) = (&start.solver, &start.k, &start.phi, &start.roll);
+    let at = start.at(&s.inner_engine);
+    let mut laps: [Vec<f64>; 4] = Default::default();
+    let ms = |t: Instant| (Instant::now() - t).as_secs_f64() * 1e3;
+    for _ in 0..runs {
+        for (slot, on) in [(0, 1), (1, threads)] {
+            let t = Instant::now();
+            std::hint::black_box(build_on(&s.game, &s.inner_engine, k, phi, &roll.states, on));
+            laps[slot].push(ms(t));
+        }
+        for (slot, on) in [(2, 1), (3, threads)] {
+            let t = Instant::now();
+            let built = at.with_backward(on, None, true);
+            built
+                .riccati
+                .map_err(|e| anyhow!("not certified at stage {}", e.stage))?;
+            laps[slot].push(ms(t));
+        }
+    }
+    Ok(laps.map(median))
+}
+
+/// The header of [`thread_scaling`]'s rows.
+fn print_scaling_header(threads: usize) {
+    println!(
+        "{:>6} {:>12} {:>12} {:>10}   {:>12} {:>12} {:>10}",
+        "",
+        "model, 1",
+        format!("model, {threads}"),
+        "speed-up",
+        "streamed, 1",
+        format!("streamed, {threads}"),
+        "speed-up",
+    );
+}
+
+/// One row of [`thread_scaling`]'s medians, with the speed-ups.
+fn print_scaling(label: &str, m: &[f64; 4]) {
+    println!(
+        "{label:>6} {:>12.2} {:>12.2} {:>10.2}   {:>12.2} {:>12.2} {:>10.2}",
+        m[0],
+        m[1],
+        m[0] / m[1],
+        m[2],
+        m[3],
+        m[2] / m[3]
     );
 }
 
@@ -274,6 +357,13 @@ fn run_config<const N: usize>(config: &Config) -> Result<()> {
     let m = outer_step::<N>(config, mu, runs)?;
     print_outer_header();
     print_outer(&config.horizon.steps.to_string(), &m);
+    let threads = default_threads();
+    println!(
+        "the inner model's build on one thread and on {threads} (alone, and with the Riccati sweep streamed behind it), interleaved, median of {runs} [ms]"
+    );
+    print_scaling_header(threads);
+    let m = thread_scaling::<N>(config, mu, runs, threads)?;
+    print_scaling(&config.horizon.steps.to_string(), &m);
     Ok(())
 }
 
@@ -334,6 +424,16 @@ pub fn run(config: Option<&Config>) -> Result<()> {
     for (label, config) in [("paper", &paper), ("eng.", &engineering)] {
         let m = outer_step::<3>(config, 3e5, 7)?;
         print_outer(label, &m);
+    }
+
+    let threads = default_threads();
+    println!(
+        "\nthe inner model's build on one thread and on {threads} (alone, and with the Riccati sweep streamed behind it), interleaved, median of 7 [ms]"
+    );
+    print_scaling_header(threads);
+    for (label, config) in [("paper", &paper), ("eng.", &engineering)] {
+        let m = thread_scaling::<3>(config, 3e5, 7, threads)?;
+        print_scaling(label, &m);
     }
 
     println!(
