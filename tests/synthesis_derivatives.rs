@@ -13,7 +13,7 @@ use faultpid::synthesis::game::Hold;
 use faultpid::synthesis::hessian::{dense_hessian, hessian_vector};
 use faultpid::synthesis::inner::path_dot;
 use faultpid::synthesis::model::{BuildPoint, Built, build, build_on, build_with_backward_on};
-use faultpid::synthesis::riccati::{backward, forward};
+use faultpid::synthesis::riccati::{Riccati, backward, forward};
 use faultpid::synthesis::stage::{Contraction, Layout, Point, StageDerivatives};
 use faultpid::synthesis::{Game, Settings, Solver, StageKind};
 use nalgebra::{DMatrix, DVector};
@@ -622,6 +622,22 @@ fn the_model_is_the_same_on_any_number_of_threads() {
     }
 }
 
+/// The two sweeps' factored feedback, per stage, equal to the bit: `Xᵢ`, `sᵢ` and `Lᵢ`.
+fn assert_same_feedback(a: &Riccati, b: &Riccati, what: &str) {
+    let stages = |r: &Riccati| {
+        let matrices = r.scaled_feedback.iter().chain(&r.factor);
+        let values: Vec<u64> = matrices.flat_map(|m| bits(m.iter())).collect();
+        (
+            values,
+            r.scaled_feedforward
+                .iter()
+                .map(|v| bits(v.iter()))
+                .collect::<Vec<_>>(),
+        )
+    };
+    assert_eq!(stages(a), stages(b), "{what}: X, L and s");
+}
+
 /// Every entry as bits (so that `-0.0` and `0.0` differ and NaN equals itself).
 fn bits<'a>(values: impl IntoIterator<Item = &'a f64>) -> Vec<u64> {
     values.into_iter().map(|v| v.to_bits()).collect()
@@ -661,12 +677,7 @@ fn the_sweep_behind_the_build_equals_build_then_backward() {
                             assert_eq!(bits(a.p0.iter()), bits(b.p0.iter()), "{what}: P₀");
                             assert_eq!(bits(a.p0_vec.iter()), bits(b.p0_vec.iter()), "{what}");
                             assert_eq!(a.min_pivot.to_bits(), b.min_pivot.to_bits(), "{what}");
-                            for (x, y) in a.feedback.iter().zip(&b.feedback) {
-                                assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: K");
-                            }
-                            for (x, y) in a.feedforward.iter().zip(&b.feedforward) {
-                                assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: κ");
-                            }
+                            assert_same_feedback(a, b, &what);
                         }
                         (Err(a), Err(b)) => assert_eq!(a, b, "{what}"),
                         _ => panic!("{what}: the sweeps disagree on the certificate"),
@@ -899,12 +910,7 @@ fn the_outer_build_cut_to_the_inner_layout_equals_the_inner_build() {
                     assert_eq!(cut.model.layout, inner.model.layout, "{what}");
                     assert_same_build(cut, &inner, &what);
                     if let (Ok(a), Ok(b)) = (&cut.riccati, &inner.riccati) {
-                        for (x, y) in a.feedback.iter().zip(&b.feedback) {
-                            assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: K");
-                        }
-                        for (x, y) in a.feedforward.iter().zip(&b.feedforward) {
-                            assert_eq!(bits(x.iter()), bits(y.iter()), "{what}: κ");
-                        }
+                        assert_same_feedback(a, b, &what);
                     }
                 }
                 assert_eq!(inner.riccati.is_ok(), mu > 1.0, "{what}: both outcomes");

@@ -12,6 +12,10 @@
 //! P = Q_ζζ + Q_ζφ K,    p = q_ζ + Q_ζφ κ
 //! ```
 //!
+//! With `X = L⁻¹Q_φζ` and `s = L⁻¹q_φ`, `P = Q_ζζ + XᵀX` and `p = q_ζ + Xᵀs`; `K = L⁻ᵀX` and
+//! `κ = L⁻ᵀs` are kept factored ([`Riccati`]), so the sweep solves with `L` once per stage and
+//! the forward pass with `Lᵀ` once per stage and vector.
+//!
 //! `Jᵀ P' J` is formed from its structure (Π is a sparse copy/weight map, `E` a selection), never as
 //! a dense product: `ΠᵀP'Π` by row/column axpys, then `(ΠᵀP'E)Y_y` and `Y_yᵀ(EᵀP'E)Y_y` (without a
 //! history Π = I and `E` selects x, so `(EᵀP'E)Y_y` is the x rows of `(P'E)Y_y`, taken as they
@@ -36,13 +40,19 @@ pub struct CertificateFailure {
     pub stage: usize,
 }
 
-/// The result of a successful backward pass.
+/// The result of a successful backward pass. The feedback `Kᵢ = Lᵢ⁻ᵀXᵢ` and feed-forward
+/// `κᵢ = Lᵢ⁻ᵀsᵢ` are kept factored, as the sweep forms them (`Xᵢ = Lᵢ⁻¹Q_φζ`, `sᵢ = Lᵢ⁻¹q_φ`):
+/// [`forward`] applies them as `δφᵢ = Lᵢ⁻ᵀ(sᵢ + Xᵢδζᵢ)`, one triangular solve of a vector a stage,
+/// instead of the sweep solving for all of `Kᵢ`'s columns.
 #[derive(Debug, Clone)]
 pub struct Riccati {
-    /// Feedback `Kᵢ` (m × nζ).
-    pub feedback: Vec<DMatrix<f64>>,
-    /// Feed-forward `κᵢ` (m).
-    pub feedforward: Vec<DVector<f64>>,
+    /// `Lᵢ`: the Cholesky factor of `−Q_φφ + νI` (m × m, its lower triangle; the upper holds
+    /// what the factorisation did not overwrite).
+    pub factor: Vec<DMatrix<f64>>,
+    /// `Xᵢ = Lᵢ⁻¹Q_φζ` (m × nζ).
+    pub scaled_feedback: Vec<DMatrix<f64>>,
+    /// `sᵢ = Lᵢ⁻¹q_φ` (m).
+    pub scaled_feedforward: Vec<DVector<f64>>,
     /// `P₀` (nζ × nζ): its gain block is the exact reduced Hessian `H_kk − H_kφ H_φφ⁻¹ H_φk`.
     pub p0: DMatrix<f64>,
     /// `p₀` (nζ): its gain part is the gradient of the φ-maximised quadratic model.
@@ -151,9 +161,10 @@ fn cholesky_in_place(a: &mut DMatrix<f64>) -> Option<f64> {
 }
 
 /// Solve `L X = B` (`lower`) or `Lᵀ X = B` in place, `L` lower triangular from
-/// [`cholesky_in_place`]. Each column's recurrence is the textbook one (the same operations in
-/// the same order); four columns run side by side, so the loop is not bound by the latency of
-/// one running sum.
+/// [`cholesky_in_place`]. Each column's recurrence is the textbook one, but for a multiplication
+/// by the pivot's reciprocal where it divides (off the recurrence's chain of dependent
+/// operations: a division's latency is several multiplications'); four columns run side by side,
+/// so the loop is not bound by the latency of one running sum.
 fn triangular_solve(l: &DMatrix<f64>, b: &mut [f64], lower: bool) {
     let m = l.nrows();
     if m == 0 {
@@ -179,11 +190,11 @@ fn triangular_solve(l: &DMatrix<f64>, b: &mut [f64], lower: bool) {
                 s[2] -= lik * c2[k];
                 s[3] -= lik * c3[k];
             }
-            let d = at(i, i);
-            c0[i] = s[0] / d;
-            c1[i] = s[1] / d;
-            c2[i] = s[2] / d;
-            c3[i] = s[3] / d;
+            let inverse = 1.0 / at(i, i);
+            c0[i] = s[0] * inverse;
+            c1[i] = s[1] * inverse;
+            c2[i] = s[2] * inverse;
+            c3[i] = s[3] * inverse;
         }
     }
     for col in blocks.into_remainder().chunks_exact_mut(m) {
@@ -192,7 +203,7 @@ fn triangular_solve(l: &DMatrix<f64>, b: &mut [f64], lower: bool) {
             for k in others(i) {
                 s -= at(i, k) * col[k];
             }
-            col[i] = s / at(i, i);
+            col[i] = s * (1.0 / at(i, i));
         }
     }
 }
@@ -332,8 +343,9 @@ pub struct BackwardSweep {
     qmap: Vec<usize>,
     work_adams: Work,
     work_rk4: Work,
-    feedback: Vec<DMatrix<f64>>,
-    feedforward: Vec<DVector<f64>>,
+    factor: Vec<DMatrix<f64>>,
+    scaled_feedback: Vec<DMatrix<f64>>,
+    scaled_feedforward: Vec<DVector<f64>>,
     min_pivot: f64,
     /// The stage the next [`step`](Self::step) takes (one past it).
     next: usize,
@@ -384,8 +396,9 @@ impl BackwardSweep {
             qmap: (0..phi_start).map(|a| layout.q_index(a)).collect(),
             work_adams: alloc(n),
             work_rk4: alloc(outputs(StageKind::rk4(Hold::Continuous), layout)),
-            feedback: vec![DMatrix::zeros(0, 0); steps],
-            feedforward: vec![DVector::zeros(0); steps],
+            factor: vec![DMatrix::zeros(0, 0); steps],
+            scaled_feedback: vec![DMatrix::zeros(0, 0); steps],
+            scaled_feedforward: vec![DVector::zeros(0); steps],
             min_pivot: f64::INFINITY,
             next: steps,
         }
@@ -512,10 +525,9 @@ impl BackwardSweep {
             }
         }
         std::mem::swap(p, &mut wk.pn);
-        backward_subst(&wk.neg_qpp, x.as_mut_slice());
-        backward_subst(&wk.neg_qpp, s.as_mut_slice());
-        self.feedback[i] = x;
-        self.feedforward[i] = s;
+        self.factor[i] = wk.neg_qpp.clone();
+        self.scaled_feedback[i] = x;
+        self.scaled_feedforward[i] = s;
         Ok(())
     }
 
@@ -523,8 +535,9 @@ impl BackwardSweep {
     pub fn finish(self) -> Riccati {
         assert_eq!(self.next, 0, "the backward sweep finishes after stage 0");
         Riccati {
-            feedback: self.feedback,
-            feedforward: self.feedforward,
+            factor: self.factor,
+            scaled_feedback: self.scaled_feedback,
+            scaled_feedforward: self.scaled_feedforward,
             p0: self.p,
             p0_vec: self.pv,
             min_pivot: self.min_pivot,
@@ -553,8 +566,10 @@ pub fn forward(model: &Model, ric: &Riccati, dk: Option<&DVector<f64>>) -> Vec<D
     let phi_start = layout.phi_start();
     let mut out = Vec::with_capacity(model.stages.len());
     for (i, st) in model.stages.iter().enumerate() {
-        let mut dphi = ric.feedforward[i].clone();
-        dphi.gemv(1.0, &ric.feedback[i], &dz, 1.0);
+        // δφ = L⁻ᵀ(s + X δζ) = κ + K δζ.
+        let mut dphi = ric.scaled_feedforward[i].clone();
+        dphi.gemv(1.0, &ric.scaled_feedback[i], &dz, 1.0);
+        backward_subst(&ric.factor[i], dphi.as_mut_slice());
         for a in 0..phi_start {
             dy[a] = dz[layout.q_index(a)];
         }
