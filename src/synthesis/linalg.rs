@@ -1,8 +1,15 @@
-//! Small dense kernels for the Riccati pass: `C ← α·op(A)·op(B) + β·C` through `matrixmultiply`
-//! with strides, so transposes cost nothing (nalgebra's `gemm_tr` on dynamic matrices does not use
-//! a blocked kernel); the smallest products by plain loops, below the size where packing pays.
+//! Small dense kernels for the Riccati pass and the RK4 chain: `C ← α·op(A)·op(B) + β·C` over
+//! column-major matrices or blocks of them, by `nano-gemm`'s kernels for small matrices (no
+//! packing, the output block in registers, AVX-512 / AVX2 / NEON chosen at run time). At the
+//! stage's sizes (outputs 9 … 45 wide, depth 6 … 36) they took a third to two thirds of
+//! `matrixmultiply`'s time and a fifth of plain loops' (docs/benchmarks.md).
+//!
+//! Every element is `α·(Σₚ op(A)[i, p]·op(B)[p, j]) + β·C[i, j]`, its sum taken in ascending `p`
+//! from zero (by fused multiply–adds where the CPU has them), and `C` is not read when β = 0: the
+//! same numbers for any thread count, and for any blocking of the output.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
+use std::mem::MaybeUninit;
 
 /// Whether an operand is used as is or transposed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -13,108 +20,22 @@ pub enum Op {
     T,
 }
 
-/// Products up to this many multiply–adds take plain loops: below it the blocked kernel's packing
-/// costs more than the product (the Riccati sweep's matrices are 9 … 40 wide).
-const SMALL: usize = 12 * 12 * 12;
+/// Elements of a transposed left operand copied on the stack (larger ones take one heap buffer):
+/// the kernels read the left operand by columns.
+const STACK: usize = 1024;
 
-/// `c ← alpha·op(a)·op(b) + beta·c` for small sizes, over the column-major slices. Every element
-/// is `alpha·(Σₚ op(a)[i, p]·op(b)[p, j]) + beta·c[i, j]` with its sum taken in ascending `p` from
-/// zero (and `beta·c` left out when β = 0), the textbook triple loop's operations in its order:
-/// with `op(a) = a` a column of `c` is summed as a whole by axpys down `a`'s columns; with
-/// `op(a) = aᵀ` each element is a dot product of two columns, four side by side.
-#[allow(clippy::too_many_arguments)]
-fn small_gemm(
+/// `c ← alpha·op(a)·op(b) + beta·c` over column-major matrices or blocks of them (`&m`,
+/// `m.view(..)`, `m.columns(..)`, `m.rows(..)`, and their `_mut` forms for `c`).
+pub fn gemm<'a, 'b, 'c>(
     alpha: f64,
-    a: &DMatrix<f64>,
+    a: impl Into<DMatrixView<'a, f64>>,
     op_a: Op,
-    b: &DMatrix<f64>,
+    b: impl Into<DMatrixView<'b, f64>>,
     op_b: Op,
     beta: f64,
-    c: &mut DMatrix<f64>,
-    k: usize,
+    c: impl Into<DMatrixViewMut<'c, f64>>,
 ) {
-    let m = c.nrows();
-    let (av, bv) = (a.as_slice(), b.as_slice());
-    let (lda, ldb) = (a.nrows(), b.nrows());
-    // op(b)[p, j]
-    let b_at = |p: usize, j: usize| match op_b {
-        Op::N => bv[j * ldb + p],
-        Op::T => bv[p * ldb + j],
-    };
-    let finish = |sum: f64, old: f64| {
-        let old = if beta == 0.0 { 0.0 } else { beta * old };
-        alpha * sum + old
-    };
-    match op_a {
-        Op::N => {
-            let mut sums = [0.0; SUMS];
-            let mut heap = Vec::new();
-            let sums: &mut [f64] = if m <= SUMS {
-                &mut sums[..m]
-            } else {
-                heap.resize(m, 0.0);
-                &mut heap
-            };
-            for (j, cj) in c.as_mut_slice().chunks_exact_mut(m).enumerate() {
-                sums.fill(0.0);
-                for (p, ap) in av.chunks_exact(lda).take(k).enumerate() {
-                    let bpj = b_at(p, j);
-                    for (s, &aip) in sums.iter_mut().zip(ap) {
-                        *s += aip * bpj;
-                    }
-                }
-                for (ci, &s) in cj.iter_mut().zip(sums.iter()) {
-                    *ci = finish(s, *ci);
-                }
-            }
-        }
-        Op::T => {
-            // op(a)[i, p] = a[p, i]: column i of a.
-            let column = |i: usize| &av[i * lda..i * lda + k];
-            for (j, cj) in c.as_mut_slice().chunks_exact_mut(m).enumerate() {
-                let mut quads = cj.chunks_exact_mut(4);
-                for (q, out) in (&mut quads).enumerate() {
-                    let i = 4 * q;
-                    let (a0, a1, a2, a3) = (column(i), column(i + 1), column(i + 2), column(i + 3));
-                    let mut s = [0.0; 4];
-                    for p in 0..k {
-                        let bpj = b_at(p, j);
-                        s[0] += a0[p] * bpj;
-                        s[1] += a1[p] * bpj;
-                        s[2] += a2[p] * bpj;
-                        s[3] += a3[p] * bpj;
-                    }
-                    for (d, &sd) in out.iter_mut().zip(&s) {
-                        *d = finish(sd, *d);
-                    }
-                }
-                let done = m - m % 4;
-                for (d, i) in quads.into_remainder().iter_mut().zip(done..m) {
-                    let ai = column(i);
-                    let mut s = 0.0;
-                    for (p, &aip) in ai.iter().enumerate() {
-                        s += aip * b_at(p, j);
-                    }
-                    *d = finish(s, *d);
-                }
-            }
-        }
-    }
-}
-
-/// Rows of `c` the small kernel sums on the stack (more take one heap buffer).
-const SUMS: usize = 64;
-
-/// `c ← alpha·op(a)·op(b) + beta·c` (column-major nalgebra matrices).
-pub fn gemm(
-    alpha: f64,
-    a: &DMatrix<f64>,
-    op_a: Op,
-    b: &DMatrix<f64>,
-    op_b: Op,
-    beta: f64,
-    c: &mut DMatrix<f64>,
-) {
+    let (a, b, mut c) = (a.into(), b.into(), c.into());
     let (m, k) = match op_a {
         Op::N => (a.nrows(), a.ncols()),
         Op::T => (a.ncols(), a.nrows()),
@@ -125,42 +46,91 @@ pub fn gemm(
     };
     assert_eq!(k, kb, "inner dimensions");
     assert_eq!((c.nrows(), c.ncols()), (m, n), "output shape");
-    // Column-major: element (i, j) at i + j·ld. Transposing swaps the strides.
-    let (rsa, csa) = match op_a {
-        Op::N => (1, a.nrows() as isize),
-        Op::T => (a.nrows() as isize, 1),
-    };
-    let (rsb, csb) = match op_b {
-        Op::N => (1, b.nrows() as isize),
-        Op::T => (b.nrows() as isize, 1),
-    };
-    let ldc = c.nrows() as isize;
     if m == 0 || n == 0 {
         return;
     }
-    if m * n * k <= SMALL {
-        small_gemm(alpha, a, op_a, b, op_b, beta, c, k);
+    if k == 0 {
+        // An empty sum: `c ← beta·c` (and not read when β = 0).
+        if beta == 0.0 {
+            c.fill(0.0);
+        } else {
+            c *= beta;
+        }
         return;
     }
-    // SAFETY: the pointers and strides describe exactly the matrices' storage (checked shapes
-    // above); `c` does not alias `a` or `b` (distinct borrows).
+    // Column-major: element (i, j) at i + j·ld, ld the column stride (the row stride is 1).
+    let ldb = b.strides().1 as isize;
+    let (rsb, csb) = match op_b {
+        Op::N => (1, ldb),
+        Op::T => (ldb, 1),
+    };
+    // The kernels take the left operand by columns: op(a) = aᵀ is copied so (m × k, column-major),
+    // into a buffer of which only the copied elements are written (and read).
+    let mut stack = [MaybeUninit::<f64>::uninit(); STACK];
+    let mut heap = Vec::new();
+    let (lhs, ldl) = match op_a {
+        Op::N => (a.as_ptr(), a.strides().1 as isize),
+        Op::T => {
+            let packed = if m * k <= STACK {
+                &mut stack[..m * k]
+            } else {
+                heap.resize(m * k, MaybeUninit::uninit());
+                &mut heap[..]
+            };
+            // Column i of a (k long, contiguous) is row i of aᵀ.
+            for (i, column) in a.column_iter().enumerate() {
+                for (p, &x) in column.iter().enumerate() {
+                    packed[p * m + i] = MaybeUninit::new(x);
+                }
+            }
+            (packed.as_ptr().cast::<f64>(), m as isize)
+        }
+    };
+    let ldc = c.strides().1 as isize;
+    let plan = nano_gemm::Plan::new_colmajor_lhs_and_dst_f64(m, n, k);
+    // SAFETY: the pointers and strides describe exactly the operands' storage (the shapes are
+    // checked above; `lhs` is `a` or the copy of its transpose, every element of which the loop
+    // above wrote, alive until the call returns);
+    // `c` does not alias `a`, `b` or the copy (a mutable view beside shared ones). nano-gemm's
+    // `dst = α'·dst + β'·lhs·rhs` takes α' = beta, β' = alpha, and does not read `dst` when
+    // α' = 0.
     unsafe {
-        matrixmultiply::dgemm(
+        plan.execute_unchecked(
             m,
-            k,
             n,
-            alpha,
-            a.as_ptr(),
-            rsa,
-            csa,
+            k,
+            c.as_mut_ptr(),
+            1,
+            ldc,
+            lhs,
+            1,
+            ldl,
             b.as_ptr(),
             rsb,
             csb,
             beta,
-            c.as_mut_ptr(),
-            1,
-            ldc,
+            alpha,
+            false,
+            false,
         );
+    }
+}
+
+/// Make a square matrix symmetric to the bit: each pair of mirrored entries takes their mean
+/// (the products that fill a symmetric matrix round its two triangles differently).
+pub fn symmetrize(m: &mut DMatrix<f64>) {
+    let size = m.nrows();
+    debug_assert_eq!(size, m.ncols(), "a square matrix");
+    let v = m.as_mut_slice();
+    for a in 0..size {
+        let (before, from_a) = v.split_at_mut(a * size);
+        let column_a = &mut from_a[..a];
+        // Column a's rows b < a against row a of the columns b < a.
+        for (upper, column_b) in column_a.iter_mut().zip(before.chunks_exact_mut(size)) {
+            let mean = 0.5 * (*upper + column_b[a]);
+            *upper = mean;
+            column_b[a] = mean;
+        }
     }
 }
 
@@ -182,7 +152,8 @@ mod tests {
         })
     }
 
-    /// Every operand form, on both sides of the small-size switch, against nalgebra's product.
+    /// Every operand form, at the stage's sizes, a transpose larger than the stack copy, and an
+    /// empty depth, against nalgebra's product.
     #[test]
     fn gemm_matches_nalgebra_for_every_operand_form_and_size() {
         let shapes = [
@@ -193,6 +164,8 @@ mod tests {
             (18, 27, 9),
             (36, 36, 6),
             (70, 3, 5),
+            (40, 5, 30),
+            (4, 6, 0),
         ];
         for (seed, &(m, n, k)) in shapes.iter().enumerate() {
             let seed = seed as u64;
@@ -234,10 +207,51 @@ mod tests {
         }
     }
 
-    /// The small kernel sums in ascending p from zero, and β = 0 ignores what `c` held: in
-    /// ascending order `1 + 1e16` rounds the 1 away and the row sums to 0 (descending: to 1).
+    /// Blocks of larger matrices (column stride above the row count) give the same products as
+    /// copies of them, for every operand form at several sizes, with `c` a block too (the
+    /// elements around it untouched).
     #[test]
-    fn small_gemm_sums_in_ascending_order_and_zero_beta_overwrites() {
+    fn gemm_of_blocks_equals_gemm_of_their_copies() {
+        for (seed, &(m, n, k)) in [(3, 5, 2), (9, 15, 6), (15, 21, 6), (20, 18, 9)]
+            .iter()
+            .enumerate()
+        {
+            let seed = seed as u64;
+            for op_a in [Op::N, Op::T] {
+                for op_b in [Op::N, Op::T] {
+                    let (ra, ca) = if op_a == Op::N { (m, k) } else { (k, m) };
+                    let (rb, cb) = if op_b == Op::N { (k, n) } else { (n, k) };
+                    let big_a = sample(ra + 3, ca + 2, seed);
+                    let big_b = sample(rb + 1, cb + 4, 100 + seed);
+                    let big_c = sample(m + 2, n + 3, 200 + seed);
+                    let (a, b) = (big_a.view((2, 1), (ra, ca)), big_b.view((1, 3), (rb, cb)));
+                    let mut want = big_c.view((1, 2), (m, n)).into_owned();
+                    gemm(
+                        -0.5,
+                        &a.into_owned(),
+                        op_a,
+                        &b.into_owned(),
+                        op_b,
+                        1.5,
+                        &mut want,
+                    );
+                    let mut c = big_c.clone();
+                    gemm(-0.5, a, op_a, b, op_b, 1.5, c.view_mut((1, 2), (m, n)));
+                    assert_eq!(c.view((1, 2), (m, n)), want, "{m}×{n}×{k} {op_a:?}{op_b:?}");
+                    let mut outside = c.clone();
+                    outside.view_mut((1, 2), (m, n)).fill(0.0);
+                    let mut before = big_c.clone();
+                    before.view_mut((1, 2), (m, n)).fill(0.0);
+                    assert_eq!(outside, before, "elements outside the block");
+                }
+            }
+        }
+    }
+
+    /// Sums run in ascending p from zero, and β = 0 ignores what `c` held: in ascending order
+    /// `1 + 1e16` rounds the 1 away and the row sums to 0 (descending: to 1).
+    #[test]
+    fn gemm_sums_in_ascending_order_and_zero_beta_overwrites() {
         let a = DMatrix::from_row_slice(2, 3, &[1.0, 1e16, -1e16, 2.0, 3.0, 4.0]);
         let ones = DMatrix::from_element(3, 1, 1.0);
         let mut c = DMatrix::from_element(2, 1, f64::NAN);

@@ -27,7 +27,7 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the block formulas
 
-use super::linalg::{Op, gemm};
+use super::linalg::{Op, gemm, symmetrize};
 use super::model::{Model, StageModel, e_add, pi_apply};
 use super::stage::Layout;
 use crate::synthesis::game::{Hold, StageKind};
@@ -513,17 +513,7 @@ impl BackwardSweep {
         pv.as_mut_slice().copy_from_slice(wk.pit.as_slice());
         pv.gemv_tr(1.0, &x, &s, 1.0);
         // Symmetrise against rounding drift.
-        let pn = wk.pn.as_mut_slice();
-        for a in 0..nzeta {
-            let (before, from_a) = pn.split_at_mut(a * nzeta);
-            let column_a = &mut from_a[..a];
-            // Column a's rows b < a against row a of the columns b < a.
-            for (upper, column_b) in column_a.iter_mut().zip(before.chunks_exact_mut(nzeta)) {
-                let avg = 0.5 * (*upper + column_b[a]);
-                *upper = avg;
-                column_b[a] = avg;
-            }
-        }
+        symmetrize(&mut wk.pn);
         std::mem::swap(p, &mut wk.pn);
         self.factor[i] = wk.neg_qpp.clone();
         self.scaled_feedback[i] = x;

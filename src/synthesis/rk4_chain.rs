@@ -12,7 +12,8 @@
 //!   and the faults reach its evaluations only through `r`. Its results are mapped back once by
 //!   `P = ∂p/∂y`: `∂G/∂y = ∂G/∂p·P` and `∇²_yy = Pᵀ∇²_pp P + ∇²(ā_hᵀh)` (the second term below),
 //!   so the four evaluations' products are 5N wide instead of `|y|` (18 or 27 at 3 joints, 36 or
-//!   54 at 6), and the congruence with the sparse `P` costs about `nnz(P)·(5N + |y|)`.
+//!   54 at 6). `P`'s first 3N rows select `x`, so products with it reduce to its 2N dense rows
+//!   (`HeldInputs`): the congruence costs `2N·(5N + |y|)·|y|` multiply–adds.
 //! - The one-sample-delay step's state block is `[x; z]`: its `G` has the rows `z⁺ − z`, where
 //!   `z⁺ = (q̄ᵢ − q_d, q̄'ᵢ)` are signals `h` of `y` like the held ones.
 //! - First order (forward): `Aⱼ = ∂F/∂(s, r)` at `(sⱼ, r)`, `∂kⱼ/∂p = A_sⱼ Dⱼ + A_rⱼ R` with
@@ -34,6 +35,7 @@
 
 use super::flat::{Structure, contracted_seconds, values_and_jacobian};
 use super::game::Hold;
+use super::linalg::{Op, gemm, symmetrize};
 use super::robot_node::RobotNode;
 use super::stage::{Contraction, Layout, Point, SecondOrderPasses};
 use super::stage_maps::{LoopMap, Map, StagePatterns, flatten};
@@ -41,6 +43,7 @@ use crate::closed_loop::ClosedLoop;
 use crate::faults::ChannelGroup;
 use crate::robot::{DynamicsJacobians, Manipulator};
 use nalgebra::DMatrix;
+use std::ops::AddAssign;
 
 /// The RK4 tableau's stage offsets `cⱼ` of `sⱼ₊₁ = x + cⱼτ·kⱼ`.
 const OFFSETS: [f64; 3] = [0.5, 0.5, 1.0];
@@ -118,8 +121,8 @@ fn place_identity(m: &mut DMatrix<f64>, (row, col): (usize, usize), count: usize
 }
 
 /// The sampled step's held inputs `r = (e, u)` — the measured error and the applied command
-/// `u = v + Fa·φa` — and `P = ∂p/∂y` of the chain's inputs `p = (x, e, u)` (5N × ny), from the
-/// held signals `h = (e, v)` and their Jacobian. The faults reach the step's right-hand side only
+/// `u = v + Fa·φa` — and `P = ∂p/∂y` of the chain's inputs `p = (x, e, u)`, from the held
+/// signals `h = (e, v)` and their Jacobian. The faults reach the step's right-hand side only
 /// through `e` and `u`, so the chain runs over `p` (5N columns) instead of `y` (up to 9N + m),
 /// and `P` maps its results back.
 fn held_inputs<R: Manipulator<N>, const N: usize>(
@@ -128,27 +131,81 @@ fn held_inputs<R: Manipulator<N>, const N: usize>(
     p: &Point<N>,
     h: &[f64],
     jh: &DMatrix<f64>,
-) -> (Vec<f64>, DMatrix<f64>) {
-    let (nl, ny) = (layout.loop_n(), layout.ny());
+) -> (Vec<f64>, HeldInputs) {
+    let nl = layout.loop_n();
     debug_assert_eq!(layout.n(), nl, "the sampled step has no previous readings");
     let effort = nalgebra::SVector::<f64, N>::from_column_slice(&h[N..2 * N]);
     // The same sum as ClosedLoop::rhs_sampled's.
     let u = effort + closed_loop.channels.actuator_fault(&p.phi);
     let mut r = h[..N].to_vec();
     r.extend_from_slice(u.as_slice());
-    let mut inputs = DMatrix::zeros(nl + 2 * N, ny);
-    place_identity(&mut inputs, (0, 0), nl);
-    inputs.rows_mut(nl, 2 * N).copy_from(&jh.rows(0, 2 * N));
+    let mut held = jh.rows(0, 2 * N).into_owned();
     let fa = closed_loop.channels.matrix(ChannelGroup::Actuator);
     for (slot, &flat) in layout.faults.iter().enumerate() {
         // Column-major N×3 faults: the third column is φa.
         if flat / N == 2 {
             for l in 0..N {
-                inputs[(nl + N + l, layout.phi_start() + slot)] += fa[(l, flat % N)];
+                held[(N + l, layout.phi_start() + slot)] += fa[(l, flat % N)];
             }
         }
     }
-    (r, inputs)
+    (r, HeldInputs { state: nl, held })
+}
+
+/// The sampled step's `P = ∂p/∂y` (5N × ny) of the chain's inputs `p = (x, e, u)`: its first
+/// `nl = 3N` rows select `x` (the first `nl` inputs of `y`), and only the `2N` rows of the held
+/// inputs below them, `J = ∂(e, u)/∂y`, are dense. Products with `P` take that structure: the
+/// selection as additions, `J` by one small dense product.
+#[derive(Debug, Clone)]
+struct HeldInputs {
+    /// `nl`: the loop state's dimension, where `p`'s held rows start.
+    state: usize,
+    /// `J = ∂(e, u)/∂y` (2N × ny).
+    held: DMatrix<f64>,
+}
+
+impl HeldInputs {
+    /// `|p|`.
+    fn len(&self) -> usize {
+        self.state + self.held.nrows()
+    }
+
+    /// `M·P` for `M` of `|p|` columns: `M[:, x]` on the x columns plus `M[:, (e, u)]·J`.
+    fn right_mul(&self, m: &DMatrix<f64>) -> DMatrix<f64> {
+        let (nl, nh) = (self.state, self.held.nrows());
+        let mut out = DMatrix::zeros(m.nrows(), self.held.ncols());
+        gemm(
+            1.0,
+            m.columns(nl, nh),
+            Op::N,
+            &self.held,
+            Op::N,
+            0.0,
+            &mut out,
+        );
+        out.columns_mut(0, nl).add_assign(&m.columns(0, nl));
+        out
+    }
+
+    /// `out += Pᵀ H P` for a symmetric `H` (|p| × |p|), `out` symmetric (ny × ny) and left
+    /// symmetric to the bit: `HP = [H[:, x], 0] + H[:, (e, u)]·J`, then `Pᵀ(HP)` is its x rows
+    /// on `out`'s x rows plus `Jᵀ(HP)[(e, u), :]`. Two products of depth 2N, where the dense
+    /// congruence takes `|p|·ny²` multiply–adds.
+    fn congruence_add(&self, out: &mut DMatrix<f64>, h: &DMatrix<f64>) {
+        let (nl, nh) = (self.state, self.held.nrows());
+        let hp = self.right_mul(h);
+        gemm(
+            1.0,
+            &self.held,
+            Op::T,
+            hp.rows(nl, nh),
+            Op::N,
+            1.0,
+            &mut *out,
+        );
+        out.rows_mut(0, nl).add_assign(&hp.rows(0, nl));
+        symmetrize(out);
+    }
 }
 
 /// `out += A[:, from..from + B.rows] · B` for the small matrices of one stage (plain column
@@ -167,36 +224,6 @@ fn mul_add(out: &mut DMatrix<f64>, a: &DMatrix<f64>, from: usize, b: &DMatrix<f6
             let ac = &av[(from + t) * rows..(from + t + 1) * rows];
             for (o, x) in oc.iter_mut().zip(ac) {
                 *o += x * bt;
-            }
-        }
-    }
-}
-
-/// `out += Aᵀ · B` for a symmetric `out` (ny × ny), with `A` and `B` (depth × ny) stored
-/// transposed: `at`, `bt` are ny × depth, so row `s` of `A` is column `s` of `at`. The upper
-/// triangle is formed column by column as axpys over the contiguous columns of `at` (every entry
-/// still sums its `depth` products in order from `-0.0`, as a dot product would, but the entries
-/// of a column are independent, so the loop vectorises instead of waiting on one sum), then
-/// mirrored. `acc` is scratch of length ny.
-fn sym_tr_mul_add(out: &mut DMatrix<f64>, at: &DMatrix<f64>, bt: &DMatrix<f64>, acc: &mut [f64]) {
-    let size = out.nrows();
-    let depth = at.ncols();
-    let (av, bv) = (at.as_slice(), bt.as_slice());
-    let o = out.as_mut_slice();
-    for c in 0..size {
-        let acc = &mut acc[..=c];
-        acc.fill(-0.0);
-        for s in 0..depth {
-            let b = bv[s * size + c];
-            let col = &av[s * size..s * size + c + 1];
-            for (x, a) in acc.iter_mut().zip(col) {
-                *x += a * b;
-            }
-        }
-        for (r, &sum) in acc.iter().enumerate() {
-            o[c * size + r] += sum;
-            if r != c {
-                o[r * size + c] += sum;
             }
         }
     }
@@ -246,51 +273,6 @@ fn held_step_product<const N: usize>(
     }
 }
 
-/// `out += Pᵀ H P` for a symmetric `H` (|p| × |p|) and a sparse `P` (|p| × ny), `out` symmetric
-/// (ny × ny): `T = H P` over `P`'s non-zeros, then the upper triangle of `Pᵀ T` column by column
-/// over them again, mirrored. About `nnz(P)·(|p| + ny)` products where the dense congruence takes
-/// `|p|·ny²`.
-fn congruence_add(out: &mut DMatrix<f64>, p: &DMatrix<f64>, h: &DMatrix<f64>) {
-    let (np, ny) = p.shape();
-    let (pv, hv) = (p.as_slice(), h.as_slice());
-    // T stored transposed (ny × |p|), so that a row of T is a contiguous column:
-    // `T[i, c] = Σₜ H[i, t] P[t, c]` over P's non-zeros in ascending t from zero, as a
-    // column-by-column product sums it.
-    let mut tt = DMatrix::<f64>::zeros(ny, np);
-    let tv = tt.as_mut_slice();
-    for c in 0..ny {
-        for (t, &ptc) in pv[c * np..(c + 1) * np].iter().enumerate() {
-            if ptc == 0.0 {
-                continue;
-            }
-            for (i, &hti) in hv[t * np..(t + 1) * np].iter().enumerate() {
-                tv[i * ny + c] += hti * ptc;
-            }
-        }
-    }
-    let tv = tt.as_slice();
-    let o = out.as_mut_slice();
-    let mut acc = vec![0.0; ny];
-    for c in 0..ny {
-        let acc = &mut acc[..=c];
-        acc.fill(-0.0);
-        for (i, &pic) in pv[c * np..(c + 1) * np].iter().enumerate() {
-            if pic == 0.0 {
-                continue;
-            }
-            for (x, t) in acc.iter_mut().zip(&tv[i * ny..i * ny + c + 1]) {
-                *x += t * pic;
-            }
-        }
-        for (r, &sum) in acc.iter().enumerate() {
-            o[c * ny + r] += sum;
-            if r != c {
-                o[r * ny + c] += sum;
-            }
-        }
-    }
-}
-
 /// The four right-hand-side evaluations of one RK4 stage: their points, values and Jacobians
 /// (and the robot's dynamics Jacobians), and, once the second order ran, each evaluation's
 /// contracted second derivatives with the adjoint they were contracted with.
@@ -332,9 +314,9 @@ pub struct Rk4Chain<const N: usize> {
     chain: Vec<DMatrix<f64>>,
     /// `R = ∂r/∂p` (|r| × |p|).
     shared: DMatrix<f64>,
-    /// The sampled step's `P = ∂p/∂y` (5N × ny) of the chain's inputs `p = (x, e, u)`; `None`
-    /// where the chain runs over `y` itself (`p = y`).
-    inputs: Option<DMatrix<f64>>,
+    /// The sampled step's `P = ∂p/∂y` of the chain's inputs `p = (x, e, u)`; `None` where the
+    /// chain runs over `y` itself (`p = y`).
+    inputs: Option<HeldInputs>,
     /// `f = k₁` (3N) and the effort `v` (N) at the stage's point.
     pub(super) values: (Vec<f64>, Vec<f64>),
     /// Whether the four evaluations, and their second derivatives, came from a reused
@@ -383,7 +365,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         }
         Hold::Sampled => {
             let (r, inputs) = held_inputs(closed_loop, layout, p, &h, &jh);
-            let np = inputs.nrows();
+            let np = inputs.len();
             let mut shared = DMatrix::zeros(2 * joints, np);
             place_identity(&mut shared, (0, nl), 2 * joints);
             (r, shared, Some(inputs))
@@ -401,7 +383,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         }
     };
     // Columns of the chain: |y|, or |p| = 5N for the sampled step.
-    let np = inputs.as_ref().map_or(ny, |p| p.nrows());
+    let np = inputs.as_ref().map_or(ny, HeldInputs::len);
     let node = LoopMap::new(closed_loop, layout, p, map);
     let mut cached =
         reuse.filter(|c| c.base == *p && c.dynamics.len() == robot_node.map_or(0, |_| 4));
@@ -489,13 +471,10 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     if let Some(c) = cached {
         nodes.second = c.second;
     }
-    // Back from p to y: `∂G/∂y = ∂G/∂p · P` (P's zeros skipped).
+    // Back from p to y: `∂G/∂y = ∂G/∂p · P`.
     if let Some(pm) = &inputs {
-        for m in [&mut jg, &mut jf] {
-            let mut to_y = DMatrix::zeros(n, ny);
-            mul_add(&mut to_y, m, 0, pm);
-            *m = to_y;
-        }
+        jg = pm.right_mul(&jg);
+        jf = pm.right_mul(&jf);
     }
     if matches!(hold, Hold::Delayed { .. }) {
         // z⁺ − z: the readings of the stage less the previous ones.
@@ -556,7 +535,6 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
         .collect();
 
     hess.as_mut_slice().fill(0.0);
-    let mut over_p = kept.inputs.as_ref().map(|_| DMatrix::zeros(np, np));
     let ((map, pattern), (signal_map, signal_pattern)) = maps(patterns, kept.hold);
     let node = LoopMap::new(closed_loop, layout, p, map);
     let act = &pattern.active;
@@ -593,12 +571,14 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     });
     let mut fresh = Vec::with_capacity(adj.len());
     if !act.is_empty() {
-        // Jⱼ[act, :] and ∇²(āⱼᵀF)[act, act] · Jⱼ[act, :], both stored transposed (|p| × |act|):
-        // a row of either is then a contiguous column.
-        let mut jt = DMatrix::zeros(np, act.len());
-        let mut pt = DMatrix::zeros(np, act.len());
-        let mut acc = vec![0.0; np];
+        // Jⱼ[act, :] and ∇²(āⱼᵀF)[act, act] · Jⱼ[act, :] of the four evaluations side by side,
+        // both stored transposed (|p| × 4|act|, evaluation j in the columns j·|act| onwards), so
+        // that `Σⱼ Jⱼ[act, :]ᵀ ∇²(āⱼᵀF) Jⱼ[act, :]` is one product `JT·PTᵀ` of depth 4|act|.
+        let width = act.len();
+        let mut jt = DMatrix::zeros(np, adj.len() * width);
+        let mut pt = DMatrix::zeros(np, adj.len() * width);
         for (j, adj_j) in adj.iter().enumerate() {
+            let first = j * width;
             // Rows of Jⱼ = [Dⱼ; R] at the active inputs.
             for (s, &a) in act.iter().enumerate() {
                 let row = if a < n {
@@ -606,9 +586,8 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
                 } else {
                     kept.shared.row(a - n)
                 };
-                jt.column_mut(s).tr_copy_from(&row);
+                jt.column_mut(first + s).tr_copy_from(&row);
             }
-            pt.as_mut_slice().fill(0.0);
             let values: Vec<f64> = if reuse {
                 std::mem::take(&mut cached[j].1)
             } else {
@@ -629,7 +608,7 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
             };
             let (jv, pv) = (jt.as_slice(), pt.as_mut_slice());
             for (&(a, b), &h) in pattern.pairs.iter().zip(&values) {
-                let (sa, sb) = (pattern.slot[a], pattern.slot[b]);
+                let (sa, sb) = (first + pattern.slot[a], first + pattern.slot[b]);
                 for (p, x) in pv[sa * np..(sa + 1) * np]
                     .iter_mut()
                     .zip(&jv[sb * np..(sb + 1) * np])
@@ -645,12 +624,20 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
                     }
                 }
             }
-            sym_tr_mul_add(over_p.as_mut().unwrap_or(hess), &jt, &pt, &mut acc);
             fresh.push((adj_j.clone(), values));
         }
-    }
-    if let (Some(hp), Some(pm)) = (&over_p, &kept.inputs) {
-        congruence_add(hess, pm, hp);
+        match &kept.inputs {
+            // Over p, then mapped to y by P.
+            Some(held) => {
+                let mut over_p = DMatrix::zeros(np, np);
+                gemm(1.0, &jt, Op::N, &pt, Op::T, 0.0, &mut over_p);
+                held.congruence_add(hess, &over_p);
+            }
+            None => {
+                gemm(1.0, &jt, Op::N, &pt, Op::T, 0.0, &mut *hess);
+                symmetrize(hess);
+            }
+        }
     }
     kept.nodes.second = fresh;
     kept.reused.1 = reuse;
