@@ -19,6 +19,7 @@
 //! [`super::hessian`] both work from this model.
 
 use super::game::{Game, StageKind};
+use super::linalg::{Op, gemm};
 use super::mu_terms::{Block, MuTerms, StageMuTerms, block_mut, flat_faults, stage_terms};
 use super::parallel::pipelined_backward;
 use super::riccati::{BackwardSweep, CertificateFailure, Riccati};
@@ -650,7 +651,7 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
         let rjv = DMatrix::from_fn(N, ny, |a, col| {
             (0..N).map(|b| w.r[(a, b)] * d.jv[(b, col)]).sum()
         });
-        lyy.gemm_tr(2.0 * tau, &d.jv, &rjv, 1.0);
+        gemm(2.0 * tau, &d.jv, Op::T, &rjv, Op::N, 1.0, &mut lyy);
         for a in 0..N {
             for b in 0..N {
                 let qab = w.q[(a, b)];

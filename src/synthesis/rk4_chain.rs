@@ -534,7 +534,8 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
         .map(|r| tau / 6.0 * w.c_g[r] + w.c_f[r] + 0.5 * tau * s2[r])
         .collect();
 
-    hess.as_mut_slice().fill(0.0);
+    let ny = layout.ny();
+    *hess = DMatrix::zeros(ny, ny);
     let ((map, pattern), (signal_map, signal_pattern)) = maps(patterns, kept.hold);
     let node = LoopMap::new(closed_loop, layout, p, map);
     let act = &pattern.active;

@@ -205,18 +205,19 @@ pub struct StageDerivatives<const N: usize> {
 }
 
 impl<const N: usize> StageDerivatives<N> {
-    /// Buffers for a layout: the values and the Hessian zeroed; the Jacobians empty until
+    /// Buffers for a layout: the values zeroed; the Jacobians empty until
     /// [`StageEngine::first_order`] sets them (an RK4 stage's chain builds its own, so zeroed
-    /// buffers here would only be thrown away).
+    /// buffers here would only be thrown away), and the Hessian until
+    /// [`StageEngine::second_order`] does.
     pub fn new(layout: &Layout) -> Self {
-        let (n, ny, j) = (layout.n(), layout.ny(), layout.joints);
+        let (n, j) = (layout.n(), layout.joints);
         StageDerivatives {
             f: DVector::zeros(n),
             v: DVector::zeros(j),
             jg: DMatrix::zeros(0, 0),
             jf: DMatrix::zeros(0, 0),
             jv: DMatrix::zeros(0, 0),
-            hess: DMatrix::zeros(ny, ny),
+            hess: DMatrix::zeros(0, 0),
             rk4: None,
         }
     }
@@ -418,7 +419,8 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
         let cl = &self.closed_loop;
         match kind {
             StageKind::Adams { g, .. } => {
-                out.hess.as_mut_slice().fill(0.0);
+                let ny = self.layout.ny();
+                out.hess = DMatrix::zeros(ny, ny);
                 let map = LoopMap::new(cl, &self.layout, p, Map::Loop);
                 let y = flatten(&self.layout, p);
                 let weight: Vec<f64> = (0..w.c_f.len())
