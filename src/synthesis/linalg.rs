@@ -5,8 +5,8 @@
 //! `matrixmultiply`'s time and a fifth of plain loops' (docs/benchmarks.md).
 //!
 //! Every element is `α·(Σₚ op(A)[i, p]·op(B)[p, j]) + β·C[i, j]`, its sum taken in ascending `p`
-//! from zero (by fused multiply–adds where the CPU has them), and `C` is not read when β = 0: the
-//! same numbers for any thread count, and for any blocking of the output.
+//! from zero (by fused multiply–adds where the CPU has them), and `C` is not read when β = 0. No
+//! sum is split across threads or blocks, so the numbers do not depend on the thread count.
 
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
 use std::mem::MaybeUninit;
