@@ -208,9 +208,10 @@ impl HeldInputs {
     }
 }
 
-/// `out += A[:, from..from + B.rows] · B` for the small matrices of one stage (plain column
-/// loops over the column-major storage: a blocked kernel's packing costs more than the product at
-/// these sizes; `B`'s zeros — most of `Dⱼ` and `R` — are skipped).
+/// `out += A[:, from..from + B.rows] · B` for the small matrices of one stage: plain column loops
+/// over the column-major storage that skip `B`'s zeros (most of `Dⱼ` and `R`), which a dense
+/// product cannot; at these few rows a `linalg::gemm` call's set-up also outweighs the product
+/// (measured on the held step's rows, docs/benchmarks.md).
 fn mul_add(out: &mut DMatrix<f64>, a: &DMatrix<f64>, from: usize, b: &DMatrix<f64>) {
     let rows = out.nrows();
     let depth = b.nrows();
