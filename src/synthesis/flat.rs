@@ -18,10 +18,17 @@ pub trait FlatMap {
 
     /// `F(w)` as a new vector.
     fn eval<D: Real>(&self, w: &[D]) -> Vec<D> {
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(output_capacity(w.len()));
         self.eval_into(w, &mut out);
         out
     }
+}
+
+/// The capacity an output buffer starts with for `inputs` inputs: the loop's maps have at most
+/// as many outputs as inputs, so their buffers do not grow (a capacity only, never a length).
+#[inline(always)]
+fn output_capacity(inputs: usize) -> usize {
+    inputs.max(1)
 }
 
 /// The structure of a map: the inputs its Jacobian can depend on and the pairs its Hessian can.
@@ -105,7 +112,7 @@ pub fn contracted_seconds<M: FlatMap>(
     pairs: &[(usize, usize)],
 ) -> Vec<f64> {
     let mut lifted: Vec<HyperDual64> = w.iter().map(|&v| HyperDual64::from(v)).collect();
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(output_capacity(w.len()));
     pairs
         .iter()
         .map(|&(a, b)| {
@@ -118,19 +125,33 @@ pub fn contracted_seconds<M: FlatMap>(
         .collect()
 }
 
-/// Values and Jacobian of `map` at `w`: one `Dual64` pass per live input (measured faster than
-/// vector dual numbers at these sizes: num-dual's vector derivatives are optional heap-free
-/// vectors whose every operation branches). Columns not in `live` (when given) are structurally
-/// zero and left zero.
+/// Values and Jacobian of `map` at `w`: the plain evaluation, then one `Dual64` pass per live
+/// input (measured faster than vector dual numbers at these sizes: num-dual's vector derivatives
+/// are optional heap-free vectors whose every operation branches). Columns not in `live` (when
+/// given) are structurally zero and left zero. The values come from the plain pass, not from the
+/// dual passes' real parts: num-dual divides by multiplying with the reciprocal, so those can
+/// differ from the simulation's numbers in the last bit.
 pub fn values_and_jacobian<M: FlatMap>(
     map: &M,
     w: &[f64],
     live: Option<&[usize]>,
 ) -> (Vec<f64>, DMatrix<f64>) {
-    let mut lifted: Vec<Dual64> = w.iter().map(|&v| Dual64::from(v)).collect();
     let values: Vec<f64> = map.eval(w);
-    let mut jac = DMatrix::zeros(values.len(), w.len());
-    let mut out = Vec::with_capacity(values.len());
+    let jac = jacobian(map, w, live, values.len());
+    (values, jac)
+}
+
+/// The Jacobian of `map` (`rows` outputs) at `w` alone, by one `Dual64` pass per live input:
+/// [`values_and_jacobian`] without the plain pass, for callers that have the values.
+pub fn jacobian<M: FlatMap>(
+    map: &M,
+    w: &[f64],
+    live: Option<&[usize]>,
+    rows: usize,
+) -> DMatrix<f64> {
+    let mut lifted: Vec<Dual64> = w.iter().map(|&v| Dual64::from(v)).collect();
+    let mut jac = DMatrix::zeros(rows, w.len());
+    let mut out = Vec::with_capacity(rows);
     let mut column = |c: usize, lifted: &mut Vec<Dual64>| {
         lifted[c] = Dual64::new(w[c], 1.0);
         map.eval_into(lifted, &mut out);
@@ -143,5 +164,5 @@ pub fn values_and_jacobian<M: FlatMap>(
         Some(live) => live.iter().for_each(|&c| column(c, &mut lifted)),
         None => (0..w.len()).for_each(|c| column(c, &mut lifted)),
     }
-    (values, jac)
+    jac
 }

@@ -5,7 +5,7 @@
 //! second-order adjoint `η_N = ∇²ℓ_N δx_N`, `tᵢ = Y_yᵀ Eᵀ ηᵢ₊₁ + Lᵢ δyᵢ`, `(Hv)ᵢ = (tᵢ)_φ`,
 //! `ηᵢ = Πᵀηᵢ₊₁ + S_ζᵀ tᵢ`. Two sweeps, O(N).
 
-use super::model::{Model, e_add, e_transpose, pi_apply, pi_transpose};
+use super::model::{Model, e_add, e_rows, e_transpose, pi_apply, pi_transpose};
 use nalgebra::{DMatrix, DVector, DVectorView};
 
 /// `H v` for a fault-direction `v` (one m-vector per stage). The model must be built without the
@@ -55,12 +55,18 @@ impl<'a> HessianProducts<'a> {
         let mut dz = DVector::zeros(nzeta);
         let mut next = DVector::zeros(nzeta);
         let mut w = DVector::zeros(2 * n);
+        let used = e_rows(layout);
         for (i, st) in model.stages.iter().enumerate() {
             let dy = &mut self.tangents[i * ny..(i + 1) * ny];
             // y = (x, φ): no gains between them in this layout (n = phi_start).
             dy[..n].copy_from_slice(&dz.as_slice()[..n]);
             dy[phi_start..].copy_from_slice(&v[i * m..(i + 1) * m]);
-            w.gemv(1.0, &st.yy, &DVectorView::from_slice(dy, ny), 0.0);
+            w.rows_mut(0, used).gemv(
+                1.0,
+                &st.yy.rows(0, used),
+                &DVectorView::from_slice(dy, ny),
+                0.0,
+            );
             pi_apply(st.kind, layout, &dz, &mut next);
             e_add(st.kind, layout, &w, &mut next);
             std::mem::swap(&mut dz, &mut next);

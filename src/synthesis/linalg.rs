@@ -10,6 +10,7 @@
 
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
 use std::mem::MaybeUninit;
+use std::ops::Range;
 
 /// Whether an operand is used as is or transposed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,9 +78,12 @@ pub fn gemm<'a, 'b, 'c>(
                 heap.resize(m * k, MaybeUninit::uninit());
                 &mut heap[..]
             };
-            // Column i of a (k long, contiguous) is row i of aᵀ.
-            for (i, column) in a.column_iter().enumerate() {
-                for (p, &x) in column.iter().enumerate() {
+            // Column i of a (k long, contiguous) is row i of aᵀ. Slices, not nalgebra's
+            // element iterators: at these sizes their per-element bookkeeping cost more than
+            // the product (2.4 % of the engineering benchmark's instructions).
+            for i in 0..m {
+                let column = a.column(i);
+                for (p, &x) in column.as_slice().iter().enumerate() {
                     packed[p * m + i] = MaybeUninit::new(x);
                 }
             }
@@ -114,6 +118,34 @@ pub fn gemm<'a, 'b, 'c>(
             false,
         );
     }
+}
+
+/// `dst = src[rows, ..]` for column-major matrices of the same number of columns: one slice copy
+/// a column (nalgebra's `copy_from` on a row view goes element by element).
+pub fn copy_rows(src: &DMatrix<f64>, rows: Range<usize>, dst: &mut DMatrix<f64>) {
+    let (sr, dr) = (src.nrows(), dst.nrows());
+    debug_assert_eq!(rows.len(), dr);
+    if dr == 0 {
+        return;
+    }
+    for (s, d) in src
+        .as_slice()
+        .chunks_exact(sr)
+        .zip(dst.as_mut_slice().chunks_exact_mut(dr))
+    {
+        d.copy_from_slice(&s[rows.clone()]);
+    }
+}
+
+/// `src[rows, ..]` as a new matrix, one slice copy a column (`rows(..).into_owned()` goes
+/// through nalgebra's element iterator).
+pub fn rows_copied(src: &DMatrix<f64>, rows: Range<usize>) -> DMatrix<f64> {
+    let count = rows.len();
+    let mut data = Vec::with_capacity(count * src.ncols());
+    for column in src.as_slice().chunks_exact(src.nrows().max(1)) {
+        data.extend_from_slice(&column[rows.clone()]);
+    }
+    DMatrix::from_vec(count, src.ncols(), data)
 }
 
 /// Make a square matrix symmetric to the bit: each pair of mirrored entries takes their mean
@@ -261,5 +293,42 @@ mod tests {
         let mut ct = DMatrix::from_element(2, 1, f64::NAN);
         gemm(1.0, &a.transpose(), Op::T, &ones, Op::N, 0.0, &mut ct);
         assert_eq!(ct, c);
+    }
+
+    /// `β = 1` adds the product's own sum to `C`, as `β = 0` then an addition would: the RK4
+    /// chain's `M·P` puts `M`'s selected columns in `C` first and relies on it.
+    #[test]
+    fn gemm_adding_to_c_equals_the_product_then_the_addition_to_the_bit() {
+        for (seed, &(m, n, k)) in [(9, 18, 6), (15, 27, 6), (3, 4, 1), (36, 9, 36)]
+            .iter()
+            .enumerate()
+        {
+            let seed = seed as u64;
+            let (a, b, c0) = (
+                sample(m, k, seed),
+                sample(k, n, 50 + seed),
+                sample(m, n, 90 + seed),
+            );
+            let mut added = c0.clone();
+            gemm(1.0, &a, Op::N, &b, Op::N, 1.0, &mut added);
+            let mut product = DMatrix::zeros(m, n);
+            gemm(1.0, &a, Op::N, &b, Op::N, 0.0, &mut product);
+            let then_added = &product + &c0;
+            let bits = |x: &DMatrix<f64>| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&added), bits(&then_added), "{m}×{n}×{k}");
+        }
+    }
+
+    /// Row blocks copied by slices equal nalgebra's row views, copied or written into a matrix.
+    #[test]
+    fn row_copies_equal_nalgebras_row_views() {
+        let src = sample(11, 7, 3);
+        for rows in [0..11, 2..5, 10..11, 4..4] {
+            let want = src.rows(rows.start, rows.len()).into_owned();
+            assert_eq!(rows_copied(&src, rows.clone()), want, "{rows:?}");
+            let mut dst = DMatrix::from_element(rows.len(), 7, f64::NAN);
+            copy_rows(&src, rows.clone(), &mut dst);
+            assert_eq!(dst, want, "{rows:?}");
+        }
     }
 }

@@ -196,7 +196,18 @@ pub fn e_transpose(kind: StageKind, layout: &Layout, v: &DVector<f64>, out: &mut
     }
 }
 
-/// `out += E w` for `w = [δG; δf]` (2n).
+/// The rows of `w = [δG; δf]` that [`e_add`] reads: all 2n with a history, only `δG`'s n
+/// without one (`f` enters `ζ⁺` only through the history). Products that feed `e_add` compute
+/// just these rows (each row is its own sum, so the others' absence changes no bit).
+pub fn e_rows(layout: &Layout) -> usize {
+    if layout.history {
+        2 * layout.n()
+    } else {
+        layout.n()
+    }
+}
+
+/// `out += E w` for `w = [δG; δf]` (2n; only its first [`e_rows`] are read).
 pub fn e_add(kind: StageKind, layout: &Layout, w: &DVector<f64>, out: &mut DVector<f64>) {
     let n = layout.n();
     for r in 0..n {
@@ -583,9 +594,17 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
             block_mut(&mut terms, Block::Faults)[slot] = p.phi.as_slice()[j];
             ly[phi_start + slot] -= 2.0 * tau * mu * p.phi.as_slice()[j];
         }
-        let mut yy = DMatrix::zeros(2 * n, ny);
-        yy.rows_mut(0, n).copy_from(&d.jg);
-        yy.rows_mut(n, n).copy_from(&d.jf);
+        // Y_y = [∂G/∂y; ∂f/∂y], column by column (both are n × ny, column-major).
+        let mut data = Vec::with_capacity(2 * n * ny);
+        for (g, f) in
+            d.jg.as_slice()
+                .chunks_exact(n)
+                .zip(d.jf.as_slice().chunks_exact(n))
+        {
+            data.extend_from_slice(g);
+            data.extend_from_slice(f);
+        }
+        let yy = DMatrix::from_vec(2 * n, ny, data);
         StageLocal {
             omega,
             yy,

@@ -27,8 +27,8 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the block formulas
 
-use super::linalg::{Op, gemm, symmetrize};
-use super::model::{Model, StageModel, e_add, pi_apply};
+use super::linalg::{Op, copy_rows, gemm, symmetrize};
+use super::model::{Model, StageModel, e_add, e_rows, pi_apply};
 use super::stage::Layout;
 use crate::synthesis::game::{Hold, StageKind};
 use nalgebra::{DMatrix, DVector};
@@ -217,20 +217,6 @@ fn forward_subst(l: &DMatrix<f64>, b: &mut [f64]) {
 /// Solve `Lᵀ X = B` in place.
 fn backward_subst(l: &DMatrix<f64>, b: &mut [f64]) {
     triangular_solve(l, b, false);
-}
-
-/// `dst = src[rows, ..]` for column-major matrices of the same number of columns: one slice copy
-/// a column (nalgebra's `copy_from` on a row view goes element by element).
-fn copy_rows(src: &DMatrix<f64>, rows: std::ops::Range<usize>, dst: &mut DMatrix<f64>) {
-    let (sr, dr) = (src.nrows(), dst.nrows());
-    debug_assert_eq!(rows.len(), dr);
-    for (s, d) in src
-        .as_slice()
-        .chunks_exact(sr)
-        .zip(dst.as_mut_slice().chunks_exact_mut(dr))
-    {
-        d.copy_from_slice(&s[rows.clone()]);
-    }
 }
 
 /// Reusable buffers of the backward pass.
@@ -554,6 +540,7 @@ pub fn forward(model: &Model, ric: &Riccati, dk: Option<&DVector<f64>>) -> Vec<D
     let mut dy = DVector::zeros(ny);
     let mut w = DVector::zeros(2 * n);
     let phi_start = layout.phi_start();
+    let used = e_rows(layout);
     let mut out = Vec::with_capacity(model.stages.len());
     for (i, st) in model.stages.iter().enumerate() {
         // δφ = L⁻ᵀ(s + X δζ) = κ + K δζ.
@@ -564,7 +551,8 @@ pub fn forward(model: &Model, ric: &Riccati, dk: Option<&DVector<f64>>) -> Vec<D
             dy[a] = dz[layout.q_index(a)];
         }
         dy.rows_mut(phi_start, layout.m()).copy_from(&dphi);
-        w.gemv(1.0, &st.yy, &dy, 0.0);
+        w.rows_mut(0, used)
+            .gemv(1.0, &st.yy.rows(0, used), &dy, 0.0);
         pi_apply(st.kind, layout, &dz, &mut next);
         e_add(st.kind, layout, &w, &mut next);
         std::mem::swap(&mut dz, &mut next);

@@ -35,7 +35,7 @@
 
 use super::flat::{Structure, contracted_seconds, values_and_jacobian};
 use super::game::Hold;
-use super::linalg::{Op, gemm, symmetrize};
+use super::linalg::{Op, gemm, rows_copied, symmetrize};
 use super::robot_node::RobotNode;
 use super::stage::{Contraction, Layout, Point, SecondOrderPasses};
 use super::stage_maps::{LoopMap, Map, StagePatterns, flatten};
@@ -43,7 +43,6 @@ use crate::closed_loop::ClosedLoop;
 use crate::faults::ChannelGroup;
 use crate::robot::{DynamicsJacobians, Manipulator};
 use nalgebra::DMatrix;
-use std::ops::AddAssign;
 
 /// The RK4 tableau's stage offsets `cⱼ` of `sⱼ₊₁ = x + cⱼτ·kⱼ`.
 const OFFSETS: [f64; 3] = [0.5, 0.5, 1.0];
@@ -139,7 +138,7 @@ fn held_inputs<R: Manipulator<N>, const N: usize>(
     let u = effort + closed_loop.channels.actuator_fault(&p.phi);
     let mut r = h[..N].to_vec();
     r.extend_from_slice(u.as_slice());
-    let mut held = jh.rows(0, 2 * N).into_owned();
+    let mut held = rows_copied(jh, 0..2 * N);
     let fa = closed_loop.channels.matrix(ChannelGroup::Actuator);
     for (slot, &flat) in layout.faults.iter().enumerate() {
         // Column-major N×3 faults: the third column is φa.
@@ -173,17 +172,23 @@ impl HeldInputs {
     /// `M·P` for `M` of `|p|` columns: `M[:, x]` on the x columns plus `M[:, (e, u)]·J`.
     fn right_mul(&self, m: &DMatrix<f64>) -> DMatrix<f64> {
         let (nl, nh) = (self.state, self.held.nrows());
-        let mut out = DMatrix::zeros(m.nrows(), self.held.ncols());
+        let (rows, cols) = (m.nrows(), self.held.ncols());
+        // `M[:, x]` on the x columns (a copy: column-major, they are the first nl·rows
+        // entries), zeros after them, then the product added: each entry is the product's sum
+        // plus `M`'s, as `gemm(β = 0)` then an addition would give.
+        let mut data = Vec::with_capacity(rows * cols);
+        data.extend_from_slice(&m.as_slice()[..rows * nl]);
+        data.resize(rows * cols, 0.0);
+        let mut out = DMatrix::from_vec(rows, cols, data);
         gemm(
             1.0,
             m.columns(nl, nh),
             Op::N,
             &self.held,
             Op::N,
-            0.0,
+            1.0,
             &mut out,
         );
-        out.columns_mut(0, nl).add_assign(&m.columns(0, nl));
         out
     }
 
@@ -203,7 +208,17 @@ impl HeldInputs {
             1.0,
             &mut *out,
         );
-        out.rows_mut(0, nl).add_assign(&hp.rows(0, nl));
+        // The x rows of `HP` on `out`'s (column by column, contiguous in both).
+        let (rows, hp_rows) = (out.nrows(), hp.nrows());
+        for (o, h) in out
+            .as_mut_slice()
+            .chunks_exact_mut(rows)
+            .zip(hp.as_slice().chunks_exact(hp_rows))
+        {
+            for (o, h) in o[..nl].iter_mut().zip(&h[..nl]) {
+                *o += h;
+            }
+        }
         symmetrize(out);
     }
 }
@@ -355,7 +370,7 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     let signals = LoopMap::new(closed_loop, layout, p, signal_map);
     let (h, jh) = values_and_jacobian(&signals, &y, Some(&signal_structure.live));
     let effort_at = effort_row(hold, joints);
-    let jv = jh.rows(effort_at, joints).into_owned();
+    let jv = rows_copied(&jh, effort_at..effort_at + joints);
     let effort = h[effort_at..effort_at + joints].to_vec();
     // r, and the chain's inputs: y itself, or (sampled step) `p = (x, e, u)` with `P = ∂p/∂y`.
     let (r, shared, inputs) = match hold {
@@ -408,7 +423,8 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
     let weights = [1.0, 2.0, 2.0, 1.0];
     let mut compensation = None;
     for j in 0..4 {
-        let mut w = s.clone();
+        let mut w = Vec::with_capacity(nl + r.len());
+        w.extend_from_slice(&s);
         w.extend_from_slice(&r);
         // The same point as the cached evaluation's: its numbers, not recomputed.
         let hit = cached.as_mut().filter(|c| c.points[j] == w);
@@ -455,7 +471,9 @@ pub fn first_order<R: Manipulator<N>, const N: usize>(
         }
         if j < 3 {
             let c = OFFSETS[j] * tau;
-            s = (0..nl).map(|i| y[i] + k[i] * c).collect();
+            for (i, si) in s.iter_mut().enumerate() {
+                *si = y[i] + k[i] * c;
+            }
             let mut next = dk.clone();
             next.as_mut_slice().iter_mut().for_each(|d| *d *= c);
             for a in 0..nl {
@@ -516,12 +534,17 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     // The chain's inputs: y, or the sampled step's p (its Hessian mapped to y at the end).
     let np = kept.chain[0].ncols();
     // Adjoints of k₄ … k₁ through the tableau (over the loop state: F's outputs).
-    let a_s = |j: usize, v: &[f64]| -> Vec<f64> {
+    // Column c of Aⱼ (n rows, contiguous) against v: the sum over r ascending.
+    let column_dot = |j: usize, c: usize, v: &[f64]| -> f64 {
         let a = &kept.nodes.jacobians[j];
-        (0..n)
-            .map(|c| (0..n).map(|r| a[(r, c)] * v[r]).sum())
-            .collect()
+        let rows = a.nrows();
+        a.as_slice()[c * rows..c * rows + n]
+            .iter()
+            .zip(v)
+            .map(|(x, y)| x * y)
+            .sum()
     };
+    let a_s = |j: usize, v: &[f64]| -> Vec<f64> { (0..n).map(|c| column_dot(j, c, v)).collect() };
     let mut adj = vec![Vec::new(); 4];
     adj[3] = (0..n).map(|r| tau / 6.0 * w.c_g[r]).collect();
     let s4 = a_s(3, &adj[3]);
@@ -577,19 +600,24 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
         // both stored transposed (|p| × 4|act|, evaluation j in the columns j·|act| onwards), so
         // that `Σⱼ Jⱼ[act, :]ᵀ ∇²(āⱼᵀF) Jⱼ[act, :]` is one product `JT·PTᵀ` of depth 4|act|.
         let width = act.len();
-        let mut jt = DMatrix::zeros(np, adj.len() * width);
+        // Rows of Jⱼ = [Dⱼ; R] at the active inputs, evaluation after evaluation: JT's columns
+        // in storage order (row a of a column-major matrix: every `nrows`-th entry from a).
+        let mut data = Vec::with_capacity(np * adj.len() * width);
+        for chain_j in &kept.chain {
+            for &a in act {
+                let (m, a) = if a < n {
+                    (chain_j, a)
+                } else {
+                    (&kept.shared, a - n)
+                };
+                let (rows, entries) = (m.nrows(), m.as_slice());
+                data.extend((0..np).map(|c| entries[c * rows + a]));
+            }
+        }
+        let jt = DMatrix::from_vec(np, adj.len() * width, data);
         let mut pt = DMatrix::zeros(np, adj.len() * width);
         for (j, adj_j) in adj.iter().enumerate() {
             let first = j * width;
-            // Rows of Jⱼ = [Dⱼ; R] at the active inputs.
-            for (s, &a) in act.iter().enumerate() {
-                let row = if a < n {
-                    kept.chain[j].row(a)
-                } else {
-                    kept.shared.row(a - n)
-                };
-                jt.column_mut(first + s).tr_copy_from(&row);
-            }
             let values: Vec<f64> = if reuse {
                 std::mem::take(&mut cached[j].1)
             } else {
@@ -652,9 +680,8 @@ pub fn second_order<R: Manipulator<N>, const N: usize>(
     let mut adj_h = vec![0.0; rows];
     if kept.hold != Hold::Continuous {
         for (j, adj_j) in adj.iter().enumerate() {
-            let a = &kept.nodes.jacobians[j];
             for (c, slot) in adj_h.iter_mut().take(2 * joints).enumerate() {
-                *slot += (0..n).map(|r| a[(r, n + c)] * adj_j[r]).sum::<f64>();
+                *slot += column_dot(j, n + c, adj_j);
             }
         }
     }

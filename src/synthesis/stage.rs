@@ -14,8 +14,9 @@
 //! robot's own dynamics derivatives when it has them ([`super::robot_node`]).
 
 use super::flat::Structure;
-use super::flat::{contracted_seconds, values_and_jacobian};
+use super::flat::{contracted_seconds, jacobian};
 use super::game::{Hold, StageKind};
+use super::linalg::rows_copied;
 use super::rk4_chain::{self, Rk4Chain, Rk4Nodes};
 use super::robot_node::RobotNode;
 use super::stage_maps::{LoopMap, Map, StagePatterns, flatten};
@@ -370,10 +371,11 @@ impl<R: Manipulator<N> + Clone, const N: usize> StageEngine<R, N> {
                 out.rk4 = None;
                 let map = LoopMap::new(cl, &self.layout, p, Map::Loop);
                 let y = flatten(&self.layout, p);
-                let (_, jac) = values_and_jacobian(&map, &y, Some(&self.patterns.adams.live));
                 let n = self.layout.n();
-                out.jf = jac.rows(0, n).into_owned();
-                out.jv = jac.rows(n, N).into_owned();
+                // f and v come from rhs_and_effort above: the Jacobian alone.
+                let jac = jacobian(&map, &y, Some(&self.patterns.adams.live), n + N);
+                out.jf = rows_copied(&jac, 0..n);
+                out.jv = rows_copied(&jac, n..n + N);
                 out.jg = &out.jf * g;
             }
             StageKind::Rk4 { hold } => {

@@ -34,6 +34,7 @@ pub fn flatten<const N: usize>(layout: &Layout, p: &Point<N>) -> Vec<f64> {
 #[inline(always)]
 fn gains_and_faults<D: Real, const N: usize>(
     layout: &Layout,
+    all_in_order: bool,
     base: &Point<N>,
     rest: &[D],
 ) -> (Gains<D, N>, FaultVector<D, N>) {
@@ -43,7 +44,10 @@ fn gains_and_faults<D: Real, const N: usize>(
     } else {
         Gains::from_columns(&base.k.as_columns().map(D::from))
     };
-    (k, faults_from(layout, base, &rest[nk..]))
+    (
+        k,
+        faults_from_known(layout, all_in_order, base, &rest[nk..]),
+    )
 }
 
 /// `φ` over `D`: the active entries from `active`, the others from `base` (none when every
@@ -54,7 +58,24 @@ pub(super) fn faults_from<D: Real, const N: usize>(
     base: &Point<N>,
     active: &[D],
 ) -> FaultVector<D, N> {
-    if layout.faults.len() == 3 * N && layout.faults.iter().enumerate().all(|(s, &j)| s == j) {
+    faults_from_known(layout, all_faults_in_order::<N>(layout), base, active)
+}
+
+/// Whether every fault entry is active, in order (then the active entries are `φ` itself).
+fn all_faults_in_order<const N: usize>(layout: &Layout) -> bool {
+    layout.faults.len() == 3 * N && layout.faults.iter().enumerate().all(|(s, &j)| s == j)
+}
+
+/// [`faults_from`] with [`all_faults_in_order`] already known (a map finds it once, not in
+/// every derivative pass).
+#[inline(always)]
+fn faults_from_known<D: Real, const N: usize>(
+    layout: &Layout,
+    all_in_order: bool,
+    base: &Point<N>,
+    active: &[D],
+) -> FaultVector<D, N> {
+    if all_in_order {
         return FaultVector::from_column_slice(&active[..3 * N]);
     }
     let mut phi = base.phi.map(D::from);
@@ -105,6 +126,8 @@ pub struct LoopMap<'a, R, const N: usize> {
     layout: &'a Layout,
     base: &'a Point<N>,
     map: Map,
+    /// [`all_faults_in_order`] of the layout.
+    all_faults: bool,
 }
 
 impl<'a, R, const N: usize> LoopMap<'a, R, N> {
@@ -120,6 +143,7 @@ impl<'a, R, const N: usize> LoopMap<'a, R, N> {
             layout,
             base,
             map,
+            all_faults: all_faults_in_order::<N>(layout),
         }
     }
 }
@@ -133,12 +157,13 @@ impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
         let x = LoopState::<D, N>::from_column_slice(&w[..nl]);
         match self.map {
             Map::Loop => {
-                let (k, phi) = gains_and_faults(layout, base, &w[n..]);
+                let (k, phi) = gains_and_faults(layout, self.all_faults, base, &w[n..]);
                 let (f, v) = cl.rhs_and_effort(&x, &k, &phi);
-                out.extend(f.iter().chain(v.iter()).copied());
+                out.extend_from_slice(f.as_slice());
+                out.extend_from_slice(v.as_slice());
             }
             Map::Plain => {
-                let (k, phi) = gains_and_faults(layout, base, &w[n..]);
+                let (k, phi) = gains_and_faults(layout, self.all_faults, base, &w[n..]);
                 out.extend_from_slice(cl.rhs(&x, &k, &phi).as_slice());
             }
             Map::Sampled | Map::Commanded => {
@@ -147,13 +172,13 @@ impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
                 let f = if self.map == Map::Sampled {
                     cl.rhs_sampled_command(&x, &e, &held)
                 } else {
-                    let phi = faults_from(layout, base, &w[nl + 2 * N..]);
+                    let phi = faults_from_known(layout, self.all_faults, base, &w[nl + 2 * N..]);
                     cl.rhs_commanded(&x, &e, &held, &phi)
                 };
                 out.extend_from_slice(f.as_slice());
             }
             Map::DelayedSignals { first } => {
-                let (k, phi) = gains_and_faults(layout, base, &w[n..]);
+                let (k, phi) = gains_and_faults(layout, self.all_faults, base, &w[n..]);
                 let (error, qdot) = cl.readings(&x, &phi);
                 let before = (!first).then(|| {
                     (
@@ -163,16 +188,15 @@ impl<R: Manipulator<N>, const N: usize> FlatMap for LoopMap<'_, R, N> {
                 });
                 let ups: SVector<D, N> = x.column(2).into_owned();
                 let (effort, command) = cl.delayed_command(before.as_ref(), &ups, &k, &error);
-                out.extend(
-                    [error, command, effort, qdot]
-                        .iter()
-                        .flat_map(|s| s.iter().copied()),
-                );
+                for s in [error, command, effort, qdot] {
+                    out.extend_from_slice(s.as_slice());
+                }
             }
             Map::Signals => {
-                let (k, phi) = gains_and_faults(layout, base, &w[n..]);
+                let (k, phi) = gains_and_faults(layout, self.all_faults, base, &w[n..]);
                 let (error_measured, effort) = cl.held_signals(&x, &k, &phi);
-                out.extend(error_measured.iter().chain(effort.iter()).copied());
+                out.extend_from_slice(error_measured.as_slice());
+                out.extend_from_slice(effort.as_slice());
             }
         }
     }
