@@ -174,8 +174,9 @@ impl HeldInputs {
         let (nl, nh) = (self.state, self.held.nrows());
         let (rows, cols) = (m.nrows(), self.held.ncols());
         // `M[:, x]` on the x columns (a copy: column-major, they are the first nl·rows
-        // entries), zeros after them, then the product added: each entry is the product's sum
-        // plus `M`'s, as `gemm(β = 0)` then an addition would give.
+        // entries), zeros after them, then the product added: on the x columns each entry is
+        // the product's sum plus `M`'s, as `gemm(β = 0)` then an addition gave; elsewhere the sum
+        // plus zero, the same number (a −0 sum becomes +0).
         let mut data = Vec::with_capacity(rows * cols);
         data.extend_from_slice(&m.as_slice()[..rows * nl]);
         data.resize(rows * cols, 0.0);
