@@ -5,7 +5,8 @@
 //! stage derivative (Jacobian, contracted Hessian, hyper-dual passes) of the inner and the outer
 //! problem. Both forms also time an outer Newton step's own work (model over `(x, k, φ)`,
 //! Riccati, prediction), and the inner build's thread scaling: on one thread against all, alone and
-//! with the Riccati sweep streamed behind it, in the same runs. With `--scaling --config F…`: µs per
+//! with the Riccati sweep streamed behind it, in the same runs; `--config F` also times one
+//! Hessian–vector product, the operator of μ*(k)'s Lanczos. With `--scaling --config F…`: µs per
 //! stage (model, Riccati) of each robot at N = 500 … 8000. A benchmark, not a test: it asserts
 //! nothing.
 
@@ -15,6 +16,7 @@ use faultpid::controller::Gains;
 use faultpid::robot::Robot;
 use faultpid::synthesis::Solver;
 use faultpid::synthesis::game::{FaultPath, Rollout};
+use faultpid::synthesis::hessian::HessianProducts;
 use faultpid::synthesis::model::{BuildPoint, build, build_on, default_threads};
 use faultpid::synthesis::report::{mu_star_line, solver};
 use faultpid::synthesis::riccati::{backward, forward};
@@ -118,6 +120,34 @@ fn newton_iteration<const N: usize>(
         medians.push(median(solved));
     }
     Ok(medians)
+}
+
+/// Median time of one Hessian–vector product [ms] — the operator Lanczos applies for μ*(k),
+/// [`HessianProducts`] — with the inner model at `config`'s initial gains, φ = 0 and fault
+/// penalty `mu`: `runs` rounds of ten products, the direction renewed from each result.
+fn hessian_product<const N: usize>(config: &Config, mu: f64, runs: usize) -> Result<f64> {
+    let start = Start::<N>::new(config, mu)?;
+    let s = &start.solver;
+    let model = build(
+        &s.game,
+        &s.inner_engine,
+        &start.k,
+        &start.phi,
+        &start.roll.states,
+    );
+    let dim = s.game.faults_per_stage() * s.game.steps();
+    let mut products = HessianProducts::new(&model);
+    let mut v = vec![1.0 / (dim as f64).sqrt(); dim];
+    let mut hv = vec![0.0; dim];
+    let mut times = Vec::new();
+    for _ in 0..runs * 10 {
+        let t0 = Instant::now();
+        products.apply(&v, &mut hv);
+        times.push((Instant::now() - t0).as_secs_f64() * 1e3);
+        let norm = hv.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300);
+        v.iter_mut().zip(&hv).for_each(|(a, b)| *a = b / norm);
+    }
+    Ok(median(times))
 }
 
 /// Medians over `runs` runs of an outer Newton step's own work [ms] — the model over `(x, k, φ)`,
@@ -364,6 +394,11 @@ fn run_config<const N: usize>(config: &Config) -> Result<()> {
     print_scaling_header(threads);
     let m = thread_scaling::<N>(config, mu, runs, threads)?;
     print_scaling(&config.horizon.steps.to_string(), &m);
+    println!(
+        "one Hessian–vector product (Lanczos' operator for μ*(k); K0, φ = 0), median of {} [ms]: {:.3}",
+        runs * 10,
+        hessian_product::<N>(config, mu, runs)?
+    );
     Ok(())
 }
 

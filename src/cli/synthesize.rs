@@ -416,12 +416,21 @@ fn run_with<const N: usize>(
     let t_eval = Instant::now();
     let s = base.at_mu(mu);
     let k_star = solution.gains;
-    // μ*(K0) does not depend on μ: the set-up's, not computed again.
-    let ev_k0 = evaluate(&config, &s, &k0, "K0", None, Some(mu_star_k0));
     // The paper's published gains belong to the paper's robot only.
     let paper = paper_gains_for::<N>(&config);
-    let ev_paper = paper.map(|k| evaluate(&config, &s, &k, "paper", None, None));
-    let ev_star = evaluate(&config, &s, &k_star, "k*", Some(&solution.inner), None);
+    // k*'s evaluation (its μ* by Lanczos: the longest) on a thread of its own beside the others;
+    // each evaluation is a function of its gains alone, so the numbers are the same either way.
+    let (ev_k0, ev_paper, ev_star) = std::thread::scope(|scope| {
+        let star =
+            scope.spawn(|| evaluate(&config, &s, &k_star, "k*", Some(&solution.inner), None));
+        // μ*(K0) does not depend on μ: the set-up's, not computed again.
+        let ev_k0 = evaluate(&config, &s, &k0, "K0", None, Some(mu_star_k0));
+        let ev_paper = paper.map(|k| evaluate(&config, &s, &k, "paper", None, None));
+        let ev_star = star
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (ev_k0, ev_paper, ev_star)
+    });
     let t_eval = t_eval.elapsed().as_secs_f64();
     bar.finish_and_clear();
 

@@ -56,6 +56,8 @@ impl<'a> HessianProducts<'a> {
         let mut next = DVector::zeros(nzeta);
         let mut w = DVector::zeros(2 * n);
         let used = e_rows(layout);
+        // Where each of y's inputs before φ sits in ζ (found once, not per stage).
+        let q_of: Vec<usize> = (0..phi_start).map(|a| layout.q_index(a)).collect();
         for (i, st) in model.stages.iter().enumerate() {
             let dy = &mut self.tangents[i * ny..(i + 1) * ny];
             // y = (x, φ): no gains between them in this layout (n = phi_start).
@@ -85,8 +87,8 @@ impl<'a> HessianProducts<'a> {
             t.gemv(1.0, &st.lyy, &dy, 1.0);
             out[i * m..(i + 1) * m].copy_from_slice(&t.as_slice()[phi_start..phi_start + m]);
             pi_transpose(st.kind, layout, &eta, &mut next);
-            for a in 0..phi_start {
-                next[layout.q_index(a)] += t[a];
+            for (&qa, &ta) in q_of.iter().zip(&t.as_slice()[..phi_start]) {
+                next[qa] += ta;
             }
             std::mem::swap(&mut eta, &mut next);
         }

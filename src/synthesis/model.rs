@@ -629,6 +629,8 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
     let mut et = DVector::zeros(2 * n);
     let mut t = DVector::zeros(ny);
     let mut next = DVector::zeros(nzeta);
+    // Where each of y's inputs before φ sits in ζ (found once, not per stage).
+    let q_of: Vec<usize> = (0..phi_start).map(|a| layout.q_index(a)).collect();
     let link = |i: usize,
                 (
         d,
@@ -653,8 +655,8 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
             .copy_from_slice(&t.as_slice()[phi_start..phi_start + layout.m()]);
         t += &ly;
         pi_transpose(kind, &layout, &lambda, &mut next);
-        for a in 0..phi_start {
-            next[layout.q_index(a)] += t[a];
+        for (&qa, &ta) in q_of.iter().zip(&t.as_slice()[..phi_start]) {
+            next[qa] += ta;
         }
         grad_phi[i].copy_from(&t.rows(phi_start, layout.m()));
         std::mem::swap(&mut lambda, &mut next);

@@ -76,7 +76,7 @@ impl Riccati {
 /// `out = M Π` (columns of M combined as Π prescribes).
 fn right_pi(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatrix<f64>) {
     if !layout.history {
-        out.copy_from(m); // Π = I on [x; k]
+        out.as_mut_slice().copy_from_slice(m.as_slice()); // Π = I on [x; k]
         return;
     }
     let n = layout.n();
@@ -110,7 +110,7 @@ fn right_pi(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatri
 /// `out = Πᵀ M` (rows of M combined as Πᵀ prescribes).
 fn left_pi_t(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatrix<f64>) {
     if !layout.history {
-        out.copy_from(m);
+        out.as_mut_slice().copy_from_slice(m.as_slice());
         return;
     }
     let n = layout.n();
@@ -134,27 +134,37 @@ fn left_pi_t(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatr
     }
 }
 
-/// In-place Cholesky `A = LLᵀ` of a small SPD matrix (lower triangle); `false` if not PD.
+/// In-place Cholesky `A = LLᵀ` of a small SPD matrix (lower triangle); `None` if not PD, else the
+/// smallest pivot. Column by column over the column-major storage: `L[i, j] = (A[i, j] −
+/// Σₖ L[i, k]·L[j, k]) / L[j, j]`, each sum over k ascending as the textbook row form takes it
+/// (the rows of column j side by side, so the loop runs down contiguous columns).
 fn cholesky_in_place(a: &mut DMatrix<f64>) -> Option<f64> {
     let m = a.nrows();
+    let v = a.as_mut_slice();
     let mut min_pivot = f64::INFINITY;
     for j in 0..m {
-        let mut d = a[(j, j)];
+        let (before, from_j) = v.split_at_mut(j * m);
+        let column = &mut from_j[..m];
+        let mut d = column[j];
         for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
+            let x = before[k * m + j];
+            d -= x * x;
         }
         if d.is_nan() || d <= 0.0 {
             return None;
         }
         min_pivot = min_pivot.min(d);
         let l = d.sqrt();
-        a[(j, j)] = l;
-        for i in j + 1..m {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
+        column[j] = l;
+        for k in 0..j {
+            let lk = &before[k * m..(k + 1) * m];
+            let ljk = lk[j];
+            for (s, &lik) in column[j + 1..].iter_mut().zip(&lk[j + 1..]) {
+                *s -= lik * ljk;
             }
-            a[(i, j)] = s / l;
+        }
+        for s in &mut column[j + 1..] {
+            *s /= l;
         }
     }
     Some(min_pivot)
@@ -271,9 +281,9 @@ fn right_e(kind: StageKind, layout: &Layout, m: &DMatrix<f64>, out: &mut DMatrix
             }
         }
         StageKind::Rk4 { .. } => {
-            for j in 0..outputs(kind, layout) {
-                out.column_mut(j).copy_from(&m.column(j));
-            }
+            // The first columns, contiguous in both.
+            let len = rows * outputs(kind, layout);
+            out.as_mut_slice()[..len].copy_from_slice(&m.as_slice()[..len]);
         }
     }
 }
@@ -541,14 +551,16 @@ pub fn forward(model: &Model, ric: &Riccati, dk: Option<&DVector<f64>>) -> Vec<D
     let mut w = DVector::zeros(2 * n);
     let phi_start = layout.phi_start();
     let used = e_rows(layout);
+    // Where each of y's inputs before φ sits in ζ (found once, not per stage).
+    let q_of: Vec<usize> = (0..phi_start).map(|a| layout.q_index(a)).collect();
     let mut out = Vec::with_capacity(model.stages.len());
     for (i, st) in model.stages.iter().enumerate() {
         // δφ = L⁻ᵀ(s + X δζ) = κ + K δζ.
         let mut dphi = ric.scaled_feedforward[i].clone();
         dphi.gemv(1.0, &ric.scaled_feedback[i], &dz, 1.0);
         backward_subst(&ric.factor[i], dphi.as_mut_slice());
-        for a in 0..phi_start {
-            dy[a] = dz[layout.q_index(a)];
+        for (d, &qa) in dy.as_mut_slice()[..phi_start].iter_mut().zip(&q_of) {
+            *d = dz[qa];
         }
         dy.rows_mut(phi_start, layout.m()).copy_from(&dphi);
         w.rows_mut(0, used)
@@ -559,4 +571,91 @@ pub fn forward(model: &Model, ric: &Riccati, dk: Option<&DVector<f64>>) -> Vec<D
         out.push(dphi);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cholesky_in_place;
+    use nalgebra::DMatrix;
+
+    /// The textbook row form of the factorisation (each entry's sum over k ascending), the
+    /// order the column form must reproduce.
+    fn row_form(a: &DMatrix<f64>) -> Option<(DMatrix<f64>, f64)> {
+        let m = a.nrows();
+        let mut l = a.clone();
+        let mut min_pivot = f64::INFINITY;
+        for j in 0..m {
+            let mut d = l[(j, j)];
+            for k in 0..j {
+                d -= l[(j, k)] * l[(j, k)];
+            }
+            if d.is_nan() || d <= 0.0 {
+                return None;
+            }
+            min_pivot = min_pivot.min(d);
+            let pivot = d.sqrt();
+            l[(j, j)] = pivot;
+            for i in j + 1..m {
+                let mut s = l[(i, j)];
+                for k in 0..j {
+                    s -= l[(i, k)] * l[(j, k)];
+                }
+                l[(i, j)] = s / pivot;
+            }
+        }
+        Some((l, min_pivot))
+    }
+
+    /// `B Bᵀ + shift·I` from a deterministic `B` with entries of both signs.
+    fn spd(m: usize, shift: f64, seed: u64) -> DMatrix<f64> {
+        let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+        let b = DMatrix::from_fn(m, m, |_, _| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        });
+        &b * b.transpose() + DMatrix::identity(m, m) * shift
+    }
+
+    #[test]
+    fn the_column_form_gives_the_row_forms_factor_and_pivot_to_the_bit() {
+        for (seed, m) in [1, 2, 3, 6, 9, 14, 21].into_iter().enumerate() {
+            let a = spd(m, 1e-3, seed as u64);
+            let (expected, expected_pivot) = row_form(&a).expect("positive definite");
+            let mut l = a.clone();
+            let pivot = cholesky_in_place(&mut l).expect("positive definite");
+            assert_eq!(pivot.to_bits(), expected_pivot.to_bits(), "m = {m}");
+            for j in 0..m {
+                for i in j..m {
+                    assert_eq!(
+                        l[(i, j)].to_bits(),
+                        expected[(i, j)].to_bits(),
+                        "m = {m}, ({i}, {j})"
+                    );
+                }
+            }
+            // And it is the factor nalgebra's own Cholesky finds, to rounding.
+            let reference = a.clone().cholesky().expect("positive definite").l();
+            for j in 0..m {
+                for i in j..m {
+                    let scale = reference[(j, j)].abs();
+                    assert!(
+                        (l[(i, j)] - reference[(i, j)]).abs() <= 1e-12 * scale,
+                        "m = {m}, ({i}, {j})"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_indefinite_matrix_has_no_factor() {
+        for m in [1, 4, 9] {
+            let mut a = spd(m, 1e-3, 7);
+            a[(m - 1, m - 1)] = -1.0;
+            assert!(row_form(&a).is_none());
+            assert!(cholesky_in_place(&mut a.clone()).is_none(), "m = {m}");
+        }
+    }
 }
