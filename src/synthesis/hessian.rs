@@ -56,8 +56,7 @@ impl<'a> HessianProducts<'a> {
         let mut next = DVector::zeros(nzeta);
         let mut w = DVector::zeros(2 * n);
         let used = e_rows(layout);
-        // Where each of y's inputs before φ sits in ζ (found once, not per stage).
-        let q_of: Vec<usize> = (0..phi_start).map(|a| layout.q_index(a)).collect();
+        let q_of = layout.q_indices();
         for (i, st) in model.stages.iter().enumerate() {
             let dy = &mut self.tangents[i * ny..(i + 1) * ny];
             // y = (x, φ): no gains between them in this layout (n = phi_start).

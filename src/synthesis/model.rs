@@ -629,8 +629,7 @@ fn build_with<R: Manipulator<N> + Clone, const N: usize>(
     let mut et = DVector::zeros(2 * n);
     let mut t = DVector::zeros(ny);
     let mut next = DVector::zeros(nzeta);
-    // Where each of y's inputs before φ sits in ζ (found once, not per stage).
-    let q_of: Vec<usize> = (0..phi_start).map(|a| layout.q_index(a)).collect();
+    let q_of = layout.q_indices();
     let link = |i: usize,
                 (
         d,

@@ -358,7 +358,6 @@ impl BackwardSweep {
         nu: f64,
     ) -> Self {
         let (n, ny, m, nzeta) = (layout.n(), layout.ny(), layout.m(), layout.nzeta());
-        let phi_start = layout.phi_start();
         let mut p = DMatrix::zeros(nzeta, nzeta);
         // Symmetric to the bit, as every later P is (a weight within the configuration's 1e-12
         // of symmetric is averaged with its transpose).
@@ -389,7 +388,7 @@ impl BackwardSweep {
             nu,
             p,
             pv,
-            qmap: (0..phi_start).map(|a| layout.q_index(a)).collect(),
+            qmap: layout.q_indices(),
             work_adams: alloc(n),
             work_rk4: alloc(outputs(StageKind::rk4(Hold::Continuous), layout)),
             factor: vec![DMatrix::zeros(0, 0); steps],
@@ -551,8 +550,7 @@ pub fn forward(model: &Model, ric: &Riccati, dk: Option<&DVector<f64>>) -> Vec<D
     let mut w = DVector::zeros(2 * n);
     let phi_start = layout.phi_start();
     let used = e_rows(layout);
-    // Where each of y's inputs before φ sits in ζ (found once, not per stage).
-    let q_of: Vec<usize> = (0..phi_start).map(|a| layout.q_index(a)).collect();
+    let q_of = layout.q_indices();
     let mut out = Vec::with_capacity(model.stages.len());
     for (i, st) in model.stages.iter().enumerate() {
         // δφ = L⁻ᵀ(s + X δζ) = κ + K δζ.

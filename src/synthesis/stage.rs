@@ -149,6 +149,11 @@ impl Layout {
             self.nzeta() + (a - n - self.nk())
         }
     }
+    /// [`q_index`](Self::q_index) of every input before φ, in order: the sweeps that scatter a
+    /// stage's `y`-vector into ζ find it once, not per stage and input.
+    pub fn q_indices(&self) -> Vec<usize> {
+        (0..self.phi_start()).map(|a| self.q_index(a)).collect()
+    }
 }
 
 /// A stage's operating point `(x, z, k, φ)`.
